@@ -1,0 +1,1 @@
+"""Validated configuration of every tool: pydantic models, TOML load and dump."""

@@ -1,0 +1,61 @@
+"""Field types for configs: quantities with units, bounds and documentation.
+
+A quantity field stores an SI float. It accepts a string with a unit or a bare
+number in the field's GUI unit (manual section VIII). Out-of-range values raise an
+error that names the parameter, the value, the allowed range and the unit.
+"""
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationInfo
+
+from ..units import check_range, to_si
+
+__all__ = ["Quantity", "QuantityList", "quantity", "Strict"]
+
+
+class Strict(BaseModel):
+    """Base of every config model: frozen, unknown keys are errors."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+
+def Quantity(unit: str, *, gt=None, ge=None, lt=None, le=None):
+    """An annotated float type: parsed from `unit` (GUI unit), bounds in that unit.
+
+    Bounds are given in `unit` (e.g. ``Quantity("nm", gt=0)``) and checked in SI.
+    """
+    bounds = {k: (None if v is None else to_si(v, unit)) for k, v in
+              dict(gt=gt, ge=ge, lt=lt, le=le).items()}
+
+    def parse(value: Any, info: ValidationInfo) -> float:
+        name = info.field_name or "value"
+        si = to_si(value, unit, name=name)
+        return check_range(si, name, unit, **bounds)
+
+    return Annotated[float, BeforeValidator(parse), Field(json_schema_extra={"unit": unit})]
+
+
+def QuantityList(unit: str, *, gt=None, ge=None, lt=None, le=None, max_len: int = 9):
+    """A tuple of quantities (per-mode or per-drive values); a scalar becomes a 1-tuple."""
+    bounds = {k: (None if v is None else to_si(v, unit)) for k, v in
+              dict(gt=gt, ge=ge, lt=lt, le=le).items()}
+
+    def parse(value: Any, info: ValidationInfo) -> tuple:
+        name = info.field_name or "value"
+        items = list(value) if isinstance(value, (list, tuple)) else [value]
+        if not 1 <= len(items) <= max_len:
+            raise ValueError(f"{name}: expected 1 to {max_len} values, got {len(items)}")
+        out = []
+        for i, item in enumerate(items):
+            label = name if len(items) == 1 else f"{name}[{i}]"
+            out.append(check_range(to_si(item, unit, name=label), label, unit, **bounds))
+        return tuple(out)
+
+    return Annotated[tuple[float, ...], BeforeValidator(parse), Field(json_schema_extra={"unit": unit})]
+
+
+def quantity(default: Any, description: str = "", **kwargs) -> Any:
+    """A Field with a default (in the GUI unit or a string with unit) and a doc string."""
+    return Field(default=default, description=description, **kwargs)

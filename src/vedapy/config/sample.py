@@ -1,0 +1,89 @@
+"""The ``[sample]`` table: a registered tip-sample model plus additive forces.
+
+``model`` names the contact model (``vedapy models`` lists them); every other key is a
+parameter of that model, except the tables named after registered additive forces
+(``capillary = {...}``), which are added on top.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from pydantic import ValidationError
+
+from ..interactions import ADDITIVE_FORCES, MODELS
+from ..registry import did_you_mean
+from .errors import ConfigError, from_validation_error
+
+__all__ = ["SampleSpec", "build_sample", "Component"]
+
+
+@dataclass(frozen=True)
+class Component:
+    """One force component as the engine sees it."""
+
+    name: str
+    kernel_id: int
+    params: np.ndarray
+
+
+@dataclass(frozen=True)
+class SampleSpec:
+    """A validated sample: the contact model's parameters and the additive forces."""
+
+    model: str
+    params: Any
+    additive: tuple = field(default_factory=tuple)   # ((name, params), ...)
+
+    def contact_gap(self) -> float:
+        """Gap [m] at which the tip touches the sample surface."""
+        return float(self.params.contact_gap())
+
+    def components(self) -> list[Component]:
+        comps = [Component(self.model, int(self.params.kernel_id()), np.asarray(self.params.pack()))]
+        a0 = self.contact_gap()
+        for name, p in self.additive:
+            comps.append(Component(name, int(p.kernel_id()), np.asarray(p.pack(a0))))
+        return comps
+
+    def tip_radius(self) -> float | None:
+        return getattr(self.params, "tip_radius", None)
+
+
+def build_sample(raw: dict, prefix: str = "sample") -> SampleSpec:
+    """Validate a ``[sample]`` table."""
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{prefix}: expected a table, got {raw!r}")
+    raw = dict(raw)
+    name = raw.pop("model", None)
+    if name is None:
+        raise ConfigError(f"{prefix}.model is missing; choose one of: {', '.join(MODELS.names())}")
+    if name not in MODELS:
+        raise ConfigError(f"{prefix}.model = {name!r} is not a known model"
+                          f"{did_you_mean(str(name), MODELS.names())}; known: {', '.join(MODELS.names())}")
+    additive = []
+    for key in list(raw):
+        if key in ADDITIVE_FORCES:
+            table = raw.pop(key)
+            if table is False or table is None:
+                continue
+            cls = ADDITIVE_FORCES.get(key).params
+            try:
+                additive.append((key, cls(**(table if isinstance(table, dict) else {}))))
+            except ValidationError as exc:
+                raise from_validation_error(exc, f"{prefix}.{key}", cls) from None
+    cls = MODELS.get(name).params
+    unknown = [k for k in raw if k not in cls.model_fields]
+    if unknown:
+        known = list(cls.model_fields) + ADDITIVE_FORCES.names()
+        hints = "; ".join(f"{prefix}.{k}: not a parameter of model {name!r}{did_you_mean(k, known)}"
+                          for k in unknown)
+        raise ConfigError(f"invalid configuration:\n  {hints}\n  parameters of {name!r}: "
+                          f"{', '.join(cls.model_fields)}; additive forces: "
+                          f"{', '.join(ADDITIVE_FORCES.names())}")
+    try:
+        params = cls(**raw)
+    except ValidationError as exc:
+        raise from_validation_error(exc, prefix, cls) from None
+    return SampleSpec(name, params, tuple(additive))

@@ -1,0 +1,167 @@
+"""Assemble the compiled system's parameter arrays from validated physical inputs."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..cantilever import ModalForcing, ModalProperties, steady_state_initial_conditions
+from ..config.sample import SampleSpec
+from . import system as S
+
+__all__ = ["ZProgram", "EngineSetup", "build_engine"]
+
+
+@dataclass(frozen=True)
+class ZProgram:
+    """Z(t) = z0 + velocity * max(t - t_start, 0) [m, m/s, s]."""
+
+    z0: float
+    velocity: float = 0.0
+    t_start: float = 0.0
+
+
+@dataclass
+class EngineSetup:
+    """Everything the compiled loop needs, plus the scales to read its output."""
+
+    fp: np.ndarray
+    ip: np.ndarray
+    pp: np.ndarray
+    branches: np.ndarray
+    y0: np.ndarray
+    length_scale: float          # Lambda [m]
+    time_scale: float            # Omega [rad/s]
+    n_modes: int
+    harmonic_frequencies: np.ndarray   # [Hz] of each Fourier quadrature pair
+    component_names: list = field(default_factory=list)
+
+    @property
+    def quad_start(self) -> int:
+        return int(self.ip[S.IP_QS])
+
+    @property
+    def n_state(self) -> int:
+        return int(self.y0.shape[0])
+
+    @property
+    def n_switch_states(self) -> int:
+        return 2 * self.n_modes
+
+    @property
+    def n_components(self) -> int:
+        return int(self.ip[S.IP_NCOMP])
+
+    def period(self, drive_frequency: float) -> float:
+        """A drive period in nondimensional time."""
+        return 2.0 * math.pi * self.time_scale / (2.0 * math.pi * drive_frequency)
+
+
+def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSpec | None,
+                 z: ZProgram, *, time_scale: float, length_scale: float,
+                 harmonic_frequencies=(), z_drag: float = 0.0,
+                 max_indentation: float | None = None) -> EngineSetup:
+    """Pack modal, drive, Z-program and sample data into fp/ip/pp arrays.
+
+    Parameters
+    ----------
+    modes, forcing
+        From :mod:`vedapy.cantilever` (SI).
+    sample
+        Validated sample, or None for no tip-sample force.
+    z
+        The Z program (SI).
+    time_scale, length_scale
+        Omega [rad/s] and Lambda [m] of the nondimensionalisation (eq. 101).
+    harmonic_frequencies
+        Frequencies [Hz] at which Fourier integrals of the observed signal are kept.
+    z_drag
+        Hydrodynamic drag coefficient gamma_d [N s/m] of the Z motion (eq. 113-114).
+    max_indentation
+        Indentation [m] beyond which the run stops (tip through the sample).
+    """
+    n = modes.n_modes
+    om, lam = float(time_scale), float(length_scale)
+    comps = sample.components() if sample is not None else []
+    n_drives = forcing.n_drives
+    harm = np.asarray(harmonic_frequencies, dtype=float)
+    fp = np.zeros(S.harmonic_offset(n, n_drives) + harm.size)
+    fp[S.FP_LAMBDA] = lam
+    fp[S.FP_OMEGA] = om
+    fp[S.FP_Z0] = z.z0 / lam
+    fp[S.FP_VZ] = z.velocity / (lam * om)
+    fp[S.FP_TZ] = z.t_start * om
+    contact_gap = sample.contact_gap() if sample is not None else 0.0
+    fp[S.FP_CONTACT_GAP] = contact_gap
+    if max_indentation is None:
+        r = sample.tip_radius() if sample is not None else None
+        max_indentation = r if r else 10.0 * lam
+    fp[S.FP_MAX_INDENT] = max_indentation
+    w = modes.angular_frequency
+    k = modes.stiffness
+    Q = modes.quality_factor
+    weights = modes.chi if forcing.observed == "photodiode" else np.ones(n)
+    for i in range(n):
+        m = S.FP_MODES + i * S.MODE_STRIDE
+        Om = w[i] / om
+        fp[m + S.M_OMEGA] = Om
+        fp[m + S.M_DAMP] = Om / Q[i]
+        fp[m + S.M_GAIN] = Om**2 / (k[i] * lam)
+        fp[m + S.M_WEIGHT] = weights[i]
+        # Z drag: modal force beta_i gamma_d v_Z (eq. 113) with v_Z = (lam om) dZ/dtau
+        fp[m + S.M_DRAG] = fp[m + S.M_GAIN] * modes.beta[i] * z_drag * lam * om
+        fp[m + S.M_MEDIUM] = k[i] / (w[i] * Q[i])
+    d0 = S.drive_offset(n)
+    ds = S.drive_stride(n)
+    for j in range(n_drives):
+        fp[d0 + j * ds] = 2.0 * math.pi * forcing.drive_frequency[j] / om
+        if forcing.source == "acoustic":
+            fp[d0 + j * ds + 1] = forcing.drive_amplitude[j] / lam
+        for i in range(n):
+            a = forcing.amplitude[i, j]
+            ph = forcing.phase[i, j]
+            fp[d0 + j * ds + 2 + 2 * i] = a * math.cos(ph)
+            fp[d0 + j * ds + 3 + 2 * i] = a * math.sin(ph)
+    h0 = S.harmonic_offset(n, n_drives)
+    fp[h0:h0 + harm.size] = 2.0 * math.pi * harm / om
+
+    nq = S.n_quadratures(n, harm.size)
+    qs = 2 * n
+    ip = np.zeros(S.IP_COMP + S.COMP_STRIDE * len(comps), dtype=np.int64)
+    ip[S.IP_NMODES] = n
+    ip[S.IP_NDRIVES] = n_drives
+    ip[S.IP_NCOMP] = len(comps)
+    ip[S.IP_NHARM] = harm.size
+    ip[S.IP_QS] = qs
+    offset = 0
+    for c, comp in enumerate(comps):
+        b = S.IP_COMP + c * S.COMP_STRIDE
+        ip[b + S.C_KID] = comp.kernel_id
+        ip[b + S.C_POFF] = offset
+        ip[b + S.C_AOFF] = qs
+        ip[b + S.C_NAUX] = 0
+        offset += comp.params.size
+    pp = np.concatenate([c.params for c in comps]) if comps else np.zeros(1)
+    pp = np.ascontiguousarray(pp, dtype=np.float64)
+
+    q0, v0 = steady_state_initial_conditions(forcing, 0.0)
+    y0 = np.zeros(qs + nq)
+    y0[:n] = np.asarray(q0) / lam
+    y0[n:2 * n] = np.asarray(v0) / (lam * om)
+    branches = np.zeros(max(len(comps), 1), dtype=np.int64)
+    setup = EngineSetup(fp, ip, pp, branches, y0, lam, om, n, harm, [c.name for c in comps])
+    setup.branches[:] = initial_branches(setup, 0.0, y0)
+    return setup
+
+
+def initial_branches(setup: EngineSetup, t: float, y: np.ndarray) -> np.ndarray:
+    """Branch of every component for the state (t, y)."""
+    from ..interactions.kernels import kernel_initial_branch
+    gap, rate, _ = S.gap_and_rate(t, y, setup.fp, setup.ip)
+    out = np.zeros_like(setup.branches)
+    for c in range(setup.n_components):
+        b = S.IP_COMP + c * S.COMP_STRIDE
+        out[c] = kernel_initial_branch(int(setup.ip[b + S.C_KID]), gap, rate, y[0:0],
+                                       setup.pp[int(setup.ip[b + S.C_POFF]):])
+    return out

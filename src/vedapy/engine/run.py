@@ -1,0 +1,69 @@
+"""Python driver of the compiled loop: chunks, progress, cancellation, status."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..numerics.integrate import ST_EVENTS, ST_REJECTED, ST_RHS, ST_STEPS, integrate_periods
+from ..numerics.status import check
+from . import system as S
+from .build import EngineSetup
+
+__all__ = ["Integrator", "PeriodRecord"]
+
+
+@dataclass
+class PeriodRecord:
+    """Per-period integrals and monitors of a run of consecutive periods."""
+
+    quad: np.ndarray      # (n_periods, n_quadratures)
+    mon: np.ndarray       # (n_periods, N_MON)
+    history: np.ndarray | None   # (n_recorded_periods, samples, width) or None
+
+
+class Integrator:
+    """Advances one engine setup period by period, keeping its state between calls."""
+
+    def __init__(self, setup: EngineSetup, period: float, *, rtol: float = 1e-9,
+                 atol: float | None = None, max_steps: int = 10**9, t0: float = 0.0):
+        self.setup = setup
+        self.period = float(period)
+        self.rtol = float(rtol)
+        self.atol = float(atol if atol is not None else rtol * 1e-3)
+        self.max_steps = int(max_steps)
+        self.t = float(t0)
+        self.y = setup.y0.copy()
+        self.h = self.period / 50.0
+        self.stats = np.zeros(8, dtype=np.int64)
+        self.mon = np.zeros(S.N_MON)
+        self.sys = (setup.fp, setup.ip, setup.branches, setup.pp)
+        self.ev_tol = 1e-12 * 1e-9   # ignore penetrations below 1e-12 nm
+        self.periods_done = 0
+
+    def advance(self, n_periods: int, *, history_periods: int = 0,
+                samples_per_period: int = 400) -> PeriodRecord:
+        """Integrate n_periods; the first `history_periods` are sampled as time histories."""
+        s = self.setup
+        nq = s.n_state - s.quad_start
+        quad = np.zeros((n_periods, nq))
+        mon = np.zeros((n_periods, S.N_MON))
+        hist_index = -np.ones(n_periods, dtype=np.int64)
+        nh = min(history_periods, n_periods)
+        hist_index[:nh] = np.arange(nh)
+        width = S.history_width(s.n_modes)
+        hist = np.zeros((max(nh, 1), samples_per_period, width))
+        status, t, h = integrate_periods(
+            S.afm_rhs, S.afm_switches, S.afm_on_event, S.afm_monitor, S.afm_watch, S.afm_sample,
+            self.y, self.t, self.period, n_periods, self.sys,
+            s.n_switch_states, s.n_switch_states, s.n_components, s.quad_start,
+            self.rtol, self.atol, self.h, self.max_steps, self.ev_tol,
+            quad, self.mon, mon, hist_index, samples_per_period, hist, self.stats)
+        self.t, self.h = t, h
+        check(status, f"at t = {t / s.time_scale:.6g} s, after {self.periods_done} drive periods")
+        self.periods_done += n_periods
+        return PeriodRecord(quad, mon, hist if nh else None)
+
+    def counters(self) -> dict:
+        return {"rhs_evaluations": int(self.stats[ST_RHS]), "steps": int(self.stats[ST_STEPS]),
+                "rejected_steps": int(self.stats[ST_REJECTED]), "events": int(self.stats[ST_EVENTS]), "dbg": self.stats[4:].tolist()}

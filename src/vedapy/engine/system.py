@@ -1,0 +1,267 @@
+"""The cantilever-sample system integrated by the engine (compiled once).
+
+State (nondimensional, tau = Omega t, lengths / Lambda; manual eq. 101):
+    y[0:N]        modal coordinates q_i (tip-normalised, q > 0 away from the sample)
+    y[N:2N]       modal velocities q_i' = dq_i/dtau
+    y[QS:]        quadratures (see Q_* below), integrated exactly and reset per period
+
+Equations of motion (manual eq. 101, drive eq. 103-111, Z drag eq. 113-114):
+    q_i'' + (Omega_i/Q_i) q_i' + Omega_i^2 q_i
+        = g_i [F_ts(d, d_dot) + sum_j F_ij cos(Omega_dj tau + phi_ij) + beta_i gamma_d Z_dot]
+with g_i = Omega_i^2 / (k_i Lambda) [1/N]. The gap, in metres, is
+    d = Lambda (Z(tau) + sum_i q_i + sum_j y_j cos(Omega_dj tau))
+where y_j is the base amplitude of an acoustic drive (base motion moves the tip;
+zero for magnetic drives) and Z(tau) = Z0 + vz * max(tau - tau_z, 0). The observed
+signal is u = sum_i w_i q_i (w = chi for the photodiode, eq. 102, or 1 for the true
+deflection).
+
+Tip-sample force: the sum over components c of kernel_force(kid_c, branch_c, d, d_dot,
+aux, p_c) (interactions.kernels), each with its own branch held in ``br``.
+"""
+from __future__ import annotations
+
+import math
+
+import numba as nb
+
+from ..interactions.kernels import kernel_force, kernel_next_branch, kernel_switch
+from ..numerics.status import OK, TIP_THROUGH_SAMPLE
+
+# ---- float parameters fp ---------------------------------------------------------
+FP_LAMBDA = 0      # length scale [m]
+FP_OMEGA = 1       # time scale [rad/s]
+FP_Z0 = 2          # Z at tau_z (nondim)
+FP_VZ = 3          # dZ/dtau after tau_z (nondim; negative approaches)
+FP_TZ = 4          # tau at which the Z motion starts
+FP_MAX_INDENT = 5  # indentation [m] beyond which the tip counts as through the sample
+FP_CONTACT_GAP = 6  # gap [m] at which contact begins (contact model)
+FP_MODES = 8
+MODE_STRIDE = 6    # per mode: Omega_i, damping Omega_i/Q_i, g_i, w_i, drag gain, k_i/(omega_i Q_i) [kg/s]
+M_OMEGA, M_DAMP, M_GAIN, M_WEIGHT, M_DRAG, M_MEDIUM = 0, 1, 2, 3, 4, 5
+
+# ---- integer parameters ip -------------------------------------------------------
+IP_NMODES = 0
+IP_NDRIVES = 1
+IP_NCOMP = 2
+IP_NHARM = 3
+IP_QS = 4
+IP_COMP = 8
+COMP_STRIDE = 4    # per component: kernel id, param offset, aux offset, n aux
+C_KID, C_POFF, C_AOFF, C_NAUX = 0, 1, 2, 3
+
+# ---- quadratures (offsets from QS) -------------------------------------------------
+Q_FORCE = 0        # int F dtau                        [N]
+Q_ETS = 1          # int F d_dot dtau                  [W]
+Q_VIRIAL = 2       # int F (Lambda sum q) dtau          [J]
+Q_CONTACT = 3      # int [in contact] dtau
+Q_EBS = 4          # int F y_dot dtau (base-sample)    [W]
+Q_MODES = 5        # per mode: E_med, E_drive, E_prop integrands [W]
+QM_MED, QM_DRIVE, QM_PROP = 0, 1, 2
+# then per harmonic h: int u cos(w_h tau) dtau, int u sin(w_h tau) dtau
+
+# ---- per-period monitors mon -----------------------------------------------------
+MON_FMAX = 0       # max F_ts [N]
+MON_FMIN = 1       # min F_ts [N]
+MON_GAPMIN = 2     # min gap [m]
+MON_INDENT = 3     # max indentation while in contact [m]
+MON_IMPACTS = 4    # entries into contact
+MON_GAPMAX = 5     # max gap [m]
+N_MON = 6
+
+
+@nb.njit(cache=True, inline="always")
+def drive_offset(n_modes: int) -> int:
+    """Start of the drive block in fp: per drive Omega_dj, y_j, then (F cos phi, F sin phi) per mode."""
+    return FP_MODES + MODE_STRIDE * n_modes
+
+
+@nb.njit(cache=True, inline="always")
+def drive_stride(n_modes: int) -> int:
+    return 2 + 2 * n_modes
+
+
+@nb.njit(cache=True, inline="always")
+def harmonic_offset(n_modes: int, n_drives: int) -> int:
+    """Start of the harmonic frequencies (nondim) in fp."""
+    return drive_offset(n_modes) + drive_stride(n_modes) * n_drives
+
+
+def n_quadratures(n_modes: int, n_harmonics: int) -> int:
+    return Q_MODES + 3 * n_modes + 2 * n_harmonics
+
+
+@nb.njit(cache=True, inline="always")
+def z_position(t, fp):
+    """Z(tau) and dZ/dtau (nondim)."""
+    if t > fp[FP_TZ]:
+        return fp[FP_Z0] + fp[FP_VZ] * (t - fp[FP_TZ]), fp[FP_VZ]
+    return fp[FP_Z0], 0.0
+
+
+@nb.njit(cache=True, inline="always")
+def gap_and_rate(t, ys, fp, ip):
+    """Gap [m] and gap rate [m/s], and the base displacement rate (nondim)."""
+    n = ip[IP_NMODES]
+    z, vz = z_position(t, fp)
+    d = z
+    dd = vz
+    for i in range(n):
+        d += ys[i]
+        dd += ys[n + i]
+    d0 = drive_offset(n)
+    ds = drive_stride(n)
+    yb_rate = 0.0
+    for j in range(ip[IP_NDRIVES]):
+        w = fp[d0 + j * ds]
+        yb = fp[d0 + j * ds + 1]
+        if yb != 0.0:
+            d += yb * math.cos(w * t)
+            yb_rate -= yb * w * math.sin(w * t)
+    dd += yb_rate
+    lam = fp[FP_LAMBDA]
+    return lam * d, lam * fp[FP_OMEGA] * dd, yb_rate
+
+
+@nb.njit(cache=True, inline="always")
+def tip_sample_force(gap, rate, y, fp, ip, br, pp):
+    """Sum of the components' forces [N] in their current branches."""
+    f = 0.0
+    for c in range(ip[IP_NCOMP]):
+        b = IP_COMP + c * COMP_STRIDE
+        po = ip[b + C_POFF]
+        ao = ip[b + C_AOFF]
+        f += kernel_force(ip[b + C_KID], br[c], gap, rate, y[ao:ao + ip[b + C_NAUX]], pp[po:])
+    return f
+
+
+@nb.njit(cache=True)
+def afm_rhs(t, y, sys, dydt):
+    fp, ip, br, pp = sys
+    n = ip[IP_NMODES]
+    gap, rate, yb_rate = gap_and_rate(t, y, fp, ip)
+    fts = tip_sample_force(gap, rate, y, fp, ip, br, pp)
+    z, vz = z_position(t, fp)
+    d0 = drive_offset(n)
+    ds = drive_stride(n)
+    qs = ip[IP_QS]
+    lam = fp[FP_LAMBDA]
+    vscale = lam * fp[FP_OMEGA]
+    u = 0.0
+    sum_q = 0.0
+    for i in range(n):
+        m = FP_MODES + i * MODE_STRIDE
+        fdrive = 0.0
+        for j in range(ip[IP_NDRIVES]):
+            w = fp[d0 + j * ds]
+            c = math.cos(w * t)
+            s = math.sin(w * t)
+            fdrive += fp[d0 + j * ds + 2 + 2 * i] * c - fp[d0 + j * ds + 3 + 2 * i] * s
+        q = y[i]
+        v = y[n + i]
+        dydt[i] = v
+        dydt[n + i] = (-fp[m + M_DAMP] * v - fp[m + M_OMEGA] ** 2 * q
+                       + fp[m + M_GAIN] * (fts + fdrive) + fp[m + M_DRAG] * vz)
+        u += fp[m + M_WEIGHT] * q
+        sum_q += q
+        v_si = vscale * v
+        qm = qs + Q_MODES + 3 * i
+        dydt[qm + QM_MED] = fp[m + M_MEDIUM] * v_si * v_si
+        dydt[qm + QM_DRIVE] = fdrive * v_si
+        dydt[qm + QM_PROP] = fts * v_si
+    dydt[qs + Q_FORCE] = fts
+    dydt[qs + Q_ETS] = fts * rate
+    dydt[qs + Q_VIRIAL] = fts * lam * sum_q
+    dydt[qs + Q_CONTACT] = 1.0 if (ip[IP_NCOMP] > 0 and br[0] >= 1) else 0.0
+    dydt[qs + Q_EBS] = fts * vscale * yb_rate
+    h0 = harmonic_offset(n, ip[IP_NDRIVES])
+    hq = qs + Q_MODES + 3 * n
+    for h in range(ip[IP_NHARM]):
+        w = fp[h0 + h]
+        dydt[hq + 2 * h] = u * math.cos(w * t)
+        dydt[hq + 2 * h + 1] = u * math.sin(w * t)
+
+
+@nb.njit(cache=True)
+def afm_switches(t, ys, sys, g):
+    fp, ip, br, pp = sys
+    gap, rate, _ = gap_and_rate(t, ys, fp, ip)
+    for c in range(ip[IP_NCOMP]):
+        b = IP_COMP + c * COMP_STRIDE
+        ao = ip[b + C_AOFF]
+        g[c] = kernel_switch(ip[b + C_KID], br[c], gap, rate, ys[ao:ao + ip[b + C_NAUX]], pp[ip[b + C_POFF]:])
+
+
+@nb.njit(cache=True)
+def afm_on_event(t, y, sys, c, mon):
+    fp, ip, br, pp = sys
+    gap, rate, _ = gap_and_rate(t, y, fp, ip)
+    b = IP_COMP + c * COMP_STRIDE
+    ao = ip[b + C_AOFF]
+    old = br[c]
+    br[c] = kernel_next_branch(ip[b + C_KID], old, gap, rate, y[ao:ao + ip[b + C_NAUX]], pp[ip[b + C_POFF]:])
+    if c == 0 and old == 0 and br[c] >= 1:
+        mon[MON_IMPACTS] += 1.0
+
+
+@nb.njit(cache=True)
+def afm_monitor(t, ys, sys, mon, reset):
+    fp, ip, br, pp = sys
+    if reset:
+        mon[MON_FMAX] = -1e300
+        mon[MON_FMIN] = 1e300
+        mon[MON_GAPMIN] = 1e300
+        mon[MON_INDENT] = 0.0
+        mon[MON_IMPACTS] = 0.0
+        mon[MON_GAPMAX] = -1e300
+        return OK
+    gap, rate, _ = gap_and_rate(t, ys, fp, ip)
+    f = tip_sample_force(gap, rate, ys, fp, ip, br, pp)
+    if f > mon[MON_FMAX]:
+        mon[MON_FMAX] = f
+    if f < mon[MON_FMIN]:
+        mon[MON_FMIN] = f
+    if gap < mon[MON_GAPMIN]:
+        mon[MON_GAPMIN] = gap
+    if gap > mon[MON_GAPMAX]:
+        mon[MON_GAPMAX] = gap
+    if ip[IP_NCOMP] > 0 and br[0] >= 1:
+        ind = fp[FP_CONTACT_GAP] - gap
+        if ind > mon[MON_INDENT]:
+            mon[MON_INDENT] = ind
+    if fp[FP_CONTACT_GAP] - gap > fp[FP_MAX_INDENT]:
+        return TIP_THROUGH_SAMPLE
+    return OK
+
+
+@nb.njit(cache=True)
+def afm_watch(t, ys, sys):
+    """Gap rate: its zeros are the turning points (minimum gap, peak force)."""
+    fp, ip, br, pp = sys
+    return gap_and_rate(t, ys, fp, ip)[1]
+
+
+# history row layout
+H_TIME, H_GAP, H_RATE, H_FORCE, H_SIGNAL, H_BRANCH, H_Z = 0, 1, 2, 3, 4, 5, 6
+H_MODES = 7  # then q_i [m] per mode
+
+
+def history_width(n_modes: int) -> int:
+    return H_MODES + n_modes
+
+
+@nb.njit(cache=True)
+def afm_sample(t, y, sys, row):
+    fp, ip, br, pp = sys
+    n = ip[IP_NMODES]
+    gap, rate, _ = gap_and_rate(t, y, fp, ip)
+    row[H_TIME] = t
+    row[H_GAP] = gap
+    row[H_RATE] = rate
+    row[H_FORCE] = tip_sample_force(gap, rate, y, fp, ip, br, pp)
+    u = 0.0
+    for i in range(n):
+        u += fp[FP_MODES + i * MODE_STRIDE + M_WEIGHT] * y[i]
+        row[H_MODES + i] = fp[FP_LAMBDA] * y[i]
+    row[H_SIGNAL] = fp[FP_LAMBDA] * u
+    row[H_BRANCH] = br[0] if ip[IP_NCOMP] > 0 else 0
+    row[H_Z] = fp[FP_LAMBDA] * z_position(t, fp)[0]

@@ -1,0 +1,87 @@
+"""The tip-sample model contract.
+
+A tip-sample model is
+  * a frozen pydantic parameter class (``Strict`` subclass, quantity fields in SI),
+    with ``kernel_id()`` (which compiled kernel implements it), ``pack()`` (a float64
+    array of parameters the kernels read) and ``contact_gap()`` (the gap [m] at which
+    contact with the sample surface begins: a0 for DMT, 0 for Hertz);
+  * four module-level numba kernels named ``<model>_force``, ``<model>_switch``,
+    ``<model>_next_branch`` and ``<model>_initial_branch`` (SI units throughout):
+
+    force(branch, gap, rate, aux, p) -> F [N]
+        Tip-sample force, positive = repulsive (pushes the tip away from the sample),
+        for the discrete state ``branch`` (int). Within one branch the force must be a
+        smooth function of (gap, rate) and finite slightly outside the branch's region
+        (clamp, e.g. ``max(0, -gap)**1.5``): the integrator evaluates a branch's force
+        a rounding error beyond its boundary and never switches branch inside a step.
+    switch(branch, gap, rate, aux, p) -> g
+        Switching function of the branch: g >= 0 while the state belongs to the
+        branch; the integrator locates the time where g crosses zero (event location
+        on its dense output), stops the step there and calls ``next_branch``. Models
+        with several exits from a branch return the minimum of their functions.
+        Smooth models return 1.0.
+    next_branch(branch, gap, rate, aux, p) -> int
+        The branch entered at an event (gap and rate are the values at the event).
+    initial_branch(gap, rate, aux, p) -> int
+        The branch of a state away from any boundary (start of a run).
+
+  ``aux`` is the model's slice of auxiliary continuous states (empty for every model
+  of this package so far; viscoelastic internal-variable models will use it).
+
+Convention for outputs: a branch number >= 1 means "in contact with the sample" for
+the contact model (the first component), and the indentation is
+``contact_gap - gap``. Additive forces (capillary, ...) are further components summed
+on top, each with its own branch.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..registry import Registry
+
+__all__ = ["InteractionModel", "MODELS", "ADDITIVE_FORCES", "effective_modulus"]
+
+
+@dataclass(frozen=True)
+class InteractionModel:
+    """A registered tip-sample model: its name, parameter class and documentation."""
+
+    name: str
+    params: type
+    summary: str
+    reference: str
+
+    def parameters(self) -> list[tuple[str, str, object, str]]:
+        """(name, unit, default in SI, description) of every parameter."""
+        out = []
+        for fname, field in self.params.model_fields.items():
+            extra = field.json_schema_extra or {}
+            unit = extra.get("unit", "") if isinstance(extra, dict) else ""
+            out.append((fname, unit, field.default, field.description or ""))
+        return out
+
+
+MODELS: Registry[InteractionModel] = Registry("tip-sample model")
+"""Contact / interaction models, chosen by ``sample.model``."""
+
+ADDITIVE_FORCES: Registry[InteractionModel] = Registry("additive force")
+"""Forces added on top of the contact model, each a table under ``[sample]``
+(e.g. ``capillary``); their ``pack(contact_gap)`` receives the contact model's
+contact gap."""
+
+
+def effective_modulus(e_tip: float, nu_tip: float, e_sample: float, nu_sample: float) -> float:
+    """Effective modulus E* [Pa] of tip and sample.
+
+    References
+    ----------
+    Manual eq. 5: 1/E* = (1 - nu_tip^2)/E_tip + (1 - nu_sample^2)/E_sample.
+    """
+    return 1.0 / ((1.0 - nu_tip**2) / e_tip + (1.0 - nu_sample**2) / e_sample)
+
+
+def pack(*values: float) -> np.ndarray:
+    """A contiguous float64 parameter array for a kernel."""
+    return np.ascontiguousarray(values, dtype=np.float64)

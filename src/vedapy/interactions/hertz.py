@@ -1,0 +1,81 @@
+"""Hertz contact of a spherical (paraboloidal) tip with an elastic half-space.
+
+References
+----------
+Manual IV A 3, eq. 4-5:
+    F(d) = 0                              d > 0
+    F(d) = 4/3 E* sqrt(R) (-d)^(3/2)      d <= 0
+With ``viscoelastic = { model = "kelvin-voigt", viscosity = ... }`` the Kelvin-Voigt
+contact of manual IV B 2 (kernel ``hertz-kv``; rigid tip, E* = E / (1 - nu^2), as VEDA).
+
+Branches: 0 = no contact (d > 0), 1 = contact (d <= 0); Kelvin-Voigt: see
+``viscoelastic.kelvin_voigt``.
+"""
+from __future__ import annotations
+
+import numba as nb
+from pydantic import model_validator
+
+from ..config.fields import quantity
+from .base import MODELS, InteractionModel, pack
+from .common import ElasticContact, SphericalTip
+from .laws import hertz_sphere_coefficient, power_15
+from .viscoelastic import ViscoelasticOption, check_viscoelastic, pack_hertz_kv
+
+__all__ = ["HertzParams", "hertz_force", "hertz_switch", "hertz_next_branch",
+           "hertz_initial_branch"]
+
+K_HERTZ = 0
+
+
+class HertzParams(SphericalTip, ElasticContact):
+    """Parameters of the Hertz model (manual eq. 4)."""
+
+    viscoelastic: ViscoelasticOption = quantity(
+        None, "Kelvin-Voigt viscoelasticity (manual IV B 2): { model = \"kelvin-voigt\", "
+              "viscosity = \"500 Pa s\" }")
+
+    @model_validator(mode="after")
+    def _check_viscoelastic(self):
+        check_viscoelastic(self.viscoelastic, "hertz", "viscosity")
+        return self
+
+    def contact_gap(self) -> float:
+        return 0.0
+
+    def kernel_id(self) -> int:
+        from .kernels import KERNEL_IDS
+        return KERNEL_IDS["hertz-kv" if self.viscoelastic is not None else "hertz"]
+
+    def pack(self):
+        if self.viscoelastic is not None:
+            return pack_hertz_kv(self.e_star_rigid_tip(), self.poisson, self.shear_modulus(),
+                                 self.tip_radius, self.viscoelastic.viscosity)
+        return pack(hertz_sphere_coefficient(self.e_star(), self.tip_radius))
+
+
+MODELS.add("hertz", InteractionModel(
+    "hertz", HertzParams, "Hertz contact of a spherical tip, no attraction",
+    "manual eq. 4-5 (Kelvin-Voigt: IV B 2)"))
+
+
+@nb.njit(cache=True)
+def hertz_force(branch, gap, rate, aux, p):
+    if branch == 0:
+        return 0.0
+    return p[K_HERTZ] * power_15(-gap)
+
+
+@nb.njit(cache=True)
+def hertz_switch(branch, gap, rate, aux, p):
+    return gap if branch == 0 else -gap
+
+
+@nb.njit(cache=True)
+def hertz_next_branch(branch, gap, rate, aux, p):
+    return 1 - branch
+
+
+@nb.njit(cache=True)
+def hertz_initial_branch(gap, rate, aux, p):
+    return 0 if gap > 0.0 else 1

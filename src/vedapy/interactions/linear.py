@@ -1,0 +1,79 @@
+"""Piecewise linear contact: a spring of stiffness k_ts below the sample surface.
+
+References
+----------
+Manual IV A 1, eq. 2:
+    F(d) = 0            d > 0
+    F(d) = -k_ts d      d <= 0
+With ``viscoelastic = { model = "kelvin-voigt", damping = ... }`` the corrected
+Kelvin-Voigt contact of manual IV B 1, eq. 27 (kernel ``linear-kv``).
+
+Branches: 0 = no contact (d > 0), 1 = contact (d <= 0); Kelvin-Voigt: see
+``viscoelastic.kelvin_voigt``.
+"""
+from __future__ import annotations
+
+import numba as nb
+from pydantic import model_validator
+
+from ..config.fields import Quantity, Strict, quantity
+from .base import MODELS, InteractionModel, pack
+from .viscoelastic import ViscoelasticOption, check_viscoelastic, pack_linear_kv
+
+__all__ = ["LinearParams", "linear_force", "linear_switch", "linear_next_branch",
+           "linear_initial_branch"]
+
+K_TS = 0
+
+
+class LinearParams(Strict):
+    """Parameters of the linear contact model (manual eq. 2)."""
+
+    stiffness: Quantity("N/m", gt=0) = quantity("10 N/m", "sample (contact) stiffness k_ts")
+    viscoelastic: ViscoelasticOption = quantity(
+        None, "Kelvin-Voigt dissipation (manual IV B 1): { model = \"kelvin-voigt\", "
+              "damping = \"1e-6 N s/m\" }")
+
+    @model_validator(mode="after")
+    def _check_viscoelastic(self):
+        check_viscoelastic(self.viscoelastic, "linear", "damping")
+        return self
+
+    def contact_gap(self) -> float:
+        return 0.0
+
+    def kernel_id(self) -> int:
+        from .kernels import KERNEL_IDS
+        return KERNEL_IDS["linear-kv" if self.viscoelastic is not None else "linear"]
+
+    def pack(self):
+        if self.viscoelastic is not None:
+            return pack_linear_kv(self.stiffness, self.viscoelastic.damping)
+        return pack(self.stiffness)
+
+
+MODELS.add("linear", InteractionModel(
+    "linear", LinearParams, "linear contact: a spring of stiffness k_ts below d = 0",
+    "manual eq. 2 (Kelvin-Voigt: eq. 27)"))
+
+
+@nb.njit(cache=True)
+def linear_force(branch, gap, rate, aux, p):
+    if branch == 0:
+        return 0.0
+    return -p[K_TS] * gap
+
+
+@nb.njit(cache=True)
+def linear_switch(branch, gap, rate, aux, p):
+    return gap if branch == 0 else -gap
+
+
+@nb.njit(cache=True)
+def linear_next_branch(branch, gap, rate, aux, p):
+    return 1 - branch
+
+
+@nb.njit(cache=True)
+def linear_initial_branch(gap, rate, aux, p):
+    return 0 if gap > 0.0 else 1

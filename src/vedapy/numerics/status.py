@@ -1,0 +1,42 @@
+"""Status codes returned by the compiled kernels, and the exceptions they become."""
+from __future__ import annotations
+
+OK = 0
+MAX_STEPS = 1
+NON_FINITE = 2
+STEP_TOO_SMALL = 3
+CHATTER = 4
+# codes >= 10 come from the physical system (see engine.system)
+TIP_THROUGH_SAMPLE = 10
+CANCELLED = 20
+
+MESSAGES = {
+    MAX_STEPS: ("the integrator exceeded its step budget; the problem may be much stiffer "
+                "than expected (very stiff sample, tiny Q) - increase simulation.max_steps "
+                "or check the parameters"),
+    NON_FINITE: ("the state became non-finite (NaN or infinity); check the force model "
+                 "parameters (e.g. a zero intermolecular distance) and the drive"),
+    STEP_TOO_SMALL: ("the step size fell below 1e-14 of a drive period; the force is probably "
+                     "discontinuous in a way the model does not declare, or far too stiff"),
+    CHATTER: ("more than 50 consecutive zero-length events: the tip is chattering on a "
+              "switching boundary; check the force model's switching functions"),
+    TIP_THROUGH_SAMPLE: ("the tip passed through the sample (indentation larger than the tip "
+                         "radius or the sample repulsion too weak for the approach); use a "
+                         "stiffer sample, a smaller amplitude or stop the approach earlier"),
+    CANCELLED: "cancelled by the user",
+}
+
+
+class SimulationError(RuntimeError):
+    """A simulation that cannot proceed; the message says why and what to change."""
+
+    def __init__(self, code: int, detail: str = ""):
+        self.code = code
+        msg = MESSAGES.get(code, f"integration failed with status {code}")
+        super().__init__(f"{msg}{' (' + detail + ')' if detail else ''}")
+
+
+def check(code: int, detail: str = "") -> None:
+    """Raise SimulationError for a non-OK status."""
+    if code != OK:
+        raise SimulationError(int(code), detail)
