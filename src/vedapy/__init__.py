@@ -1,2 +1,13 @@
-"""vedapy: Virtual Environment for Dynamic AFM."""
+"""vedapy: Virtual Environment for Dynamic AFM, in Python.
+
+>>> import vedapy
+>>> ds = vedapy.run(vedapy.examples.load("am-approach-basic/1"))   # doctest: +SKIP
+"""
 __version__ = "0.1.0"
+
+from . import cantilever, examples  # noqa: E402,F401
+from .api import parse, run  # noqa: E402,F401
+from .config.errors import ConfigError  # noqa: E402,F401
+from .numerics.status import SimulationError  # noqa: E402,F401
+
+__all__ = ["run", "parse", "examples", "cantilever", "ConfigError", "SimulationError", "__version__"]

@@ -380,7 +380,7 @@ def test_z_drag_force():
 @pytest.mark.parametrize(
     "kwargs, pattern",
     [
-        (dict(source="piezo"), r"source.*'piezo'.*acoustic"),
+        (dict(source="piezo"), r"source.*acoustic.*'piezo'"),
         (dict(observed="laser"), r"observed.*'laser'"),
         (dict(drive_frequencies=[1e5, 2e5, 3e5], free_amplitudes=[1e-9] * 3),
          "drive_frequencies"),

@@ -5,7 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..numerics.integrate import ST_EVENTS, ST_REJECTED, ST_RHS, ST_STEPS, integrate_periods
+from ..numerics.integrate import ST_EVENTS, ST_REJECTED, ST_RHS, ST_STEPS
+from .loop import afm_integrate_periods
 from ..numerics.status import check
 from . import system as S
 from .build import EngineSetup
@@ -53,8 +54,7 @@ class Integrator:
         hist_index[:nh] = np.arange(nh)
         width = S.history_width(s.n_modes)
         hist = np.zeros((max(nh, 1), samples_per_period, width))
-        status, t, h = integrate_periods(
-            S.afm_rhs, S.afm_switches, S.afm_on_event, S.afm_monitor, S.afm_watch, S.afm_sample,
+        status, t, h = afm_integrate_periods(
             self.y, self.t, self.period, n_periods, self.sys,
             s.n_switch_states, s.n_switch_states, s.n_components, s.quad_start,
             self.rtol, self.atol, self.h, self.max_steps, self.ev_tol,

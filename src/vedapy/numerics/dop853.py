@@ -5,7 +5,10 @@ Physics-free numba kernels. The tableau is Hairer's DOP853 (Hairer, Norsett & Wa
 scipy's coefficient table so that it is written down only once.
 
 The right-hand side is any jitted ``rhs(t, y, sys, dydt)`` where ``sys`` is an opaque
-tuple of arrays passed through unchanged.
+tuple of arrays passed through unchanged. Functions that take a function argument are
+``inline="always"`` and not cached themselves: numba cannot cache a specialisation on a
+function argument across processes, so they are meant to be inlined into a cached
+caller that names the system's functions as globals (engine.loop).
 """
 from __future__ import annotations
 
@@ -28,7 +31,7 @@ __all__ = ["rk_step", "error_norm", "dense_coefficients", "dense_eval", "dense_e
            "N_STAGES", "N_STAGES_EXTENDED", "ORDER"]
 
 
-@nb.njit(cache=True)
+@nb.njit(inline="always")
 def rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp):
     """One DOP853 step of size h from (t, y) with f0 = rhs(t, y).
 
@@ -79,7 +82,7 @@ def error_norm(K, h, y, y_new, n_ctrl, rtol, atol):
     return abs(h) * err5 / np.sqrt(denom * n_ctrl)
 
 
-@nb.njit(cache=True)
+@nb.njit(inline="always")
 def dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp):
     """Coefficients F[0:7] of the 7th-order continuous extension of the last step.
 

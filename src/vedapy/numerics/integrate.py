@@ -49,20 +49,20 @@ MAX_ZERO_LENGTH_EVENTS = 50
 ST_RHS, ST_STEPS, ST_REJECTED, ST_EVENTS = 0, 1, 2, 3
 
 
-@nb.njit(cache=True)
+@nb.njit(inline="always")
 def _g_at(switches, F, y, theta, t, h, sys, c, n_sw, ys, g):
     dense_eval_prefix(F, y, theta, n_sw, ys)
     switches(t + theta * h, ys, sys, g)
     return g[c]
 
 
-@nb.njit(cache=True)
+@nb.njit(inline="always")
 def _w_at(watch, F, y, theta, t, h, sys, n_sw, ys):
     dense_eval_prefix(F, y, theta, n_sw, ys)
     return watch(t + theta * h, ys, sys)
 
 
-@nb.njit(cache=True)
+@nb.njit(inline="always")
 def _illinois_g(switches, F, y, t, h, sys, c, n_sw, ys, g, a, b, gb):
     """Zero of g[c] in (a, b] with g(a) >= 0 > g(b): returns the last theta with g >= 0
     side ... i.e. the located crossing (right-biased so the event lies on the exit side)."""
@@ -93,7 +93,7 @@ def _illinois_g(switches, F, y, t, h, sys, c, n_sw, ys, g, a, b, gb):
     return b
 
 
-@nb.njit(cache=True)
+@nb.njit(inline="always")
 def _illinois_w(watch, F, y, t, h, sys, n_sw, ys, a, wa, b, wb):
     """Zero of the watch function in (a, b) where wa and wb have opposite signs."""
     side = 0
@@ -121,7 +121,7 @@ def _illinois_w(watch, F, y, t, h, sys, n_sw, ys, a, wa, b, wb):
     return 0.5 * (a + b)
 
 
-@nb.njit(cache=True)
+@nb.njit(inline="always")
 def _golden_min(switches, F, y, t, h, sys, c, n_sw, ys, g, a, b):
     """Minimum of g[c] on [a, b] (golden section); returns (theta, g_min)."""
     r = 0.6180339887498949
@@ -147,7 +147,7 @@ def _golden_min(switches, F, y, t, h, sys, c, n_sw, ys, g, a, b):
     return x2, f2
 
 
-@nb.njit(cache=True)
+@nb.njit(inline="always")
 def _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gsamp):
     """Earliest theta in (0, 1] where g[c] leaves its branch, or 2.0 if it does not.
 
@@ -195,7 +195,7 @@ def _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gsamp):
     return 2.0
 
 
-@nb.njit(cache=True)
+@nb.njit(inline="always")
 def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g):
     """Earliest fraction of a trial step at which a switch leaves its branch, predicted
     by cubic Hermite interpolation of the first n_sw components (1.0 if none)."""
@@ -222,7 +222,7 @@ def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g):
     return best
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _hermite(y0, f0, y1, f1, h, th, m, out):
     h00 = (1.0 + 2.0 * th) * (1.0 - th) ** 2
     h10 = th * (1.0 - th) ** 2
@@ -232,7 +232,7 @@ def _hermite(y0, f0, y1, f1, h, th, m, out):
         out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
 
 
-@nb.njit(cache=True)
+@nb.njit(inline="always")
 def integrate_periods(rhs, switches, on_event, monitor, watch, sample,
                       y, t0, period, n_periods, sys,
                       n_ctrl, n_sw, n_comp, quad_start, rtol, atol, h0, max_steps, ev_tol,

@@ -16,7 +16,7 @@ force -H R / (6 max(d, a0)^2) (manual IV B 2, last equation; E* = E / (1 - nu^2)
 Branches (both models)
 ----------------------
  0  no contact, d > a0
- 1  loading: in contact, d' < 0 (indentation increasing)
+ 1  loading: in contact, d <= a0 and d' < 0 (indentation increasing)
  2  unloading: in contact, d' > 0, delta - tau d' >= 0
 -1  detached below the undeformed surface: d < a0, d' > 0 and delta - tau d' < 0 (the
     tip withdraws faster than the sample relaxes; no contact force). VEDA's model has no
@@ -93,7 +93,7 @@ def kv_switch(branch, x, rate, tau, ts):
     if branch == NO_CONTACT:
         return x
     if branch == LOADING:
-        return -ts * rate
+        return min(-ts * rate, -x)
     if branch == UNLOADING:
         return min(ts * rate, -x - tau * rate)
     return min(-x, x + tau * rate)
@@ -107,7 +107,7 @@ def kv_next_branch(branch, x, rate, tau, ts):
             return LOADING
         return UNLOADING if -x - tau * rate >= 0.0 else DETACHED
     if branch == LOADING:
-        return UNLOADING
+        return UNLOADING if abs(ts * rate) < abs(x) else NO_CONTACT
     if branch == UNLOADING:
         if abs(ts * rate) < abs(-x - tau * rate):
             return LOADING

@@ -1,0 +1,180 @@
+"""The ``vedapy`` command line."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+__all__ = ["main"]
+
+
+class _Bar:
+    """tqdm progress bar adapter for tools.Progress."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self.bar = None
+
+    def start(self, total, description=""):
+        if self.enabled:
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, desc=description, unit="cycle", unit_scale=True,
+                            file=sys.stderr, leave=False)
+
+    def update(self, n=1):
+        if self.bar is not None:
+            self.bar.update(n)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+def _cmd_run(args) -> int:
+    import vedapy
+    from .config.load import load_raw
+    from .results.io import write_csv, write_netcdf
+    from . import examples
+
+    if (args.config is None) == (args.example is None):
+        print("vedapy run: give a CONFIG file (TOML or a result .nc) or --example NAME", file=sys.stderr)
+        return 2
+    source = examples.load(args.example) if args.example else load_raw(args.config)
+    bar = _Bar(not args.quiet and sys.stderr.isatty())
+    try:
+        ds = vedapy.run(source, overrides=args.set or (), progress=bar)
+    finally:
+        bar.close()
+    if args.example:
+        ds.attrs["example"] = args.example
+    out = args.output
+    if out is None and args.plot is None and args.csv is None:
+        out = Path((args.example or Path(args.config).stem).replace("/", "-") + ".nc")
+    if out is not None:
+        write_netcdf(ds, out, ds.attrs["config"])
+        print(f"wrote {out}")
+    if args.csv:
+        for p in write_csv(ds, args.csv):
+            print(f"wrote {p}")
+    if args.plot:
+        _save_figure(_tool_figure(ds), args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
+def _tool_figure(ds):
+    from .tools import TOOLS
+    fig = TOOLS.get(ds.attrs["tool"]).figure(ds)
+    return fig
+
+
+def _save_figure(fig, path):
+    import os
+    import tempfile
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".png", dir=path.parent or ".")
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _cmd_examples(args) -> int:
+    from . import examples
+    if args.action == "list":
+        for name in examples.names():
+            print(f"{name:28s} {examples.summary(name)}")
+        return 0
+    if not args.name:
+        print("vedapy examples show NAME", file=sys.stderr)
+        return 2
+    sys.stdout.write(examples.text(args.name))
+    return 0
+
+
+def _cmd_plot(args) -> int:
+    from .results.figures import overlay_figure
+    from .results.io import read_result
+    datasets = [read_result(f) for f in args.files]
+    variables = args.var or ["amplitude", "phase"]
+    for v in variables:
+        if not any(v in ds for ds in datasets):
+            print(f"vedapy plot: no file has a variable {v!r}", file=sys.stderr)
+            return 2
+    fig = overlay_figure(datasets, [Path(f).stem for f in args.files], variables)
+    out = args.output or Path(args.files[0]).with_suffix(".png")
+    _save_figure(fig, out)
+    print(f"wrote {out}")
+    return 0
+
+
+def _cmd_models(args) -> int:
+    from .interactions import ADDITIVE_FORCES, MODELS
+    for title, reg in (("Tip-sample models (sample.model)", MODELS),
+                       ("Additive forces (tables under [sample])", ADDITIVE_FORCES)):
+        print(title)
+        for name in reg.names():
+            m = reg.get(name)
+            print(f"  {name:22s} {m.summary} ({m.reference})")
+            if args.verbose or args.name == name:
+                for pname, unit, default, desc in m.parameters():
+                    print(f"      {pname:26s} [{unit or '-'}] default {default!r}: {desc}")
+        print()
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+    p = argparse.ArgumentParser(prog="vedapy", description="Virtual Environment for Dynamic AFM")
+    p.add_argument("--version", action="version", version=f"vedapy {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    r = sub.add_parser("run", help="run a simulation")
+    r.add_argument("config", nargs="?", help="TOML config, or a result .nc to rerun")
+    r.add_argument("--example", help="run a worked example of the manual (see `vedapy examples list`)")
+    r.add_argument("-o", "--output", type=Path, help="result file (.nc)")
+    r.add_argument("--plot", type=Path, help="write the tool's default figure (.png)")
+    r.add_argument("--csv", type=Path, help="also export CSV")
+    r.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help='override a config value, e.g. --set sample.youngs_modulus="5 GPa"')
+    r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    r.set_defaults(func=_cmd_run)
+
+    e = sub.add_parser("examples", help="list or show the worked examples")
+    e.add_argument("action", choices=["list", "show"])
+    e.add_argument("name", nargs="?")
+    e.set_defaults(func=_cmd_examples)
+
+    pl = sub.add_parser("plot", help="overlay results of several runs")
+    pl.add_argument("files", nargs="+")
+    pl.add_argument("--var", nargs="+", help="variables to plot (default amplitude phase)")
+    pl.add_argument("-o", "--output", type=Path)
+    pl.set_defaults(func=_cmd_plot)
+
+    m = sub.add_parser("models", help="list the tip-sample models and their parameters")
+    m.add_argument("name", nargs="?", help="show this model's parameters")
+    m.add_argument("-v", "--verbose", action="store_true", help="show every model's parameters")
+    m.set_defaults(func=_cmd_models)
+    return p
+
+
+def main(argv=None) -> int:
+    from .config.errors import ConfigError
+    from .numerics.status import SimulationError
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except KeyboardInterrupt:
+        print("\nvedapy: interrupted; no result file was written", file=sys.stderr)
+        return 130
+    except (ConfigError, SimulationError, ValueError) as exc:
+        print(f"vedapy: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,23 @@
+"""The integrate loop specialised on the AFM system and cached on disk.
+
+numerics.integrate_periods is generic over the system's functions; here it is bound to
+the functions of engine.system as globals, which lets numba inline it and cache the
+compiled result across processes (a function *argument* would defeat the cache).
+"""
+from __future__ import annotations
+
+import numba as nb
+
+from ..numerics.integrate import integrate_periods
+from . import system as S
+
+
+@nb.njit(cache=True)
+def afm_integrate_periods(y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp, quad_start,
+                          rtol, atol, h0, max_steps, ev_tol, quad_out, mon, mon_out,
+                          hist_index, hist_n, hist_out, stats):
+    """numerics.integrate.integrate_periods for the cantilever-sample system."""
+    return integrate_periods(S.afm_rhs, S.afm_switches, S.afm_on_event, S.afm_monitor,
+                             S.afm_watch, S.afm_sample, y, t0, period, n_periods, sys,
+                             n_ctrl, n_sw, n_comp, quad_start, rtol, atol, h0, max_steps,
+                             ev_tol, quad_out, mon, mon_out, hist_index, hist_n, hist_out, stats)

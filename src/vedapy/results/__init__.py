@@ -1,0 +1,1 @@
+"""Results: xarray Datasets with standard names and SI units, NetCDF/CSV I/O, figures."""

@@ -1,0 +1,112 @@
+"""Building result Datasets: standard variable names (DESIGN.md), SI units, long names."""
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from ..engine import system as S
+
+__all__ = ["VARIABLES", "point_variables", "history_dataset", "variable"]
+
+# name -> (units, long name)
+VARIABLES = {
+    "z": ("m", "Z distance"),
+    "amplitude": ("m", "first harmonic amplitude (Fourier integral)"),
+    "phase": ("deg", "first harmonic phase (Fourier integral)"),
+    "amplitude_ratio": ("1", "amplitude / free amplitude A/A0"),
+    "amplitude_2": ("m", "amplitude at the second drive frequency"),
+    "phase_2": ("deg", "phase at the second drive frequency"),
+    "harmonic_amplitude": ("m", "higher harmonic amplitude"),
+    "harmonic_phase": ("deg", "higher harmonic phase"),
+    "mean_force": ("N", "mean tip-sample force"),
+    "peak_force_repulsive": ("N", "peak repulsive force (maximum of the force)"),
+    "peak_force_attractive": ("N", "peak attractive force (minimum of the force)"),
+    "indentation": ("m", "maximum indentation"),
+    "contact_time": ("s", "contact time per drive cycle"),
+    "dissipated_energy": ("J", "tip-sample dissipated energy per drive cycle"),
+    "dissipated_power": ("W", "tip-sample dissipated power"),
+    "virial": ("J", "tip-sample virial -(1/T) int F q dt"),
+    "impacts": ("1", "tip-sample impacts per drive cycle"),
+    "min_gap": ("m", "minimum tip-sample gap"),
+    "energy_medium": ("J", "energy dissipated to the medium per drive cycle, per mode"),
+    "energy_drive": ("J", "energy input by the drive per drive cycle, per mode"),
+    "energy_propagated": ("J", "work of the tip-sample force on each mode per drive cycle"),
+    "energy_base": ("J", "base-sample work per drive cycle (acoustic drive)"),
+    "energy_anczykowski": ("J", "Anczykowski's dissipation formula per drive cycle (eq. 123)"),
+    "time": ("s", "time since the start of the history"),
+    "deflection": ("m", "observed deflection signal (photodiode or true deflection)"),
+    "force": ("N", "tip-sample force"),
+    "gap": ("m", "tip-sample gap to the undeformed surface"),
+    "gap_rate": ("m/s", "tip-sample gap rate"),
+    "mode_displacement": ("m", "modal response q_i"),
+    "frequency": ("Hz", "drive frequency"),
+    "harmonic": ("1", "harmonic number"),
+    "mode": ("1", "eigenmode number"),
+}
+
+
+def variable(name: str, dims, data, **attrs) -> xr.Variable:
+    """An xarray Variable with the standard units and long name of `name`."""
+    units, long_name = VARIABLES[name]
+    return xr.Variable(dims, np.asarray(data, dtype=float), {"units": units, "long_name": long_name, **attrs})
+
+
+def point_variables(rows: list, setup, *, fourier, n_drives, free_amplitudes, drive_frequency,
+                    harmonics, coord: str) -> xr.Dataset:
+    """Dataset of per-point observables (rows from observables.window_observables)."""
+    dim = coord
+    c = np.array([r[coord] for r in rows])
+    data = {}
+    amp = np.array([r["harmonics"][0][0] for r in rows])
+    data["amplitude"] = variable("amplitude", dim, amp)
+    data["phase"] = variable("phase", dim, [r["harmonics"][0][1] for r in rows])
+    data["amplitude_ratio"] = variable("amplitude_ratio", dim, amp / free_amplitudes[0])
+    if n_drives > 1:
+        data["amplitude_2"] = variable("amplitude_2", dim, [r["harmonics"][1][0] for r in rows])
+        data["phase_2"] = variable("phase_2", dim, [r["harmonics"][1][1] for r in rows])
+    if harmonics:
+        idx = [n_drives + i for i in range(len(harmonics))]
+        data["harmonic_amplitude"] = variable("harmonic_amplitude", (dim, "harmonic"),
+                                              [[r["harmonics"][i][0] for i in idx] for r in rows])
+        data["harmonic_phase"] = variable("harmonic_phase", (dim, "harmonic"),
+                                          [[r["harmonics"][i][1] for i in idx] for r in rows])
+    for name in ("mean_force", "peak_force_repulsive", "peak_force_attractive", "indentation",
+                 "contact_time", "dissipated_energy", "virial", "impacts", "min_gap",
+                 "energy_base", "energy_anczykowski"):
+        key = "anczykowski" if name == "energy_anczykowski" else name
+        if key in rows[0]:
+            data[name] = variable(name, dim, [r[key] for r in rows])
+    data["dissipated_power"] = variable("dissipated_power", dim,
+                                        np.array([r["dissipated_energy"] for r in rows]) * drive_frequency)
+    for name in ("energy_medium", "energy_drive", "energy_propagated"):
+        data[name] = variable(name, (dim, "mode"), [r[name] for r in rows])
+    coords = {dim: variable(coord, dim, c),
+              "mode": variable("mode", "mode", np.arange(1, setup.n_modes + 1))}
+    if harmonics:
+        coords["harmonic"] = variable("harmonic", "harmonic", harmonics)
+    return xr.Dataset(data, coords=coords)
+
+
+def history_dataset(histories: list, setup, drive_frequency: float, samples_per_period: int) -> xr.Dataset:
+    """Time histories: list of (amplitude ratio, Z [m], array (cycles, samples, width))."""
+    n_max = max(h[2].shape[0] * h[2].shape[1] for h in histories)
+    nh = len(histories)
+    fields = {"deflection": S.H_SIGNAL, "force": S.H_FORCE, "gap": S.H_GAP, "gap_rate": S.H_RATE}
+    arrays = {k: np.full((nh, n_max), np.nan) for k in fields}
+    modes = np.full((nh, setup.n_modes, n_max), np.nan)
+    for j, (_, _, arr) in enumerate(histories):
+        flat = arr.reshape(-1, arr.shape[-1])
+        for k, col in fields.items():
+            arrays[k][j, :flat.shape[0]] = flat[:, col]
+        modes[j, :, :flat.shape[0]] = flat[:, S.H_MODES:S.H_MODES + setup.n_modes].T
+    time = np.arange(n_max) / (samples_per_period * drive_frequency)
+    data = {k: variable(k, ("history", "time"), v) for k, v in arrays.items()}
+    data["mode_displacement"] = variable("mode_displacement", ("history", "mode", "time"), modes)
+    coords = {
+        "time": variable("time", "time", time),
+        "history_amplitude_ratio": xr.Variable("history", [h[0] for h in histories],
+                                               {"units": "1", "long_name": "requested A/A0 of the history"}),
+        "history_z": xr.Variable("history", [h[1] for h in histories],
+                                 {"units": "m", "long_name": "Z at the start of the history"}),
+    }
+    return xr.Dataset(data, coords=coords)

@@ -1,0 +1,80 @@
+"""Result files: NetCDF4 (h5netcdf) written atomically, with the config inside; CSV export."""
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import xarray as xr
+
+from .. import __version__
+
+__all__ = ["write_netcdf", "read_result", "read_config_from_result", "write_csv"]
+
+
+def _atomic_target(path: Path):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    os.close(fd)
+    return Path(tmp)
+
+
+def write_netcdf(ds: xr.Dataset, path, config_toml: str, status: str = "complete") -> Path:
+    """Write `ds` to `path` via a temporary file and a rename, so that an interrupted
+    write never leaves a half file under the final name (an existing file is kept
+    until the new one is complete)."""
+    path = Path(path)
+    ds = ds.copy()
+    ds.attrs.update({"config": config_toml, "vedapy_version": __version__, "status": status})
+    tmp = _atomic_target(path)
+    try:
+        ds.to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=False)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def read_result(path) -> xr.Dataset:
+    """Open a vedapy result file (loaded into memory)."""
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        return ds.load()
+
+
+def read_config_from_result(path) -> dict:
+    """The raw config stored in a result file (so ``vedapy run out.nc`` reruns it)."""
+    import tomllib
+    ds = read_result(path)
+    if "config" not in ds.attrs:
+        from ..config.errors import ConfigError
+        raise ConfigError(f"{path}: not a vedapy result (no 'config' attribute)")
+    return tomllib.loads(ds.attrs["config"])
+
+
+def write_csv(ds: xr.Dataset, path) -> list[Path]:
+    """CSV files for spreadsheet users: one per dimension group (points, histories).
+
+    Column headers carry the units, e.g. ``amplitude [m]``.
+    """
+    path = Path(path)
+    written = []
+    groups: dict[tuple, list[str]] = {}
+    for name, var in ds.data_vars.items():
+        groups.setdefault(var.dims, []).append(name)
+    for dims, names in groups.items():
+        sub = ds[names]
+        df = sub.to_dataframe()
+        df.columns = [f"{c} [{ds[c].attrs.get('units', '')}]" for c in df.columns]
+        df.index.names = [f"{n} [{ds[n].attrs.get('units', '')}]" if n in ds.coords else n
+                          for n in df.index.names]
+        target = path if len(groups) == 1 else path.with_name(f"{path.stem}_{'_'.join(dims)}{path.suffix}")
+        tmp = _atomic_target(target)
+        try:
+            df.to_csv(tmp)
+            os.replace(tmp, target)
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+        written.append(target)
+    return written

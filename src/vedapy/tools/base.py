@@ -1,0 +1,89 @@
+"""What a tool is: a config schema (sections), a protocol over the engine, a figure."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from pydantic import ValidationError
+
+from ..config.errors import ConfigError, from_validation_error
+from ..config.sample import SampleSpec, build_sample
+from ..registry import Registry, did_you_mean
+
+__all__ = ["Tool", "ParsedConfig", "TOOLS", "Progress"]
+
+
+class Progress:
+    """Progress reporting and cancellation hook for long runs (no-op by default)."""
+
+    def start(self, total: int, description: str = "") -> None:  # pragma: no cover - trivial
+        pass
+
+    def update(self, n: int = 1) -> None:  # pragma: no cover - trivial
+        pass
+
+    def close(self) -> None:  # pragma: no cover - trivial
+        pass
+
+
+@dataclass(frozen=True)
+class ParsedConfig:
+    """A validated tool configuration: its sections, the sample and the raw input."""
+
+    tool: str
+    sections: dict
+    sample: SampleSpec | None
+    raw: dict
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            return self.sections[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+
+@dataclass(frozen=True)
+class Tool:
+    """A registered VEDA tool."""
+
+    name: str
+    summary: str
+    sections: dict                      # section name -> pydantic class
+    run: Callable                       # run(ParsedConfig, Progress) -> xarray.Dataset
+    figure: Callable                    # figure(Dataset) -> matplotlib Figure
+    needs_sample: bool = True
+    reference: str = ""
+    checks: tuple = field(default_factory=tuple)   # callables(ParsedConfig) raising ConfigError
+
+    def parse(self, raw: dict) -> ParsedConfig:
+        raw = dict(raw)
+        tool = raw.pop("tool", self.name)
+        if tool != self.name:
+            raise ConfigError(f"tool = {tool!r} does not match {self.name!r}")
+        allowed = set(self.sections) | ({"sample"} if self.needs_sample else set())
+        unknown = [k for k in raw if k not in allowed]
+        if unknown:
+            raise ConfigError("invalid configuration:\n  " + "\n  ".join(
+                f"{k}: unknown section for tool {self.name!r}{did_you_mean(k, allowed)}; "
+                f"sections: {', '.join(sorted(allowed))}" for k in unknown))
+        sections = {}
+        for name, cls in self.sections.items():
+            table = raw.get(name, {})
+            if not isinstance(table, dict):
+                raise ConfigError(f"{name}: expected a table, got {table!r}")
+            try:
+                sections[name] = cls(**table)
+            except ValidationError as exc:
+                raise from_validation_error(exc, name, cls) from None
+        sample = None
+        if self.needs_sample:
+            if "sample" not in raw:
+                raise ConfigError(f"[sample] is missing: tool {self.name!r} needs a tip-sample model")
+            sample = build_sample(raw["sample"])
+        parsed = ParsedConfig(self.name, sections, sample, {"tool": self.name, **raw})
+        for check in self.checks:
+            check(parsed)
+        return parsed
+
+
+TOOLS: Registry[Tool] = Registry("tool")

@@ -1,0 +1,42 @@
+"""Pieces shared by the dynamic tools: cantilever and drive setup from config sections."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..cantilever import ModalForcing, ModalProperties, modal_forcing, modal_properties
+from ..config.errors import ConfigError
+
+__all__ = ["cantilever_and_drive", "transient_cycles", "whole_cycles"]
+
+
+def cantilever_and_drive(cant, exc) -> tuple[ModalProperties, ModalForcing]:
+    """Modal properties and calibrated modal forcing from the config sections."""
+    try:
+        modes = modal_properties(cant.modes, list(cant.k), list(cant.f), list(cant.Q),
+                                 cant.tip_mass_ratio, None if cant.chi is None else list(cant.chi))
+        forcing = modal_forcing(exc.source, modes, list(exc.frequency), list(exc.free_amplitude),
+                                cant.observed)
+    except ValueError as exc_:
+        raise ConfigError(f"cantilever/excitation: {exc_}") from None
+    return modes, forcing
+
+
+def whole_cycles(x: float) -> int:
+    """ceil(x) that ignores floating-point noise (61250.0000000001 -> 61250)."""
+    r = round(x)
+    return int(r) if abs(x - r) < 1e-9 * max(1.0, abs(x)) else int(math.ceil(x))
+
+
+def transient_cycles(setting, modes: ModalProperties, drive_frequency: float) -> int:
+    """Drive cycles simulated before recording.
+
+    'auto' follows VEDA: 3 Q_i natural periods of the slowest-decaying mode, i.e.
+    3 Q_i f_d / f_i drive cycles. Starting from the linear steady state (as vedapy
+    does), this only settles the weak long-range forces at the start.
+    """
+    if setting != "auto":
+        return int(setting)
+    cyc = 3.0 * np.asarray(modes.quality_factor) * drive_frequency / np.asarray(modes.natural_frequency)
+    return whole_cycles(float(cyc.max()))

@@ -1,0 +1,159 @@
+"""The generic integrator: convergence order, event timing, grazing, quadratures.
+
+Test system: a unit harmonic oscillator x'' = -x (+ a wall spring k_w (-c - x) when the
+branch is 1) with the switching function x + c, so that crossing times are known in
+closed form: x = cos t crosses -c at t = arccos(-c).
+"""
+import math
+
+import numba as nb
+import numpy as np
+import pytest
+
+from vedapy.numerics.integrate import integrate_periods
+from vedapy.numerics.status import CHATTER, OK
+
+
+@nb.njit
+def osc_rhs(t, y, sys, d):
+    fp, br, log = sys
+    d[0] = y[1]
+    f = -y[0]
+    if br[0] == 1:
+        f += fp[0] * (-fp[1] - y[0])
+    d[1] = f
+    d[2] = y[0] * math.cos(t)      # quadrature: int x cos t dt
+    d[3] = 1.0 if br[0] == 1 else 0.0  # time spent in branch 1
+
+
+@nb.njit
+def osc_switches(t, ys, sys, g):
+    fp, br, log = sys
+    g[0] = ys[0] + fp[1] if br[0] == 0 else -fp[1] - ys[0]
+
+
+@nb.njit
+def osc_on_event(t, y, sys, c, mon):
+    fp, br, log = sys
+    br[0] = 1 - br[0]
+    k = int(log[0])
+    if k + 1 < log.shape[0]:
+        log[k + 1] = t
+        log[0] = k + 1
+    mon[1] += 1
+
+
+@nb.njit
+def osc_monitor(t, ys, sys, mon, reset):
+    if reset:
+        mon[0] = 1e300
+        mon[1] = 0.0
+        return 0
+    if ys[0] < mon[0]:
+        mon[0] = ys[0]
+    return 0
+
+
+@nb.njit
+def osc_watch(t, ys, sys):
+    return ys[1]
+
+
+@nb.njit
+def osc_sample(t, y, sys, row):
+    row[0] = t
+    row[1] = y[0]
+
+
+def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0)):
+    y = np.array([y0[0], y0[1], 0.0, 0.0])
+    fp = np.array([k_wall, c])
+    br = np.zeros(1, dtype=np.int64)
+    log = np.zeros(64)
+    quad = np.zeros((n_periods, 2))
+    mon = np.zeros(2)
+    mon_out = np.zeros((n_periods, 2))
+    hist_index = np.zeros(n_periods, dtype=np.int64)
+    hist_index[1:] = -1
+    hist = np.zeros((1, 8, 2))
+    stats = np.zeros(4, dtype=np.int64)
+    status, t, h = integrate_periods(osc_rhs, osc_switches, osc_on_event, osc_monitor, osc_watch,
+                                     osc_sample, y, 0.0, 2 * math.pi, n_periods, (fp, br, log),
+                                     2, 2, 1, 2, rtol, rtol * 1e-3, 0.1, 10**7, 0.0,
+                                     quad, mon, mon_out, hist_index, 8, hist, stats)
+    return status, y, quad, mon_out, log[1:int(log[0]) + 1], hist, stats
+
+
+def test_free_oscillator_is_exact_to_tolerance():
+    status, y, quad, mon, events, hist, stats = run_osc(2.0, 0.0, 5, 1e-10)
+    assert status == OK
+    # x = cos t: after 5 periods back at (1, 0)
+    assert abs(y[0] - 1.0) < 1e-8 and abs(y[1]) < 1e-8
+    # per-period quadrature int_0^2pi cos^2 t dt = pi, exact to the tolerance
+    assert np.allclose(quad[:, 0], math.pi, rtol=1e-9)
+    # the minimum (x = -1 at t = pi) found exactly from the watch zero (turning point)
+    assert np.allclose(mon[:, 0], -1.0, atol=1e-12)
+    # time history samples at t = j 2pi/8 are dense-output values of cos t
+    assert np.allclose(hist[0, :, 1], np.cos(hist[0, :, 0]), atol=1e-8)
+
+
+def test_event_times_match_closed_form():
+    """A zero-stiffness wall at x = -c: events at arccos(-c) and 2 pi - arccos(-c)."""
+    c = 0.5
+    status, y, quad, mon, events, hist, stats = run_osc(c, 0.0, 3, 1e-10)
+    assert status == OK
+    t1 = math.acos(-c)
+    expected = np.array([t1 + 2 * math.pi * k + s for k in range(3) for s in (0.0, 2 * math.pi - 2 * t1)])
+    assert events.size == 6
+    assert np.allclose(events, expected, atol=1e-10)
+    # time in branch 1 per period = 2 (pi - arccos(-c)), an exact quadrature of the indicator
+    assert np.allclose(quad[:, 1], 2 * (math.pi - t1), atol=1e-9)
+    assert np.all(mon[:, 1] == 2)
+
+
+def test_grazing_touch_is_detected():
+    """Amplitude 1, wall at -(1 - 1e-7): the tip dips 1e-7 below the switching level for
+    ~9e-4 rad, far less than a step; the interpolated minimum must still report it."""
+    status, y, quad, mon, events, hist, stats = run_osc(1.0 - 1e-7, 0.0, 2, 1e-9)
+    assert status == OK
+    assert events.size == 4          # enter + leave in each period
+    t1 = math.acos(-(1.0 - 1e-7))
+    assert abs(events[0] - t1) < 1e-6 and abs(events[1] - (2 * math.pi - t1)) < 1e-6
+
+
+def test_stiff_wall_converges_with_tolerance():
+    """A stiff elastic wall: the state after 5 periods converges as rtol shrinks."""
+    finals = []
+    for rtol in (1e-6, 1e-8, 1e-10, 1e-12):
+        status, y, *_ = run_osc(0.5, 200.0, 5, rtol)
+        assert status == OK
+        finals.append(y[:2].copy())
+    errs = [np.abs(f - finals[-1]).max() for f in finals[:-1]]
+    assert errs[0] > errs[1] > errs[2]
+    assert errs[2] < 1e-8
+
+
+def test_order_of_accuracy_without_events():
+    """Fixed-period error of the adaptive method scales with rtol (tolerance proportionality)."""
+    errs = []
+    for rtol in (1e-6, 1e-8, 1e-10):
+        status, y, *_ = run_osc(2.0, 0.0, 20, rtol)
+        errs.append(abs(y[0] - 1.0) + abs(y[1]))
+    # each 100x tighter tolerance gives at least 30x smaller error
+    assert errs[0] / errs[1] > 30 and errs[1] / errs[2] > 30
+
+
+def test_chattering_stops_with_status():
+    """A wall that pushes the state back across its own boundary at once chatters;
+    the loop must stop with CHATTER instead of hanging."""
+    @nb.njit
+    def bad_switches(t, ys, sys, g):
+        g[0] = -1.0   # always outside: every restart is an immediate exit
+    y = np.array([1.0, 0.0, 0.0, 0.0])
+    stats = np.zeros(4, dtype=np.int64)
+    status, t, h = integrate_periods(
+        osc_rhs, bad_switches, osc_on_event, osc_monitor, osc_watch, osc_sample, y, 0.0,
+        2 * math.pi, 1, (np.array([0.0, 0.5]), np.zeros(1, dtype=np.int64), np.zeros(64)),
+        2, 2, 1, 2, 1e-9, 1e-12, 0.1, 10**6, 0.0, np.zeros((1, 2)), np.zeros(2),
+        np.zeros((1, 2)), -np.ones(1, dtype=np.int64), 8, np.zeros((1, 8, 2)), stats)
+    assert status == CHATTER
