@@ -95,8 +95,10 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     contact_gap = sample.contact_gap() if sample is not None else 0.0
     fp[S.FP_CONTACT_GAP] = contact_gap
     if max_indentation is None:
-        r = sample.tip_radius() if sample is not None else None
-        max_indentation = r if r else 10.0 * lam
+        # "through the sample": far deeper than any oscillation could push a tip that the
+        # sample still holds (a start far inside the free amplitude may indent by ~A0)
+        r = (sample.tip_radius() if sample is not None else None) or 0.0
+        max_indentation = 10.0 * max(r, lam)
     fp[S.FP_MAX_INDENT] = max_indentation
     w = modes.angular_frequency
     k = modes.stiffness

@@ -20,9 +20,9 @@ MESSAGES = {
                      "discontinuous in a way the model does not declare, or far too stiff"),
     CHATTER: ("more than 50 consecutive zero-length events: the tip is chattering on a "
               "switching boundary; check the force model's switching functions"),
-    TIP_THROUGH_SAMPLE: ("the tip passed through the sample (indentation larger than the tip "
-                         "radius or the sample repulsion too weak for the approach); use a "
-                         "stiffer sample, a smaller amplitude or stop the approach earlier"),
+    TIP_THROUGH_SAMPLE: ("the tip passed through the sample (indentation beyond 10 times the "
+                         "larger of tip radius and free amplitude: the sample's repulsion cannot "
+                         "stop the tip); use a stiffer sample or check the model parameters"),
     CANCELLED: "cancelled by the user",
 }
 
