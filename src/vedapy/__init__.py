@@ -5,6 +5,10 @@
 """
 __version__ = "0.1.0"
 
+from ._numba_cache import configure as _configure_numba_cache  # noqa: E402
+
+_configure_numba_cache()
+
 from . import cantilever, examples  # noqa: E402,F401
 from .api import parse, run  # noqa: E402,F401
 from .config.errors import ConfigError  # noqa: E402,F401

@@ -96,7 +96,7 @@ def test_orthogonality_of_mode_shapes(m):
                         0, 1, epsabs=1e-12, epsrel=1e-10, limit=200)[0]
             stiff = quad(lambda x: mode_shape(x, e.alpha[i], derivative=2)
                          * mode_shape(x, e.alpha[j], derivative=2),
-                         0, 1, epsabs=1e-9, epsrel=1e-10, limit=200)[0]
+                         0, 1, epsabs=1e-8, epsrel=1e-10, limit=200)[0]
             if i == j:
                 assert mass == pytest.approx(e.mu[i], abs=1e-10)
                 # eq. 73 with eq. 89: int Phi''^2 = alpha^4 (mu + m)
@@ -274,13 +274,13 @@ def _integrate_linear(fo: ModalForcing, n_cycles: int):
     def rhs(tau, y):  # tau = w_ref t, x = q / scale
         x, v = y[:n], y[n:]
         t = tau / w_ref
-        acc = (w**2 / k) * fo.force(t) / scale - (w / q) * v * w_ref - w**2 * x * w_ref**2
+        acc = (w**2 / k) * fo.force(t) / scale - (w / q) * v * w_ref - w**2 * x  # d2x/dt2
         return np.concatenate((v, acc / w_ref**2))
 
     q0, v0 = steady_state_initial_conditions(fo)
     y0 = np.concatenate((q0 / scale, v0 / (scale * w_ref)))
     tau_end = 2 * np.pi * n_cycles
-    sol = solve_ivp(rhs, (0.0, tau_end), y0, method="DOP853", rtol=1e-11, atol=1e-12,
+    sol = solve_ivp(rhs, (0.0, tau_end), y0, method="DOP853", rtol=1e-8, atol=1e-10,
                     dense_output=True)
     assert sol.success
     tau = np.linspace(tau_end - 2 * np.pi * 40, tau_end, 8001)

@@ -240,7 +240,8 @@ def gil_cone(d, R, eps, V, h, th_t, th_l, **_):
     delta = R / math.tan(th_t / 2) ** 2
     return -4 * math.pi / (math.pi - th_l) ** 2 * eps * EPS0 * V**2 * (
         math.log((d - delta / 2 + h) / (d + delta / 2))
-        - math.sin(th_t / 2) * (h - delta) / (d - delta / 2 + h) * (d - delta / 2) / (d + delta / 2))
+        - math.sin(th_t / 2) * (h - delta) / (d - delta / 2 + h)
+        * (d - delta / 2) / (d + delta / 2))
 
 
 def gil_lever(d, eps, V, l, w, h, th_l, **_):
@@ -340,7 +341,8 @@ HY_SI = dict(lam=0.3e-9, ph=1.2e7, Rs=6e-9)
 
 
 def oscillatory(s, sigma, rho, T, Rs):
-    return 2 * math.pi * Rs**2 * KB * T * rho * math.cos(2 * math.pi * s / sigma) * math.exp(-s / sigma)
+    return (2 * math.pi * Rs**2 * KB * T * rho * math.cos(2 * math.pi * s / sigma)
+            * math.exp(-s / sigma))
 
 
 def hydration(s, lam, ph, Rs):

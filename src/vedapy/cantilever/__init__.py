@@ -22,22 +22,20 @@ from .eigenmodes import (
     mode_shape,
     mode_slope,
 )
-from .excitation import (
-    OBSERVED,
-    SOURCES,
-    ModalForcing,
-    modal_force_per_drive,
-    modal_forcing,
-    modal_forcing_from_drive,
-    modal_transfer_function,
-    transfer_function,
-)
+from .excitation import ModalForcing, modal_forcing, modal_forcing_from_drive
 from .modal import ModalProperties, modal_properties
 from .steady_state import (
     linear_response,
     modal_amplitudes,
     steady_state_initial_conditions,
     z_drag_force,
+)
+from .transfer import (
+    OBSERVED,
+    SOURCES,
+    modal_force_per_drive,
+    modal_transfer_function,
+    transfer_function,
 )
 
 __all__ = [

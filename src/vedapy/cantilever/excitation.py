@@ -39,15 +39,18 @@ VEDA reference numbers, reproduced exactly (``output_string_Misc``):
   distributed inertial load ``-rho_c y''`` in mode 1 (the tip moves 1.566
   times more than a point mass base-driven with the same ``y``).
   ``A_base = 30 nm / (400 * 1.566) = 0.047893 nm``.
-* ``phid1: -0.250E-02`` is ``phi_11 = arg N_1 = -atan(1/Q) = -0.0025 rad``,
-  the lead of the inertial force over the (negative) viscous base drag;
-  for a mode driven above its resonance with ``beta_i < 0`` VEDA prints
-  ``phid ~ 3.14`` (e.g. AMAC_adv_Ex5, mode 2).
+* ``phid1: -0.250E-02`` is ``phi_11 = arg N_1 = -atan(1/(Q W)) = -0.0025 rad``
+  at ``W = 1``: the viscous drag of the moving base,
+  ``-(k/(w_1 Q))(beta/mu) y'``, is 90 deg behind the inertial load
+  ``-(k/w_1^2)(beta/mu) y''`` and 1/Q of it in size, so the total modal force
+  lags the base motion by ``atan(1/Q)``. A mode with ``beta_i < 0`` gets
+  ``phid ~ +3.14`` (e.g. AMAC_adv_Ex5, mode 2).
 * ``F1: 0.30000E-08, 0, 0.3E-06`` lists ``F_1i`` [N] of drive 1 on modes
   1, 2, 3: ``k_1 A_base |N_1| = 40 * 0.047893e-9 * 1.566 * (1+Q^-2)^0.5 =
-  3.0e-9 N = k A0 / Q``. The third slot (no mode 3 is simulated) always
-  equals ``10 N/m * A0`` in the references, i.e. it is not a force of the
-  model (an unused, default-filled slot) and has no counterpart here. For
+  3.0e-9 N = k A0 / Q``. The third slot (mode 3 is not simulated in any
+  reference) equals ``10 N/m * A0`` in every driven reference: a filler
+  value of an unused mode, not a force of the model; it has no counterpart
+  here. For
   magnetic drives ``F1`` is the signed ``beta_i F_mag`` (AMAC_adv_Ex1:
   ``0.30056e-9, -0.16657e-9`` N) and ``phid`` is 0.
 
@@ -64,150 +67,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .eigenmodes import _freeze
+from ._common import _freeze
 from .modal import ModalProperties
+from .transfer import (
+    OBSERVED,
+    SOURCES,
+    _check_choice,
+    _check_modes,
+    modal_force_per_drive,
+    transfer_function,
+)
 
 __all__ = [
-    "SOURCES",
-    "OBSERVED",
     "ModalForcing",
     "modal_forcing",
     "modal_forcing_from_drive",
-    "modal_force_per_drive",
-    "modal_transfer_function",
-    "transfer_function",
 ]
 
-SOURCES = ("acoustic", "magnetic-lorentz", "magnetic-torque")
-"""Excitation sources."""
-
-OBSERVED = ("photodiode", "deflection")
-"""Observed signals: ``sum chi_i q_i`` or ``sum q_i`` (both relative to the base)."""
-
 MAX_DRIVES = 2
-
-
-def _check_choice(name: str, value, allowed) -> str:
-    if not isinstance(value, str) or value not in allowed:
-        raise ValueError(f"{name} must be one of {', '.join(map(repr, allowed))}; got {value!r}")
-    return value
-
-
-def _check_modes(modes) -> ModalProperties:
-    if not isinstance(modes, ModalProperties):
-        raise ValueError(
-            f"modes must be a ModalProperties (see modal_properties), got {type(modes).__name__}"
-        )
-    return modes
-
-
-def _weights(modes: ModalProperties, observed: str) -> np.ndarray:
-    return modes.chi if observed == "photodiode" else np.ones(modes.n_modes)
-
-
-def _freq_ratio(modes: ModalProperties, frequency) -> np.ndarray:
-    """``W_ij = f_j / f_i``, shape (n_modes, n_freq)."""
-    f = np.atleast_1d(np.asarray(frequency, dtype=float))
-    return f[None, :] / modes.natural_frequency[:, None]
-
-
-def _mechanical_gain(modes: ModalProperties, w: np.ndarray) -> np.ndarray:
-    """``G^mag_i = 1 / (1 - W^2 + i W / Q_i)`` (eq. 105)."""
-    return 1.0 / (1.0 - w**2 + 1j * w / modes.quality_factor[:, None])
-
-
-def modal_force_per_drive(source: str, modes: ModalProperties, frequency) -> np.ndarray:
-    """Complex modal force per unit drive amplitude.
-
-    Parameters
-    ----------
-    source : {'acoustic', 'magnetic-lorentz', 'magnetic-torque'}
-        Excitation source.
-    modes : ModalProperties
-        Per-mode properties.
-    frequency : float or array_like
-        Drive frequency ``f_d`` [Hz].
-
-    Returns
-    -------
-    ndarray, complex, shape (n_modes, n_freq)
-        Acoustic: ``k_i N^AC_i`` [N per m of base amplitude] (eqs. 109-111).
-        Magnetic: ``B_i`` [N per N of ``F_mag``] (``beta_i`` or 1, eqs. 103-104).
-
-    References
-    ----------
-    VEDA manual, eqs. 103, 104, 109-111.
-    """
-    _check_choice("source", source, SOURCES)
-    modes = _check_modes(modes)
-    w = _freq_ratio(modes, frequency)
-    if source == "acoustic":
-        m = modes.tip_mass_ratio
-        beta, mu = modes.beta[:, None], modes.mu[:, None]
-        numerator = w**2 * (beta + m) / (mu + m) - 1j * w * beta / (mu * modes.quality_factor[:, None])
-        return modes.stiffness[:, None] * numerator
-    weights = modes.beta if source == "magnetic-lorentz" else np.ones(modes.n_modes)
-    return np.broadcast_to(weights[:, None], w.shape).astype(complex)
-
-
-def modal_transfer_function(source: str, modes: ModalProperties, frequency) -> np.ndarray:
-    """Complex tip response of each mode per unit drive amplitude.
-
-    Parameters
-    ----------
-    source : {'acoustic', 'magnetic-lorentz', 'magnetic-torque'}
-        Excitation source.
-    modes : ModalProperties
-        Per-mode properties.
-    frequency : float or array_like
-        Drive frequency [Hz].
-
-    Returns
-    -------
-    ndarray, complex, shape (n_modes, n_freq)
-        Acoustic: ``G^AC_i`` [m/m] (eq. 110). Magnetic: ``B_i G^mag_i / k_i``
-        [m/N] (eqs. 105-106). ``q_i(t) = Re[H_i X e^{i w t}]`` for a drive
-        ``X cos(w t)``.
-
-    References
-    ----------
-    VEDA manual, eqs. 105, 106, 110.
-    """
-    force = modal_force_per_drive(source, modes, frequency)
-    gain = _mechanical_gain(modes, _freq_ratio(modes, frequency))
-    return force * gain / modes.stiffness[:, None]
-
-
-def transfer_function(
-    source: str, modes: ModalProperties, frequency, observed: str = "photodiode"
-) -> np.ndarray:
-    """Complex observed response per unit drive amplitude.
-
-    Parameters
-    ----------
-    source : {'acoustic', 'magnetic-lorentz', 'magnetic-torque'}
-        Excitation source.
-    modes : ModalProperties
-        Per-mode properties.
-    frequency : float or array_like
-        Drive frequency [Hz].
-    observed : {'photodiode', 'deflection'}, optional
-        ``sum_i chi_i q_i`` (eq. 102) or ``sum_i q_i``.
-
-    Returns
-    -------
-    ndarray, complex, shape (n_freq,)
-        ``sum_i w_i H_i``: [m/m] (acoustic) or [m/N] (magnetic), the sums of
-        eqs. 106/107 and 112. Its angle plus 90 deg is VEDA's
-        ``fm_initial_phase`` for the last drive frequency.
-
-    References
-    ----------
-    VEDA manual, eqs. 102, 106, 107, 112.
-    """
-    _check_choice("observed", observed, OBSERVED)
-    h = modal_transfer_function(source, modes, frequency)
-    return _weights(modes, observed) @ h
+"""Largest number of simultaneous drive frequencies (VEDA: bimodal)."""
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .eigenmodes import Eigenmodes, _freeze, eigenmodes
+from ._common import _freeze
+from .eigenmodes import Eigenmodes, eigenmodes
 
 __all__ = ["ModalProperties", "modal_properties"]
 

@@ -136,6 +136,12 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     ip[S.IP_NCOMP] = len(comps)
     ip[S.IP_NHARM] = harm.size
     ip[S.IP_QS] = qs
+    if harm.size > S.IP_MAX_HARM:
+        raise ValueError(f"at most {S.IP_MAX_HARM} Fourier frequencies, got {harm.size}")
+    fd1 = forcing.drive_frequency[0]
+    for h, fh in enumerate(harm):
+        mult = fh / fd1
+        ip[S.IP_HARM + h] = int(round(mult)) if abs(mult - round(mult)) < 1e-12 and mult >= 1 else 0
     offset = 0
     for c, comp in enumerate(comps):
         b = S.IP_COMP + c * S.COMP_STRIDE

@@ -12,7 +12,7 @@ from ..numerics.integrate import integrate_periods
 from . import system as S
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def afm_integrate_periods(y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp, quad_start,
                           rtol, atol, h0, max_steps, ev_tol, quad_out, mon, mon_out,
                           hist_index, hist_n, hist_out, stats):

@@ -45,7 +45,9 @@ IP_NDRIVES = 1
 IP_NCOMP = 2
 IP_NHARM = 3
 IP_QS = 4
-IP_COMP = 8
+IP_HARM = 8        # per Fourier frequency: integer multiple of the first drive, or 0
+IP_MAX_HARM = 24
+IP_COMP = IP_HARM + IP_MAX_HARM
 COMP_STRIDE = 4    # per component: kernel id, param offset, aux offset, n aux
 C_KID, C_POFF, C_AOFF, C_NAUX = 0, 1, 2, 3
 
@@ -69,18 +71,18 @@ MON_GAPMAX = 5     # max gap [m]
 N_MON = 6
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def drive_offset(n_modes: int) -> int:
     """Start of the drive block in fp: per drive Omega_dj, y_j, then (F cos phi, F sin phi) per mode."""
     return FP_MODES + MODE_STRIDE * n_modes
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def drive_stride(n_modes: int) -> int:
     return 2 + 2 * n_modes
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def harmonic_offset(n_modes: int, n_drives: int) -> int:
     """Start of the harmonic frequencies (nondim) in fp."""
     return drive_offset(n_modes) + drive_stride(n_modes) * n_drives
@@ -90,7 +92,7 @@ def n_quadratures(n_modes: int, n_harmonics: int) -> int:
     return Q_MODES + 3 * n_modes + 2 * n_harmonics
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def z_position(t, fp):
     """Z(tau) and dZ/dtau (nondim)."""
     if t > fp[FP_TZ]:
@@ -98,9 +100,26 @@ def z_position(t, fp):
     return fp[FP_Z0], 0.0
 
 
-@nb.njit(cache=True, inline="always")
-def gap_and_rate(t, ys, fp, ip):
-    """Gap [m] and gap rate [m/s], and the base displacement rate (nondim)."""
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def drive_trig(t, fp, ip):
+    """cos and sin of the (at most two) drive phases Omega_dj tau: one evaluation each per
+    call, shared by the base motion, the drive forces and the Fourier quadratures."""
+    d0 = drive_offset(ip[IP_NMODES])
+    th1 = fp[d0] * t
+    c1 = math.cos(th1)
+    s1 = math.sin(th1)
+    c2 = 0.0
+    s2 = 0.0
+    if ip[IP_NDRIVES] > 1:
+        th2 = fp[d0 + drive_stride(ip[IP_NMODES])] * t
+        c2 = math.cos(th2)
+        s2 = math.sin(th2)
+    return c1, s1, c2, s2
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def gap_and_rate_trig(t, ys, fp, ip, c1, s1, c2, s2):
+    """Gap [m], gap rate [m/s] and base displacement rate (nondim), given drive_trig."""
     n = ip[IP_NMODES]
     z, vz = z_position(t, fp)
     d = z
@@ -109,20 +128,27 @@ def gap_and_rate(t, ys, fp, ip):
         d += ys[i]
         dd += ys[n + i]
     d0 = drive_offset(n)
-    ds = drive_stride(n)
-    yb_rate = 0.0
-    for j in range(ip[IP_NDRIVES]):
-        w = fp[d0 + j * ds]
-        yb = fp[d0 + j * ds + 1]
-        if yb != 0.0:
-            d += yb * math.cos(w * t)
-            yb_rate -= yb * w * math.sin(w * t)
+    yb = fp[d0 + 1]
+    d += yb * c1
+    yb_rate = -yb * fp[d0] * s1
+    if ip[IP_NDRIVES] > 1:
+        ds = drive_stride(n)
+        yb2 = fp[d0 + ds + 1]
+        d += yb2 * c2
+        yb_rate -= yb2 * fp[d0 + ds] * s2
     dd += yb_rate
     lam = fp[FP_LAMBDA]
     return lam * d, lam * fp[FP_OMEGA] * dd, yb_rate
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def gap_and_rate(t, ys, fp, ip):
+    """Gap [m] and gap rate [m/s], and the base displacement rate (nondim)."""
+    c1, s1, c2, s2 = drive_trig(t, fp, ip)
+    return gap_and_rate_trig(t, ys, fp, ip, c1, s1, c2, s2)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def tip_sample_force(gap, rate, y, fp, ip, br, pp):
     """Sum of the components' forces [N] in their current branches."""
     f = 0.0
@@ -134,15 +160,31 @@ def tip_sample_force(gap, rate, y, fp, ip, br, pp):
     return f
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def harmonic_trig(h, t, fp, ip, c1, s1):
+    """cos, sin of the h-th Fourier frequency: integer multiples of the first drive by
+    the Chebyshev recurrence (no trig call), anything else directly."""
+    n = ip[IP_HARM + h]
+    if n >= 1:
+        c, s = c1, s1
+        for _ in range(n - 1):
+            c, s = c * c1 - s * s1, s * c1 + c * s1
+        return c, s
+    w = fp[harmonic_offset(ip[IP_NMODES], ip[IP_NDRIVES]) + h]
+    return math.cos(w * t), math.sin(w * t)
+
+
+@nb.njit(cache=True, error_model="numpy")
 def afm_rhs(t, y, sys, dydt):
     fp, ip, br, pp = sys
     n = ip[IP_NMODES]
-    gap, rate, yb_rate = gap_and_rate(t, y, fp, ip)
+    c1, s1, c2, s2 = drive_trig(t, fp, ip)
+    gap, rate, yb_rate = gap_and_rate_trig(t, y, fp, ip, c1, s1, c2, s2)
     fts = tip_sample_force(gap, rate, y, fp, ip, br, pp)
     z, vz = z_position(t, fp)
     d0 = drive_offset(n)
     ds = drive_stride(n)
+    two = ip[IP_NDRIVES] > 1
     qs = ip[IP_QS]
     lam = fp[FP_LAMBDA]
     vscale = lam * fp[FP_OMEGA]
@@ -150,16 +192,14 @@ def afm_rhs(t, y, sys, dydt):
     sum_q = 0.0
     for i in range(n):
         m = FP_MODES + i * MODE_STRIDE
-        fdrive = 0.0
-        for j in range(ip[IP_NDRIVES]):
-            w = fp[d0 + j * ds]
-            c = math.cos(w * t)
-            s = math.sin(w * t)
-            fdrive += fp[d0 + j * ds + 2 + 2 * i] * c - fp[d0 + j * ds + 3 + 2 * i] * s
+        fdrive = fp[d0 + 2 + 2 * i] * c1 - fp[d0 + 3 + 2 * i] * s1
+        if two:
+            fdrive += fp[d0 + ds + 2 + 2 * i] * c2 - fp[d0 + ds + 3 + 2 * i] * s2
         q = y[i]
         v = y[n + i]
+        om_i = fp[m + M_OMEGA]
         dydt[i] = v
-        dydt[n + i] = (-fp[m + M_DAMP] * v - fp[m + M_OMEGA] ** 2 * q
+        dydt[n + i] = (-fp[m + M_DAMP] * v - om_i * om_i * q
                        + fp[m + M_GAIN] * (fts + fdrive) + fp[m + M_DRAG] * vz)
         u += fp[m + M_WEIGHT] * q
         sum_q += q
@@ -173,15 +213,14 @@ def afm_rhs(t, y, sys, dydt):
     dydt[qs + Q_VIRIAL] = fts * lam * sum_q
     dydt[qs + Q_CONTACT] = 1.0 if (ip[IP_NCOMP] > 0 and br[0] >= 1) else 0.0
     dydt[qs + Q_EBS] = fts * vscale * yb_rate
-    h0 = harmonic_offset(n, ip[IP_NDRIVES])
     hq = qs + Q_MODES + 3 * n
     for h in range(ip[IP_NHARM]):
-        w = fp[h0 + h]
-        dydt[hq + 2 * h] = u * math.cos(w * t)
-        dydt[hq + 2 * h + 1] = u * math.sin(w * t)
+        c, s = harmonic_trig(h, t, fp, ip, c1, s1)
+        dydt[hq + 2 * h] = u * c
+        dydt[hq + 2 * h + 1] = u * s
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def afm_switches(t, ys, sys, g):
     fp, ip, br, pp = sys
     gap, rate, _ = gap_and_rate(t, ys, fp, ip)
@@ -191,7 +230,7 @@ def afm_switches(t, ys, sys, g):
         g[c] = kernel_switch(ip[b + C_KID], br[c], gap, rate, ys[ao:ao + ip[b + C_NAUX]], pp[ip[b + C_POFF]:])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def afm_on_event(t, y, sys, c, mon):
     fp, ip, br, pp = sys
     gap, rate, _ = gap_and_rate(t, y, fp, ip)
@@ -199,11 +238,11 @@ def afm_on_event(t, y, sys, c, mon):
     ao = ip[b + C_AOFF]
     old = br[c]
     br[c] = kernel_next_branch(ip[b + C_KID], old, gap, rate, y[ao:ao + ip[b + C_NAUX]], pp[ip[b + C_POFF]:])
-    if c == 0 and old == 0 and br[c] >= 1:
+    if c == 0 and old < 1 and br[c] >= 1:
         mon[MON_IMPACTS] += 1.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def afm_monitor(t, ys, sys, mon, reset):
     fp, ip, br, pp = sys
     if reset:
@@ -233,7 +272,7 @@ def afm_monitor(t, ys, sys, mon, reset):
     return OK
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def afm_watch(t, ys, sys):
     """Gap rate: its zeros are the turning points (minimum gap, peak force)."""
     fp, ip, br, pp = sys
@@ -249,7 +288,7 @@ def history_width(n_modes: int) -> int:
     return H_MODES + n_modes
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def afm_sample(t, y, sys, row):
     fp, ip, br, pp = sys
     n = ip[IP_NMODES]

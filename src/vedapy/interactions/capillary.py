@@ -7,14 +7,15 @@ distance, 0 for Hertz), D0 the gap at which the neck breaks and Delta E the ener
 dissipated per cycle:
     F = 0                                   m = 0
     F = 2 Delta E / D0^2 (d - D0)           d >= a0, m = 1
-    F = F_ad,cap = 2 Delta E / D0^2 (a0 - D0)   d < a0, m = 1
+    F = 2 Delta E / D0^2 (a0 - D0) = F_ad,cap  d < a0, m = 1
 The meniscus forms (m: 0 -> 1) when d < a0 and breaks (m: 1 -> 0) when d > D0;
 otherwise m keeps its value. One approach-retract loop below a0 dissipates
 Delta E (1 - a0/D0)^2, i.e. exactly Delta E for a0 = 0 (Hertz-type contact).
 
 Branches (the meniscus state m): 0 = no meniscus (m = 0); 1 = meniscus, stretched
-(m = 1, d >= a0); 2 = meniscus, saturated (m = 1, d < a0). The force is continuous
-between 1 and 2 and jumps when the meniscus forms (0 -> 2) and breaks (1 -> 0).
+(m = 1, d >= a0); 2 = meniscus, saturated (m = 1, d < a0). The force jumps from 0 to
+F_ad,cap when the meniscus forms (0 -> 2), is continuous between 1 and 2, and is
+continuous (zero) where the neck breaks at D0 (1 -> 0).
 """
 from __future__ import annotations
 

@@ -70,9 +70,11 @@ class VanDerWaalsAdhesion(Strict):
 
     hamaker: Quantity("J", gt=0) = quantity("7.1e-20 J", "Hamaker constant H")
     intermolecular_distance: Optional[Quantity("nm", gt=0)] = quantity(
-        None, "intermolecular distance a0 (give this or adhesion_force)")
+        None, "intermolecular distance a0 (give this or adhesion_force)",
+        json_schema_extra={"unit": "nm"})
     adhesion_force: Optional[Quantity("nN", gt=0)] = quantity(
-        None, "van der Waals adhesion force F_ad = H R / (6 a0^2) (instead of a0)")
+        None, "van der Waals adhesion force F_ad = H R / (6 a0^2) (instead of a0)",
+        json_schema_extra={"unit": "nN"})
 
     @model_validator(mode="after")
     def _one_of_a0_or_fad(self):

@@ -63,7 +63,7 @@ MODELS.add("dmt", InteractionModel(
     "manual eq. 8 (Kelvin-Voigt: IV B 2)"))
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def dmt_force(branch, gap, rate, aux, p):
     a0 = p[A0]
     if branch == 0:
@@ -71,16 +71,16 @@ def dmt_force(branch, gap, rate, aux, p):
     return vdw_saturated(p[HR6], a0, a0) + p[K_HERTZ] * power_15(a0 - gap)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def dmt_switch(branch, gap, rate, aux, p):
     return gap - p[A0] if branch == 0 else p[A0] - gap
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def dmt_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def dmt_initial_branch(gap, rate, aux, p):
     return 0 if gap > p[A0] else 1

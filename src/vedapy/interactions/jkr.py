@@ -48,12 +48,14 @@ class JKRParams(SphericalTip, ElasticContact):
 
     def critical_radius(self) -> float:
         """Contact radius a_crit [m] at the neck break."""
-        return (math.pi * self.tip_radius**2 * self.work_of_adhesion() / (8.0 * self.e_star())) ** (1 / 3)
+        r, w = self.tip_radius, self.work_of_adhesion()
+        return (math.pi * r * r * w / (8.0 * self.e_star())) ** (1 / 3)
 
     def critical_gap(self) -> float:
         """Gap d_crit [m] at which the neck breaks on retract."""
         a = self.critical_radius()
-        return math.sqrt(2.0 * math.pi * self.work_of_adhesion() * a / self.e_star()) - a * a / self.tip_radius
+        w = self.work_of_adhesion()
+        return math.sqrt(2.0 * math.pi * w * a / self.e_star()) - a * a / self.tip_radius
 
     def contact_gap(self) -> float:
         return 0.0

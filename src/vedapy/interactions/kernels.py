@@ -72,7 +72,7 @@ KERNEL_IDS = {
 }
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def kernel_force(kid, branch, gap, rate, aux, p):
     if kid == 0:
         return dmt_force(branch, gap, rate, aux, p)
@@ -117,7 +117,7 @@ def kernel_force(kid, branch, gap, rate, aux, p):
     return math_nan()
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def kernel_switch(kid, branch, gap, rate, aux, p):
     if kid == 0:
         return dmt_switch(branch, gap, rate, aux, p)
@@ -162,7 +162,7 @@ def kernel_switch(kid, branch, gap, rate, aux, p):
     return 1.0
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def kernel_next_branch(kid, branch, gap, rate, aux, p):
     if kid == 0:
         return dmt_next_branch(branch, gap, rate, aux, p)
@@ -207,7 +207,7 @@ def kernel_next_branch(kid, branch, gap, rate, aux, p):
     return branch
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def kernel_initial_branch(kid, gap, rate, aux, p):
     if kid == 0:
         return dmt_initial_branch(gap, rate, aux, p)
@@ -252,6 +252,6 @@ def kernel_initial_branch(kid, gap, rate, aux, p):
     return 0
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def math_nan():
     return float("nan")

@@ -45,7 +45,7 @@ CONTACT_GAP, AMPLITUDE, LENGTH, CONTINUOUS = 0, 1, 2, 3
 class _SolvationShell(Strict):
     """Parameters common to the solvation forces (manual IV A 16)."""
 
-    solvation_tip_radius: Quantity("nm", ge=0) = quantity(
+    solvation_tip_radius: Quantity("nm", gt=0) = quantity(
         "10 nm", "effective tip radius R_s for the solvation shells")
     continuous_gradient: bool = Field(
         False, description="continue the force below the sample surface instead of "

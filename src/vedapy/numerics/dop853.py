@@ -31,7 +31,7 @@ __all__ = ["rk_step", "error_norm", "dense_coefficients", "dense_eval", "dense_e
            "N_STAGES", "N_STAGES_EXTENDED", "ORDER"]
 
 
-@nb.njit(inline="always")
+@nb.njit(inline="always", error_model="numpy")
 def rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp):
     """One DOP853 step of size h from (t, y) with f0 = rhs(t, y).
 
@@ -57,7 +57,7 @@ def rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp):
         K[N_STAGES, i] = f_new[i]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def error_norm(K, h, y, y_new, n_ctrl, rtol, atol):
     """Hairer's combined 5th/3rd-order error norm over the first n_ctrl components.
 
@@ -82,7 +82,7 @@ def error_norm(K, h, y, y_new, n_ctrl, rtol, atol):
     return abs(h) * err5 / np.sqrt(denom * n_ctrl)
 
 
-@nb.njit(inline="always")
+@nb.njit(inline="always", error_model="numpy")
 def dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp):
     """Coefficients F[0:7] of the 7th-order continuous extension of the last step.
 
@@ -108,7 +108,7 @@ def dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp):
             F[3 + r, i] = h * acc
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def dense_eval_prefix(F, y, theta, m, out):
     """Interpolated state at fraction theta of the step, first m components only."""
     x1 = 1.0 - theta
@@ -123,7 +123,7 @@ def dense_eval_prefix(F, y, theta, m, out):
         out[i] = y[i] + v * theta
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def dense_eval(F, y, theta, out):
     """Interpolated full state at fraction theta in [0, 1] of the step."""
     dense_eval_prefix(F, y, theta, y.shape[0], out)

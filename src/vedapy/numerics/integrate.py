@@ -49,20 +49,20 @@ MAX_ZERO_LENGTH_EVENTS = 50
 ST_RHS, ST_STEPS, ST_REJECTED, ST_EVENTS = 0, 1, 2, 3
 
 
-@nb.njit(inline="always")
+@nb.njit(inline="always", error_model="numpy")
 def _g_at(switches, F, y, theta, t, h, sys, c, n_sw, ys, g):
     dense_eval_prefix(F, y, theta, n_sw, ys)
     switches(t + theta * h, ys, sys, g)
     return g[c]
 
 
-@nb.njit(inline="always")
+@nb.njit(inline="always", error_model="numpy")
 def _w_at(watch, F, y, theta, t, h, sys, n_sw, ys):
     dense_eval_prefix(F, y, theta, n_sw, ys)
     return watch(t + theta * h, ys, sys)
 
 
-@nb.njit(inline="always")
+@nb.njit(inline="always", error_model="numpy")
 def _illinois_g(switches, F, y, t, h, sys, c, n_sw, ys, g, a, b, gb):
     """Zero of g[c] in (a, b] with g(a) >= 0 > g(b): returns the last theta with g >= 0
     side ... i.e. the located crossing (right-biased so the event lies on the exit side)."""
@@ -93,7 +93,7 @@ def _illinois_g(switches, F, y, t, h, sys, c, n_sw, ys, g, a, b, gb):
     return b
 
 
-@nb.njit(inline="always")
+@nb.njit(inline="always", error_model="numpy")
 def _illinois_w(watch, F, y, t, h, sys, n_sw, ys, a, wa, b, wb):
     """Zero of the watch function in (a, b) where wa and wb have opposite signs."""
     side = 0
@@ -121,7 +121,7 @@ def _illinois_w(watch, F, y, t, h, sys, n_sw, ys, a, wa, b, wb):
     return 0.5 * (a + b)
 
 
-@nb.njit(inline="always")
+@nb.njit(inline="always", error_model="numpy")
 def _golden_min(switches, F, y, t, h, sys, c, n_sw, ys, g, a, b):
     """Minimum of g[c] on [a, b] (golden section); returns (theta, g_min)."""
     r = 0.6180339887498949
@@ -147,7 +147,7 @@ def _golden_min(switches, F, y, t, h, sys, c, n_sw, ys, g, a, b):
     return x2, f2
 
 
-@nb.njit(inline="always")
+@nb.njit(inline="always", error_model="numpy")
 def _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gsamp):
     """Earliest theta in (0, 1] where g[c] leaves its branch, or 2.0 if it does not.
 
@@ -195,7 +195,7 @@ def _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gsamp):
     return 2.0
 
 
-@nb.njit(inline="always")
+@nb.njit(inline="always", error_model="numpy")
 def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g):
     """Earliest fraction of a trial step at which a switch leaves its branch, predicted
     by cubic Hermite interpolation of the first n_sw components (1.0 if none)."""
@@ -222,7 +222,7 @@ def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g):
     return best
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _hermite(y0, f0, y1, f1, h, th, m, out):
     h00 = (1.0 + 2.0 * th) * (1.0 - th) ** 2
     h10 = th * (1.0 - th) ** 2
@@ -232,7 +232,7 @@ def _hermite(y0, f0, y1, f1, h, th, m, out):
         out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
 
 
-@nb.njit(inline="always")
+@nb.njit(inline="always", error_model="numpy")
 def integrate_periods(rhs, switches, on_event, monitor, watch, sample,
                       y, t0, period, n_periods, sys,
                       n_ctrl, n_sw, n_comp, quad_start, rtol, atol, h0, max_steps, ev_tol,
@@ -319,47 +319,78 @@ def integrate_periods(rhs, switches, on_event, monitor, watch, sample,
             if n_rej_here > 0:
                 factor = min(factor, 1.0)  # no growth right after a rejection (Hairer)
             n_rej_here = 0
-            dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp)
-            stats[ST_RHS] += 3
-            # dense samples of switches and watch
+            # Screen the step with the cubic Hermite interpolant (free: y and f at both
+            # ends). The 7th-order dense output (3 more RHS evaluations) is built only when
+            # the step needs it: a time-history sample, a turning point of the watch, or a
+            # switching function that comes near zero relative to its variation.
+            for i in range(n_sw):
+                ys[i] = y[i]
+            wsamp[0] = watch(t, ys, sys)
+            need_dense = slot >= 0 and next_hist < hist_n and t_start + next_hist * (period / hist_n) < t + h
             for j in range(N_SAMPLES):
                 th = (j + 1.0) / N_SAMPLES
-                dense_eval_prefix(F, y, th, n_sw, ys)
+                _hermite(y, f0, y_new, f_new, h, th, n_sw, ys)
                 switches(t + th * h, ys, sys, g)
                 for c in range(n_comp):
                     gsamp[c, j] = g[c]
                 wsamp[j + 1] = watch(t + th * h, ys, sys)
-            for i in range(n_sw):
-                ys[i] = y[i]
-            wsamp[0] = watch(t, ys, sys)
+                if (wsamp[j] > 0.0) != (wsamp[j + 1] > 0.0):
+                    need_dense = True
+            for c in range(n_comp):
+                gmin = gsamp[c, 0]
+                gmax = gsamp[c, 0]
+                for j in range(1, N_SAMPLES):
+                    gmin = min(gmin, gsamp[c, j])
+                    gmax = max(gmax, gsamp[c, j])
+                if gmin <= 0.25 * (gmax - gmin) or gmin <= ev_tol:
+                    need_dense = True
+            if need_dense:
+                dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp)
+                stats[ST_RHS] += 3
+                for j in range(N_SAMPLES):
+                    th = (j + 1.0) / N_SAMPLES
+                    dense_eval_prefix(F, y, th, n_sw, ys)
+                    switches(t + th * h, ys, sys, g)
+                    for c in range(n_comp):
+                        gsamp[c, j] = g[c]
+                    wsamp[j + 1] = watch(t + th * h, ys, sys)
             theta_ev = 2.0
             c_ev = -1
-            for c in range(n_comp):
-                th = _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gsamp[c])
-                if th < theta_ev:
-                    theta_ev = th
-                    c_ev = c
+            if need_dense:
+                for c in range(n_comp):
+                    th = _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gsamp[c])
+                    if th < theta_ev:
+                        theta_ev = th
+                        c_ev = c
             theta_end = theta_ev if c_ev >= 0 else 1.0
             # monitor: interior samples and watch zeros before the end of this (partial) step
-            for j in range(N_SAMPLES):
-                th_a = j / N_SAMPLES
-                th_b = (j + 1.0) / N_SAMPLES
-                if th_a >= theta_end:
-                    break
-                wa = wsamp[j]
-                wb = wsamp[j + 1]
-                if (wa > 0.0 and wb < 0.0) or (wa < 0.0 and wb > 0.0):
-                    thw = _illinois_w(watch, F, y, t, h, sys, n_sw, ys, th_a, wa, th_b, wb)
-                    if thw < theta_end:
-                        dense_eval_prefix(F, y, thw, n_sw, ys)
-                        st = monitor(t + thw * h, ys, sys, mon, False)
+            if need_dense:
+                for j in range(N_SAMPLES):
+                    th_a = j / N_SAMPLES
+                    th_b = (j + 1.0) / N_SAMPLES
+                    if th_a >= theta_end:
+                        break
+                    wa = wsamp[j]
+                    wb = wsamp[j + 1]
+                    if (wa > 0.0 and wb < 0.0) or (wa < 0.0 and wb > 0.0):
+                        thw = _illinois_w(watch, F, y, t, h, sys, n_sw, ys, th_a, wa, th_b, wb)
+                        if thw < theta_end:
+                            dense_eval_prefix(F, y, thw, n_sw, ys)
+                            st = monitor(t + thw * h, ys, sys, mon, False)
+                            if st != OK:
+                                return st, t + thw * h, h
+                    if th_b < theta_end:
+                        dense_eval_prefix(F, y, th_b, n_sw, ys)
+                        st = monitor(t + th_b * h, ys, sys, mon, False)
                         if st != OK:
-                            return st, t + thw * h, h
-                if th_b < theta_end:
-                    dense_eval_prefix(F, y, th_b, n_sw, ys)
-                    st = monitor(t + th_b * h, ys, sys, mon, False)
+                            return st, t + th_b * h, h
+            else:
+                for j in range(N_SAMPLES - 1):
+                    th = (j + 1.0) / N_SAMPLES
+                    _hermite(y, f0, y_new, f_new, h, th, n_sw, ys)
+                    st = monitor(t + th * h, ys, sys, mon, False)
                     if st != OK:
-                        return st, t + th_b * h, h
+                        return st, t + th * h, h
             # time-history samples
             if slot >= 0:
                 while next_hist < hist_n:

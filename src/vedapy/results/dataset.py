@@ -38,6 +38,7 @@ VARIABLES = {
     "force": ("N", "tip-sample force"),
     "gap": ("m", "tip-sample gap to the undeformed surface"),
     "gap_rate": ("m/s", "tip-sample gap rate"),
+    "interaction_stiffness": ("N/m", "interaction stiffness k_int = -dF/dd"),
     "mode_displacement": ("m", "modal response q_i"),
     "frequency": ("Hz", "drive frequency"),
     "harmonic": ("1", "harmonic number"),

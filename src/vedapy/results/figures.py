@@ -119,3 +119,46 @@ def single_point_figure(ds):
     fig.suptitle(text, fontsize=9)
     fig.tight_layout()
     return fig
+
+
+def force_viewer_figure(ds):
+    """Force and interaction stiffness vs gap, approach and retract in two colours (manual
+    figs 68, 71); timed programs add the gap and the force vs time."""
+    plt = _pyplot()
+    timed = "time" in ds.dims
+    fig, axes = plt.subplots(2 if timed else 1, 2, figsize=(10, 6.4 if timed else 3.4), squeeze=False)
+    gap = ds["gap"].values * 1e9
+    direction = np.asarray(ds["direction"].values).astype(str)
+    colours = {"approach": "tab:blue", "retract": "tab:red"}
+    for ax, name in zip(axes[0], ("force", "interaction_stiffness")):
+        y, ylabel = display(ds[name])
+        if name == "interaction_stiffness":
+            ylabel = "interaction stiffness k_int = -dF/dd [N/m = nN/nm]"
+        for label in ("approach", "retract"):
+            sel = direction == label
+            if sel.any():
+                ax.plot(gap[sel], y[sel], lw=1.2, color=colours[label], label=label)
+        ax.axhline(0.0, color="0.7", lw=0.6, ls=":")
+        ax.set_xlabel("tip-sample gap [nm]", fontsize=8)
+        ax.set_ylabel(ylabel, fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.legend(fontsize=7)
+    if timed:
+        t = ds["time"].values * 1e6
+        for ax, (name, y) in zip(axes[1], (("tip-sample gap [nm]", gap),
+                                           ("tip-sample force [nN]", ds["force"].values * 1e9))):
+            for label in ("approach", "retract"):
+                sel = direction == label
+                if sel.any():
+                    ax.plot(t[sel], y[sel], lw=1.2, color=colours[label])
+            ax.set_xlabel("time [us]", fontsize=8)
+            ax.set_ylabel(name, fontsize=8)
+            ax.tick_params(labelsize=7)
+    title = ds.attrs.get("title", "force viewer")
+    if "dissipated_energy" in ds:
+        ev = 1.602176634e-19
+        title += (f"   dissipated energy = {float(ds['dissipated_energy']) / ev:.4g} eV, "
+                  f"virial = {float(ds['virial']) / ev:.4g} eV")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig

@@ -1,3 +1,4 @@
 """The VEDA tools: one module per tool family; importing registers them in TOOLS."""
 from .base import TOOLS, ParsedConfig, Progress, Tool  # noqa: F401
 from . import approach, single_point  # noqa: F401  (registration)
+from . import force_viewer  # noqa: F401  (registration)

@@ -35,9 +35,10 @@ class KelvinVoigt(Strict):
 
     model: Literal["kelvin-voigt"] = "kelvin-voigt"
     viscosity: Optional[Quantity("Pa s", ge=0)] = quantity(
-        None, "sample viscosity eta (Hertz and DMT contact)")
+        None, "sample viscosity eta (Hertz and DMT contact)", json_schema_extra={"unit": "Pa s"})
     damping: Optional[Quantity("N s/m", ge=0)] = quantity(
-        None, "dashpot damping coefficient eta (linear contact)")
+        None, "dashpot damping coefficient eta (linear contact)",
+        json_schema_extra={"unit": "N s/m"})
 
 
 def _select_model(value: Any) -> Any:
