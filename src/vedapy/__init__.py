@@ -5,6 +5,14 @@
 """
 __version__ = "0.1.0"
 
+import os as _os
+
+# vedapy's work is single-threaded compiled loops; idle OpenBLAS worker threads spin and
+# steal a core from them (effective only if numpy is not imported yet; parameter studies
+# parallelise over processes instead)
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    _os.environ.setdefault(_var, "1")
+
 from ._numba_cache import configure as _configure_numba_cache  # noqa: E402
 
 _configure_numba_cache()

@@ -10,7 +10,7 @@ import numba as nb
 import numpy as np
 import pytest
 
-from vedapy.numerics.integrate import integrate_periods
+from vedapy.numerics.integrate import integrate_periods, work_array
 from vedapy.numerics.status import CHATTER, OK
 
 
@@ -30,6 +30,7 @@ def osc_rhs(t, y, sys, d):
 def osc_switches(t, ys, sys, g):
     fp, br, log = sys
     g[0] = ys[0] + fp[1] if br[0] == 0 else -fp[1] - ys[0]
+    g[1] = ys[1]          # watch: velocity zeros are the turning points
 
 
 @nb.njit
@@ -55,8 +56,8 @@ def osc_monitor(t, ys, sys, mon, reset):
 
 
 @nb.njit
-def osc_watch(t, ys, sys):
-    return ys[1]
+def osc_period_end(t, y, sys):
+    pass
 
 
 @nb.njit
@@ -77,10 +78,11 @@ def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0)):
     hist_index[1:] = -1
     hist = np.zeros((1, 8, 2))
     stats = np.zeros(4, dtype=np.int64)
-    status, t, h = integrate_periods(osc_rhs, osc_switches, osc_on_event, osc_monitor, osc_watch,
-                                     osc_sample, y, 0.0, 2 * math.pi, n_periods, (fp, br, log),
+    status, t, h = integrate_periods(osc_rhs, osc_switches, osc_on_event, osc_monitor,
+                                     osc_sample, osc_period_end, y, 0.0, 2 * math.pi, n_periods, (fp, br, log),
                                      2, 2, 1, 2, rtol, rtol * 1e-3, 0.1, 10**7, 0.0,
-                                     quad, mon, mon_out, hist_index, 8, hist, stats)
+                                     quad, mon, mon_out, hist_index, 8, hist, stats,
+                                     work_array(4, 1))
     return status, y, quad, mon_out, log[1:int(log[0]) + 1], hist, stats
 
 
@@ -149,11 +151,13 @@ def test_chattering_stops_with_status():
     @nb.njit
     def bad_switches(t, ys, sys, g):
         g[0] = -1.0   # always outside: every restart is an immediate exit
+        g[1] = ys[1]
     y = np.array([1.0, 0.0, 0.0, 0.0])
     stats = np.zeros(4, dtype=np.int64)
     status, t, h = integrate_periods(
-        osc_rhs, bad_switches, osc_on_event, osc_monitor, osc_watch, osc_sample, y, 0.0,
+        osc_rhs, bad_switches, osc_on_event, osc_monitor, osc_sample, osc_period_end, y, 0.0,
         2 * math.pi, 1, (np.array([0.0, 0.5]), np.zeros(1, dtype=np.int64), np.zeros(64)),
         2, 2, 1, 2, 1e-9, 1e-12, 0.1, 10**6, 0.0, np.zeros((1, 2)), np.zeros(2),
-        np.zeros((1, 2)), -np.ones(1, dtype=np.int64), 8, np.zeros((1, 8, 2)), stats)
+        np.zeros((1, 2)), -np.ones(1, dtype=np.int64), 8, np.zeros((1, 8, 2)), stats,
+        work_array(4, 1))
     assert status == CHATTER

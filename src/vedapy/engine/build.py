@@ -15,11 +15,24 @@ __all__ = ["ZProgram", "EngineSetup", "build_engine"]
 
 @dataclass(frozen=True)
 class ZProgram:
-    """Z(t) = z0 + velocity * max(t - t_start, 0) [m, m/s, s]."""
+    """The Z (base) program [m, m/s, s].
+
+    kind 'ramp': Z = z0 + velocity (t - t_start) after t_start.
+    kind 'triangle': the ramp until the reversal, at ``reverse_at`` [s] or when the
+    observed deflection exceeds ``trigger`` [m]; then back at -velocity, through a
+    parabolic turnaround of ``rounding`` [s] (0: instant).
+    kind 'sine': Z = z0 + amplitude sin(pi rate (t - t_start)), rate [curves/s].
+    """
 
     z0: float
     velocity: float = 0.0
     t_start: float = 0.0
+    kind: str = "ramp"
+    reverse_at: float = math.inf
+    trigger: float | None = None
+    rounding: float = 0.0
+    amplitude: float = 0.0
+    rate: float = 0.0
 
 
 @dataclass
@@ -47,7 +60,8 @@ class EngineSetup:
 
     @property
     def n_switch_states(self) -> int:
-        return 2 * self.n_modes
+        """Leading states the switching functions read: q, v and the drive phases."""
+        return self.quad_start
 
     @property
     def n_components(self) -> int:
@@ -92,6 +106,13 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     fp[S.FP_Z0] = z.z0 / lam
     fp[S.FP_VZ] = z.velocity / (lam * om)
     fp[S.FP_TZ] = z.t_start * om
+    fp[S.FP_ZKIND] = {"ramp": S.ZK_RAMP, "triangle": S.ZK_TRIANGLE, "sine": S.ZK_SINE}[z.kind]
+    fp[S.FP_TREV] = z.reverse_at * om if math.isfinite(z.reverse_at) else 1e300
+    fp[S.FP_TROUND] = z.rounding * om
+    fp[S.FP_ZAMP] = z.amplitude / lam
+    fp[S.FP_ZRATE] = math.pi * z.rate / om
+    fp[S.FP_TRIGGERED] = 1.0 if z.trigger is not None else 0.0
+    fp[S.FP_TRIGGER] = (z.trigger / lam) if z.trigger is not None else 0.0
     contact_gap = sample.contact_gap() if sample is not None else 0.0
     fp[S.FP_CONTACT_GAP] = contact_gap
     if max_indentation is None:
@@ -129,7 +150,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     fp[h0:h0 + harm.size] = 2.0 * math.pi * harm / om
 
     nq = S.n_quadratures(n, harm.size)
-    qs = 2 * n
+    qs = 2 * n + 2 * n_drives          # q, v, then cos/sin of each drive phase
     ip = np.zeros(S.IP_COMP + S.COMP_STRIDE * len(comps), dtype=np.int64)
     ip[S.IP_NMODES] = n
     ip[S.IP_NDRIVES] = n_drives
@@ -157,6 +178,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     y0 = np.zeros(qs + nq)
     y0[:n] = np.asarray(q0) / lam
     y0[n:2 * n] = np.asarray(v0) / (lam * om)
+    y0[2 * n:qs:2] = 1.0                # cos(0), sin(0) of each drive phase
     branches = np.zeros(max(len(comps), 1), dtype=np.int64)
     setup = EngineSetup(fp, ip, pp, branches, y0, lam, om, n, harm, [c.name for c in comps])
     setup.branches[:] = initial_branches(setup, 0.0, y0)

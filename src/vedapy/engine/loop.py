@@ -6,18 +6,18 @@ compiled result across processes (a function *argument* would defeat the cache).
 """
 from __future__ import annotations
 
-import numba as nb
 
 from ..numerics.integrate import integrate_periods
 from . import system as S
+from ..numerics.jit import kernel
 
 
-@nb.njit(cache=True, error_model="numpy")
+@kernel
 def afm_integrate_periods(y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp, quad_start,
                           rtol, atol, h0, max_steps, ev_tol, quad_out, mon, mon_out,
-                          hist_index, hist_n, hist_out, stats):
+                          hist_index, hist_n, hist_out, stats, work):
     """numerics.integrate.integrate_periods for the cantilever-sample system."""
     return integrate_periods(S.afm_rhs, S.afm_switches, S.afm_on_event, S.afm_monitor,
-                             S.afm_watch, S.afm_sample, y, t0, period, n_periods, sys,
+                             S.afm_sample, S.afm_on_period_end, y, t0, period, n_periods, sys,
                              n_ctrl, n_sw, n_comp, quad_start, rtol, atol, h0, max_steps,
-                             ev_tol, quad_out, mon, mon_out, hist_index, hist_n, hist_out, stats)
+                             ev_tol, quad_out, mon, mon_out, hist_index, hist_n, hist_out, stats, work)

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..numerics.integrate import ST_EVENTS, ST_REJECTED, ST_RHS, ST_STEPS
+from ..numerics.integrate import ST_EVENTS, ST_REJECTED, ST_RHS, ST_STEPS, work_array
 from .loop import afm_integrate_periods
 from ..numerics.status import check
 from . import system as S
@@ -36,8 +36,9 @@ class Integrator:
         self.t = float(t0)
         self.y = setup.y0.copy()
         self.h = self.period / 50.0
-        self.stats = np.zeros(8, dtype=np.int64)
+        self.stats = np.zeros(4, dtype=np.int64)
         self.mon = np.zeros(S.N_MON)
+        self.work = work_array(setup.n_state, setup.n_components + 1)
         self.sys = (setup.fp, setup.ip, setup.branches, setup.pp)
         self.ev_tol = 1e-12 * 1e-9   # ignore penetrations below 1e-12 nm
         self.periods_done = 0
@@ -56,14 +57,23 @@ class Integrator:
         hist = np.zeros((max(nh, 1), samples_per_period, width))
         status, t, h = afm_integrate_periods(
             self.y, self.t, self.period, n_periods, self.sys,
-            s.n_switch_states, s.n_switch_states, s.n_components, s.quad_start,
+            s.n_switch_states, s.n_switch_states, s.n_components + 1, s.quad_start,
             self.rtol, self.atol, self.h, self.max_steps, self.ev_tol,
-            quad, self.mon, mon, hist_index, samples_per_period, hist, self.stats)
+            quad, self.mon, mon, hist_index, samples_per_period, hist, self.stats, self.work)
         self.t, self.h = t, h
         check(status, f"at t = {t / s.time_scale:.6g} s, after {self.periods_done} drive periods")
         self.periods_done += n_periods
         return PeriodRecord(quad, mon, hist if nh else None)
 
+    @property
+    def z_phase(self) -> int:
+        """Phase of a triangle Z program: 0 approach, 1 turnaround, 2 retract."""
+        return int(self.setup.fp[S.FP_ZPHASE])
+
+    def z_now(self) -> float:
+        """Z [m] at the current time."""
+        return float(S.z_position(self.t, self.setup.fp)[0]) * self.setup.length_scale
+
     def counters(self) -> dict:
         return {"rhs_evaluations": int(self.stats[ST_RHS]), "steps": int(self.stats[ST_STEPS]),
-                "rejected_steps": int(self.stats[ST_REJECTED]), "events": int(self.stats[ST_EVENTS]), "dbg": self.stats[4:].tolist()}
+                "rejected_steps": int(self.stats[ST_REJECTED]), "events": int(self.stats[ST_EVENTS])}

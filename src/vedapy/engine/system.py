@@ -3,6 +3,7 @@
 State (nondimensional, tau = Omega t, lengths / Lambda; manual eq. 101):
     y[0:N]        modal coordinates q_i (tip-normalised, q > 0 away from the sample)
     y[N:2N]       modal velocities q_i' = dq_i/dtau
+    y[2N:QS]      cos, sin of each drive phase Omega_dj tau (see drive_trig)
     y[QS:]        quadratures (see Q_* below), integrated exactly and reset per period
 
 Equations of motion (manual eq. 101, drive eq. 103-111, Z drag eq. 113-114):
@@ -22,10 +23,10 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 
 from ..interactions.kernels import kernel_force, kernel_next_branch, kernel_switch
 from ..numerics.status import OK, TIP_THROUGH_SAMPLE
+from ..numerics.jit import kernel
 
 # ---- float parameters fp ---------------------------------------------------------
 FP_LAMBDA = 0      # length scale [m]
@@ -35,7 +36,18 @@ FP_VZ = 3          # dZ/dtau after tau_z (nondim; negative approaches)
 FP_TZ = 4          # tau at which the Z motion starts
 FP_MAX_INDENT = 5  # indentation [m] beyond which the tip counts as through the sample
 FP_CONTACT_GAP = 6  # gap [m] at which contact begins (contact model)
-FP_MODES = 8
+# Z program (see z_position): kind, reversal, rounding, sine, trigger
+FP_ZKIND = 7       # ZK_RAMP | ZK_TRIANGLE | ZK_SINE
+FP_TREV = 8        # tau of the reversal (fixed, or set by the trigger event)
+FP_ZREV = 9        # Z at the reversal (nondim)
+FP_TROUND = 10     # duration of the rounded turnaround (0: instant reversal)
+FP_ZAMP = 11       # sine program: Zf - Z0 (nondim)
+FP_ZRATE = 12      # sine program: pi * curves per unit tau
+FP_TRIGGER = 13    # triangle: reverse when the observed deflection exceeds this (nondim)
+FP_TRIGGERED = 14  # 1.0: reversal by the trigger, 0.0: at FP_TREV
+FP_ZPHASE = 15     # triangle phase: 0 approach, 1 turnaround, 2 retract (set by events)
+FP_MODES = 16
+ZK_RAMP, ZK_TRIANGLE, ZK_SINE = 0, 1, 2
 MODE_STRIDE = 6    # per mode: Omega_i, damping Omega_i/Q_i, g_i, w_i, drag gain, k_i/(omega_i Q_i) [kg/s]
 M_OMEGA, M_DAMP, M_GAIN, M_WEIGHT, M_DRAG, M_MEDIUM = 0, 1, 2, 3, 4, 5
 
@@ -71,18 +83,18 @@ MON_GAPMAX = 5     # max gap [m]
 N_MON = 6
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def drive_offset(n_modes: int) -> int:
     """Start of the drive block in fp: per drive Omega_dj, y_j, then (F cos phi, F sin phi) per mode."""
     return FP_MODES + MODE_STRIDE * n_modes
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def drive_stride(n_modes: int) -> int:
     return 2 + 2 * n_modes
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def harmonic_offset(n_modes: int, n_drives: int) -> int:
     """Start of the harmonic frequencies (nondim) in fp."""
     return drive_offset(n_modes) + drive_stride(n_modes) * n_drives
@@ -92,32 +104,75 @@ def n_quadratures(n_modes: int, n_harmonics: int) -> int:
     return Q_MODES + 3 * n_modes + 2 * n_harmonics
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def z_position(t, fp):
-    """Z(tau) and dZ/dtau (nondim)."""
-    if t > fp[FP_TZ]:
-        return fp[FP_Z0] + fp[FP_VZ] * (t - fp[FP_TZ]), fp[FP_VZ]
-    return fp[FP_Z0], 0.0
+    """Z(tau) and dZ/dtau (nondim) of the Z program.
+
+    ramp: Z0 + vz (tau - tau_z) after tau_z. triangle: the ramp until the reversal at
+    tau_rev (fixed or set by the trigger), then, over the turnaround T (0: instant),
+    the speed goes linearly from vz to -vz (a parabola in Z), then back at -vz.
+    sine: Z0 + A sin(rate (tau - tau_z)).
+    """
+    s = t - fp[FP_TZ]
+    if s <= 0.0:
+        return fp[FP_Z0], 0.0
+    kind = fp[FP_ZKIND]
+    v = fp[FP_VZ]
+    if kind == ZK_SINE:
+        w = fp[FP_ZRATE]
+        return fp[FP_Z0] + fp[FP_ZAMP] * math.sin(w * s), fp[FP_ZAMP] * w * math.cos(w * s)
+    if kind == ZK_TRIANGLE and fp[FP_ZPHASE] > 0.0:
+        r = t - fp[FP_TREV]
+        T = fp[FP_TROUND]
+        if fp[FP_ZPHASE] == 1.0 and r < T:
+            return fp[FP_ZREV] + v * r - v * r * r / T, v - 2.0 * v * r / T
+        return fp[FP_ZREV] - v * (r - T), -v
+    return fp[FP_Z0] + v * s, v
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
-def drive_trig(t, fp, ip):
-    """cos and sin of the (at most two) drive phases Omega_dj tau: one evaluation each per
-    call, shared by the base motion, the drive forces and the Fourier quadratures."""
-    d0 = drive_offset(ip[IP_NMODES])
-    th1 = fp[d0] * t
-    c1 = math.cos(th1)
-    s1 = math.sin(th1)
+@kernel(inline=True)
+def protocol_switch(t, u, fp):
+    """Switching function of the Z program (>= 0 until its next discrete change)."""
+    if fp[FP_ZKIND] != ZK_TRIANGLE or fp[FP_ZPHASE] == 2.0:
+        return 1.0
+    if fp[FP_ZPHASE] == 1.0:
+        return fp[FP_TREV] + fp[FP_TROUND] - t
+    if fp[FP_TRIGGERED] == 1.0:
+        return fp[FP_TRIGGER] - u
+    return fp[FP_TREV] - t
+
+
+@kernel(inline=True)
+def observed_signal(ys, fp, ip):
+    """Observed deflection u = sum w_i q_i (nondim; eq. 102 for the photodiode)."""
+    u = 0.0
+    for i in range(ip[IP_NMODES]):
+        u += fp[FP_MODES + i * MODE_STRIDE + M_WEIGHT] * ys[i]
+    return u
+
+
+@kernel(inline=True)
+def drive_trig(t, ys, fp, ip):
+    """cos and sin of the (at most two) drive phases Omega_dj tau.
+
+    They are carried as ODE states (y[2N:2N+2*n_drives], c' = -Omega s, s' = Omega c),
+    reset to the exact values at every period end: no trig call per evaluation."""
+    k = 2 * ip[IP_NMODES]
     c2 = 0.0
     s2 = 0.0
     if ip[IP_NDRIVES] > 1:
-        th2 = fp[d0 + drive_stride(ip[IP_NMODES])] * t
-        c2 = math.cos(th2)
-        s2 = math.sin(th2)
-    return c1, s1, c2, s2
+        c2 = ys[k + 2]
+        s2 = ys[k + 3]
+    return ys[k], ys[k + 1], c2, s2
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
+def trig_offset(ip):
+    """Index of the first drive-phase state."""
+    return 2 * ip[IP_NMODES]
+
+
+@kernel(inline=True)
 def gap_and_rate_trig(t, ys, fp, ip, c1, s1, c2, s2):
     """Gap [m], gap rate [m/s] and base displacement rate (nondim), given drive_trig."""
     n = ip[IP_NMODES]
@@ -141,14 +196,14 @@ def gap_and_rate_trig(t, ys, fp, ip, c1, s1, c2, s2):
     return lam * d, lam * fp[FP_OMEGA] * dd, yb_rate
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def gap_and_rate(t, ys, fp, ip):
     """Gap [m] and gap rate [m/s], and the base displacement rate (nondim)."""
-    c1, s1, c2, s2 = drive_trig(t, fp, ip)
+    c1, s1, c2, s2 = drive_trig(t, ys, fp, ip)
     return gap_and_rate_trig(t, ys, fp, ip, c1, s1, c2, s2)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def tip_sample_force(gap, rate, y, fp, ip, br, pp):
     """Sum of the components' forces [N] in their current branches."""
     f = 0.0
@@ -160,7 +215,7 @@ def tip_sample_force(gap, rate, y, fp, ip, br, pp):
     return f
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def harmonic_trig(h, t, fp, ip, c1, s1):
     """cos, sin of the h-th Fourier frequency: integer multiples of the first drive by
     the Chebyshev recurrence (no trig call), anything else directly."""
@@ -174,12 +229,20 @@ def harmonic_trig(h, t, fp, ip, c1, s1):
     return math.cos(w * t), math.sin(w * t)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@kernel
 def afm_rhs(t, y, sys, dydt):
     fp, ip, br, pp = sys
     n = ip[IP_NMODES]
-    c1, s1, c2, s2 = drive_trig(t, fp, ip)
+    c1, s1, c2, s2 = drive_trig(t, y, fp, ip)
     gap, rate, yb_rate = gap_and_rate_trig(t, y, fp, ip, c1, s1, c2, s2)
+    k = trig_offset(ip)
+    w1 = fp[drive_offset(n)]
+    dydt[k] = -w1 * s1
+    dydt[k + 1] = w1 * c1
+    if ip[IP_NDRIVES] > 1:
+        w2 = fp[drive_offset(n) + drive_stride(n)]
+        dydt[k + 2] = -w2 * s2
+        dydt[k + 3] = w2 * c2
     fts = tip_sample_force(gap, rate, y, fp, ip, br, pp)
     z, vz = z_position(t, fp)
     d0 = drive_offset(n)
@@ -220,19 +283,47 @@ def afm_rhs(t, y, sys, dydt):
         dydt[hq + 2 * h + 1] = u * s
 
 
-@nb.njit(cache=True, error_model="numpy")
+@kernel
+def afm_on_period_end(t, y, sys):
+    """Reset the drive-phase states to their exact values (no drift over long runs)."""
+    fp, ip, br, pp = sys
+    n = ip[IP_NMODES]
+    k = trig_offset(ip)
+    for j in range(ip[IP_NDRIVES]):
+        w = fp[drive_offset(n) + j * drive_stride(n)]
+        y[k + 2 * j] = math.cos(w * t)
+        y[k + 2 * j + 1] = math.sin(w * t)
+
+
+@kernel
 def afm_switches(t, ys, sys, g):
+    """Switching functions of the force components, then of the Z program (g[n_comp]),
+    and the gap rate as the watch (g[n_comp + 1]): its zeros are the turning points
+    (minimum gap, peak force)."""
     fp, ip, br, pp = sys
     gap, rate, _ = gap_and_rate(t, ys, fp, ip)
-    for c in range(ip[IP_NCOMP]):
+    nc = ip[IP_NCOMP]
+    for c in range(nc):
         b = IP_COMP + c * COMP_STRIDE
         ao = ip[b + C_AOFF]
         g[c] = kernel_switch(ip[b + C_KID], br[c], gap, rate, ys[ao:ao + ip[b + C_NAUX]], pp[ip[b + C_POFF]:])
+    g[nc] = protocol_switch(t, observed_signal(ys, fp, ip), fp)
+    g[nc + 1] = rate
 
 
-@nb.njit(cache=True, error_model="numpy")
+@kernel
 def afm_on_event(t, y, sys, c, mon):
     fp, ip, br, pp = sys
+    if c == ip[IP_NCOMP]:
+        # the Z program: reversal (instant or into the turnaround), end of the turnaround
+        if fp[FP_ZPHASE] == 0.0:
+            z, _ = z_position(t, fp)
+            fp[FP_TREV] = t
+            fp[FP_ZREV] = z
+            fp[FP_ZPHASE] = 1.0 if fp[FP_TROUND] > 0.0 else 2.0
+        else:
+            fp[FP_ZPHASE] = 2.0
+        return
     gap, rate, _ = gap_and_rate(t, y, fp, ip)
     b = IP_COMP + c * COMP_STRIDE
     ao = ip[b + C_AOFF]
@@ -242,7 +333,7 @@ def afm_on_event(t, y, sys, c, mon):
         mon[MON_IMPACTS] += 1.0
 
 
-@nb.njit(cache=True, error_model="numpy")
+@kernel
 def afm_monitor(t, ys, sys, mon, reset):
     fp, ip, br, pp = sys
     if reset:
@@ -272,13 +363,6 @@ def afm_monitor(t, ys, sys, mon, reset):
     return OK
 
 
-@nb.njit(cache=True, error_model="numpy")
-def afm_watch(t, ys, sys):
-    """Gap rate: its zeros are the turning points (minimum gap, peak force)."""
-    fp, ip, br, pp = sys
-    return gap_and_rate(t, ys, fp, ip)[1]
-
-
 # history row layout
 H_TIME, H_GAP, H_RATE, H_FORCE, H_SIGNAL, H_BRANCH, H_Z = 0, 1, 2, 3, 4, 5, 6
 H_MODES = 7  # then q_i [m] per mode
@@ -288,7 +372,7 @@ def history_width(n_modes: int) -> int:
     return H_MODES + n_modes
 
 
-@nb.njit(cache=True, error_model="numpy")
+@kernel
 def afm_sample(t, y, sys, row):
     fp, ip, br, pp = sys
     n = ip[IP_NMODES]

@@ -19,10 +19,10 @@ continuous (zero) where the neck breaks at D0 (1 -> 0).
 """
 from __future__ import annotations
 
-import numba as nb
 
 from ..config.fields import Quantity, Strict, quantity
 from .base import ADDITIVE_FORCES, InteractionModel, pack
+from ..numerics.jit import kernel
 
 __all__ = ["CapillaryParams", "capillary_force", "capillary_switch", "capillary_next_branch",
            "capillary_initial_branch"]
@@ -59,7 +59,7 @@ ADDITIVE_FORCES.add("capillary", InteractionModel(
     "manual eq. 19"))
 
 
-@nb.njit(cache=True)
+@kernel
 def capillary_force(branch, gap, rate, aux, p):
     if branch == OFF:
         return 0.0
@@ -68,7 +68,7 @@ def capillary_force(branch, gap, rate, aux, p):
     return p[C_CAP] * (p[A0] - p[D0])
 
 
-@nb.njit(cache=True)
+@kernel
 def capillary_switch(branch, gap, rate, aux, p):
     if branch == OFF:
         return gap - p[A0]
@@ -77,7 +77,7 @@ def capillary_switch(branch, gap, rate, aux, p):
     return p[A0] - gap
 
 
-@nb.njit(cache=True)
+@kernel
 def capillary_next_branch(branch, gap, rate, aux, p):
     if branch == OFF:
         return SATURATED
@@ -86,6 +86,6 @@ def capillary_next_branch(branch, gap, rate, aux, p):
     return SATURATED if abs(gap - p[A0]) < abs(p[D0] - gap) else OFF
 
 
-@nb.njit(cache=True)
+@kernel
 def capillary_initial_branch(gap, rate, aux, p):
     return SATURATED if gap < p[A0] else OFF

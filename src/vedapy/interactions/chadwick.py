@@ -15,11 +15,11 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 
 from .base import MODELS, InteractionModel, pack
 from .common import ElasticContact, LayerThickness, SphericalTip
 from .laws import power_2
+from ..numerics.jit import kernel
 
 __all__ = ["ChadwickParams", "chadwick_force", "chadwick_switch", "chadwick_next_branch",
            "chadwick_initial_branch"]
@@ -46,23 +46,23 @@ MODELS.add("chadwick", InteractionModel(
     "manual eq. 12"))
 
 
-@nb.njit(cache=True)
+@kernel
 def chadwick_force(branch, gap, rate, aux, p):
     if branch == 0:
         return 0.0
     return p[K_CHAD] * power_2(-gap)
 
 
-@nb.njit(cache=True)
+@kernel
 def chadwick_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else -gap
 
 
-@nb.njit(cache=True)
+@kernel
 def chadwick_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@nb.njit(cache=True)
+@kernel
 def chadwick_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

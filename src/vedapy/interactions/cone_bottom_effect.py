@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 
 from .base import MODELS, InteractionModel, pack
 from .common import ConicalTip, IncompressibleLayer, LayerThickness
 from .laws import power_2
+from ..numerics.jit import kernel
 
 __all__ = ["ConeBottomEffectParams", "cone_bottom_effect_force", "cone_bottom_effect_switch",
            "cone_bottom_effect_next_branch", "cone_bottom_effect_initial_branch"]
@@ -52,7 +52,7 @@ MODELS.add("cone-bottom-effect", InteractionModel(
     "manual eq. 14"))
 
 
-@nb.njit(cache=True)
+@kernel
 def cone_bottom_effect_force(branch, gap, rate, aux, p):
     if branch == 0 or gap >= 0.0:
         return 0.0
@@ -60,16 +60,16 @@ def cone_bottom_effect_force(branch, gap, rate, aux, p):
     return p[K_BEC] * power_2(delta) * (1.0 + delta * (p[C1] + delta * p[C2]))
 
 
-@nb.njit(cache=True)
+@kernel
 def cone_bottom_effect_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else -gap
 
 
-@nb.njit(cache=True)
+@kernel
 def cone_bottom_effect_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@nb.njit(cache=True)
+@kernel
 def cone_bottom_effect_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

@@ -16,14 +16,14 @@ Branches: 0 = no contact (d > a0), 1 = contact (d <= a0); Kelvin-Voigt: see
 """
 from __future__ import annotations
 
-import numba as nb
 from pydantic import model_validator
 
 from ..config.fields import quantity
 from .base import MODELS, InteractionModel, pack
 from .common import ElasticContact, SphericalTip, VanDerWaalsAdhesion
-from .laws import hertz_sphere_coefficient, power_15, vdw_saturated
+from .laws import hertz_sphere_coefficient, power_15, vdw_continued, vdw_saturated
 from .viscoelastic import ViscoelasticOption, check_viscoelastic, pack_hertz_kv
+from ..numerics.jit import kernel
 
 __all__ = ["DMTParams", "dmt_force", "dmt_switch", "dmt_next_branch", "dmt_initial_branch"]
 
@@ -63,24 +63,24 @@ MODELS.add("dmt", InteractionModel(
     "manual eq. 8 (Kelvin-Voigt: IV B 2)"))
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def dmt_force(branch, gap, rate, aux, p):
     a0 = p[A0]
     if branch == 0:
-        return vdw_saturated(p[HR6], gap, a0)
+        return vdw_continued(p[HR6], gap, a0)
     return vdw_saturated(p[HR6], a0, a0) + p[K_HERTZ] * power_15(a0 - gap)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def dmt_switch(branch, gap, rate, aux, p):
     return gap - p[A0] if branch == 0 else p[A0] - gap
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def dmt_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def dmt_initial_branch(gap, rate, aux, p):
     return 0 if gap > p[A0] else 1

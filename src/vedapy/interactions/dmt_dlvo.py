@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 
 from ..config.fields import Quantity, quantity
 from ..constants import EPSILON_0
@@ -25,6 +24,7 @@ from .base import MODELS, InteractionModel, pack
 from .common import ElasticContact, SphericalTip, VanDerWaalsAdhesion
 from .dmt import A0, dmt_force, dmt_initial_branch, dmt_next_branch, dmt_switch
 from .laws import hertz_sphere_coefficient
+from ..numerics.jit import kernel
 
 __all__ = ["DMTDLVOParams", "dmt_dlvo_force", "dmt_dlvo_switch", "dmt_dlvo_next_branch",
            "dmt_dlvo_initial_branch"]
@@ -66,22 +66,22 @@ MODELS.add("dmt-dlvo", InteractionModel(
     "manual eq. 9"))
 
 
-@nb.njit(cache=True)
+@kernel
 def dmt_dlvo_force(branch, gap, rate, aux, p):
     d = gap if (branch == 0 and gap > p[A0]) else p[A0]
     return dmt_force(branch, gap, rate, aux, p) + p[C_DLVO] * math.exp(-p[K_D] * d)
 
 
-@nb.njit(cache=True)
+@kernel
 def dmt_dlvo_switch(branch, gap, rate, aux, p):
     return dmt_switch(branch, gap, rate, aux, p)
 
 
-@nb.njit(cache=True)
+@kernel
 def dmt_dlvo_next_branch(branch, gap, rate, aux, p):
     return dmt_next_branch(branch, gap, rate, aux, p)
 
 
-@nb.njit(cache=True)
+@kernel
 def dmt_dlvo_initial_branch(gap, rate, aux, p):
     return dmt_initial_branch(gap, rate, aux, p)

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 from pydantic import model_validator
 
 from ..config.fields import Quantity, Strict, quantity
@@ -35,6 +34,7 @@ from ..constants import EPSILON_0
 from .base import MODELS, InteractionModel, pack
 from .common import SphericalTip
 from .vdw import VanDerWaalsSphere, inverse_square_attraction
+from ..numerics.jit import kernel
 
 __all__ = ["ElectrostaticXuParams", "ElectrostaticGilParams",
            "electrostatic_xu_force", "electrostatic_xu_switch",
@@ -96,22 +96,22 @@ MODELS.add("electrostatic-xu", InteractionModel(
     "manual IV A 13, eq. 17"))
 
 
-@nb.njit(cache=True)
+@kernel
 def electrostatic_xu_force(branch, gap, rate, aux, p):
     return inverse_square_attraction(p[XU_K], gap)
 
 
-@nb.njit(cache=True)
+@kernel
 def electrostatic_xu_switch(branch, gap, rate, aux, p):
     return 1.0
 
 
-@nb.njit(cache=True)
+@kernel
 def electrostatic_xu_next_branch(branch, gap, rate, aux, p):
     return branch
 
 
-@nb.njit(cache=True)
+@kernel
 def electrostatic_xu_initial_branch(gap, rate, aux, p):
     return 0
 
@@ -175,7 +175,7 @@ MODELS.add("electrostatic-gil", InteractionModel(
     "(non-contact)", "manual IV A 13, eq. 18"))
 
 
-@nb.njit(cache=True)
+@kernel
 def electrostatic_gil_force(branch, gap, rate, aux, p):
     if gap <= 0.0:
         return math.nan
@@ -187,16 +187,16 @@ def electrostatic_gil_force(branch, gap, rate, aux, p):
     return cone + lever + inverse_square_attraction(p[GIL_HR6], gap)
 
 
-@nb.njit(cache=True)
+@kernel
 def electrostatic_gil_switch(branch, gap, rate, aux, p):
     return 1.0
 
 
-@nb.njit(cache=True)
+@kernel
 def electrostatic_gil_next_branch(branch, gap, rate, aux, p):
     return branch
 
 
-@nb.njit(cache=True)
+@kernel
 def electrostatic_gil_initial_branch(gap, rate, aux, p):
     return 0

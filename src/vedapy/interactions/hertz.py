@@ -13,7 +13,6 @@ Branches: 0 = no contact (d > 0), 1 = contact (d <= 0); Kelvin-Voigt: see
 """
 from __future__ import annotations
 
-import numba as nb
 from pydantic import model_validator
 
 from ..config.fields import quantity
@@ -21,6 +20,7 @@ from .base import MODELS, InteractionModel, pack
 from .common import ElasticContact, SphericalTip
 from .laws import hertz_sphere_coefficient, power_15
 from .viscoelastic import ViscoelasticOption, check_viscoelastic, pack_hertz_kv
+from ..numerics.jit import kernel
 
 __all__ = ["HertzParams", "hertz_force", "hertz_switch", "hertz_next_branch",
            "hertz_initial_branch"]
@@ -59,23 +59,23 @@ MODELS.add("hertz", InteractionModel(
     "manual eq. 4-5 (Kelvin-Voigt: IV B 2)"))
 
 
-@nb.njit(cache=True)
+@kernel
 def hertz_force(branch, gap, rate, aux, p):
     if branch == 0:
         return 0.0
     return p[K_HERTZ] * power_15(-gap)
 
 
-@nb.njit(cache=True)
+@kernel
 def hertz_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else -gap
 
 
-@nb.njit(cache=True)
+@kernel
 def hertz_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@nb.njit(cache=True)
+@kernel
 def hertz_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

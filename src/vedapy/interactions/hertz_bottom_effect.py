@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 
 from .base import MODELS, InteractionModel, pack
 from .common import IncompressibleLayer, LayerThickness, SphericalTip
 from .laws import power_15
+from ..numerics.jit import kernel
 
 __all__ = ["HertzBottomEffectParams", "hertz_bottom_effect_force", "hertz_bottom_effect_switch",
            "hertz_bottom_effect_next_branch", "hertz_bottom_effect_initial_branch"]
@@ -50,7 +50,7 @@ MODELS.add("hertz-bottom-effect", InteractionModel(
     "manual eq. 13"))
 
 
-@nb.njit(cache=True)
+@kernel
 def hertz_bottom_effect_force(branch, gap, rate, aux, p):
     if branch == 0 or gap >= 0.0:
         return 0.0
@@ -59,16 +59,16 @@ def hertz_bottom_effect_force(branch, gap, rate, aux, p):
     return p[K_BEC] * power_15(-gap) * series
 
 
-@nb.njit(cache=True)
+@kernel
 def hertz_bottom_effect_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else -gap
 
 
-@nb.njit(cache=True)
+@kernel
 def hertz_bottom_effect_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@nb.njit(cache=True)
+@kernel
 def hertz_bottom_effect_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

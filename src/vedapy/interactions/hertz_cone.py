@@ -11,11 +11,11 @@ Branches: 0 = no contact (d > 0), 1 = contact (d <= 0).
 """
 from __future__ import annotations
 
-import numba as nb
 
 from .base import MODELS, InteractionModel, pack
 from .common import ConicalTip, ElasticContact
 from .laws import power_2, sneddon_cone_coefficient
+from ..numerics.jit import kernel
 
 __all__ = ["HertzConeParams", "hertz_cone_force", "hertz_cone_switch",
            "hertz_cone_next_branch", "hertz_cone_initial_branch"]
@@ -42,23 +42,23 @@ MODELS.add("hertz-cone", InteractionModel(
     "manual eq. 7"))
 
 
-@nb.njit(cache=True)
+@kernel
 def hertz_cone_force(branch, gap, rate, aux, p):
     if branch == 0:
         return 0.0
     return p[K_CONE] * power_2(-gap)
 
 
-@nb.njit(cache=True)
+@kernel
 def hertz_cone_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else -gap
 
 
-@nb.njit(cache=True)
+@kernel
 def hertz_cone_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@nb.njit(cache=True)
+@kernel
 def hertz_cone_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

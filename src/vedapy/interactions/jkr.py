@@ -23,11 +23,11 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 
 from ..config.fields import Quantity, quantity
 from .base import MODELS, InteractionModel, pack
 from .common import ElasticContact, SphericalTip
+from ..numerics.jit import kernel
 
 __all__ = ["JKRParams", "jkr_force", "jkr_switch", "jkr_next_branch", "jkr_initial_branch",
            "jkr_contact_radius"]
@@ -76,7 +76,7 @@ MODELS.add("jkr", InteractionModel(
     "manual eq. 10-11"))
 
 
-@nb.njit(cache=True)
+@kernel
 def jkr_contact_radius(gap, p):
     """Contact radius a [m] of eq. 11 on the stable branch (a >= a_crit)."""
     d = gap if gap < p[D_CRIT] else p[D_CRIT]
@@ -96,7 +96,7 @@ def jkr_contact_radius(gap, p):
     return s * s
 
 
-@nb.njit(cache=True)
+@kernel
 def jkr_force(branch, gap, rate, aux, p):
     if branch == 0:
         return 0.0
@@ -105,16 +105,16 @@ def jkr_force(branch, gap, rate, aux, p):
     return p[K1] * a3 - p[K2] * math.sqrt(a3)
 
 
-@nb.njit(cache=True)
+@kernel
 def jkr_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else p[D_CRIT] - gap
 
 
-@nb.njit(cache=True)
+@kernel
 def jkr_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@nb.njit(cache=True)
+@kernel
 def jkr_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

@@ -6,7 +6,6 @@ kernel module's four functions are listed here (see ``base.py`` for the contract
 """
 from __future__ import annotations
 
-import numba as nb
 
 from .dmt import dmt_force, dmt_initial_branch, dmt_next_branch, dmt_switch
 from .linear import linear_force, linear_initial_branch, linear_next_branch, linear_switch
@@ -44,6 +43,7 @@ from .morse import morse_force, morse_initial_branch, morse_next_branch, morse_s
 from .solvation import (hydration_force, hydration_initial_branch, hydration_next_branch,
                         hydration_switch, solvation_force, solvation_initial_branch,
                         solvation_next_branch, solvation_switch)
+from ..numerics.jit import kernel
 
 KERNEL_IDS = {
     "dmt": 0,
@@ -72,7 +72,7 @@ KERNEL_IDS = {
 }
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def kernel_force(kid, branch, gap, rate, aux, p):
     if kid == 0:
         return dmt_force(branch, gap, rate, aux, p)
@@ -117,7 +117,7 @@ def kernel_force(kid, branch, gap, rate, aux, p):
     return math_nan()
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def kernel_switch(kid, branch, gap, rate, aux, p):
     if kid == 0:
         return dmt_switch(branch, gap, rate, aux, p)
@@ -162,7 +162,7 @@ def kernel_switch(kid, branch, gap, rate, aux, p):
     return 1.0
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def kernel_next_branch(kid, branch, gap, rate, aux, p):
     if kid == 0:
         return dmt_next_branch(branch, gap, rate, aux, p)
@@ -207,7 +207,7 @@ def kernel_next_branch(kid, branch, gap, rate, aux, p):
     return branch
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def kernel_initial_branch(kid, gap, rate, aux, p):
     if kid == 0:
         return dmt_initial_branch(gap, rate, aux, p)
@@ -252,6 +252,6 @@ def kernel_initial_branch(kid, gap, rate, aux, p):
     return 0
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@kernel(inline=True)
 def math_nan():
     return float("nan")

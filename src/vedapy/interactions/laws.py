@@ -12,8 +12,8 @@ saturated van der Waals).
 from __future__ import annotations
 
 import math
+from ..numerics.jit import kernel
 
-import numba as nb
 
 __all__ = ["hertz_sphere_coefficient", "sneddon_cone_coefficient", "power_15", "power_2",
            "vdw_saturated"]
@@ -29,7 +29,7 @@ def sneddon_cone_coefficient(e_star: float, half_angle: float) -> float:
     return 2.0 * e_star * math.tan(half_angle) / math.pi
 
 
-@nb.njit(cache=True)
+@kernel
 def power_15(delta):
     """max(delta, 0)^(3/2)."""
     if delta <= 0.0:
@@ -37,7 +37,7 @@ def power_15(delta):
     return delta * math.sqrt(delta)
 
 
-@nb.njit(cache=True)
+@kernel
 def power_2(delta):
     """max(delta, 0)^2."""
     if delta <= 0.0:
@@ -45,7 +45,19 @@ def power_2(delta):
     return delta * delta
 
 
-@nb.njit(cache=True)
+@kernel(inline=True)
+def vdw_continued(hr6, gap, a0):
+    """Van der Waals force -H R / (6 gap^2) [N] of the non-contact branch, continued
+    analytically below a0 (down to a0/2, then held): a step that overshoots the contact
+    point integrates a smooth force, so it is accepted and the crossing is located on
+    its dense output instead of the step being rejected at an artificial kink."""
+    if hr6 == 0.0:
+        return 0.0
+    d = gap if gap > 0.5 * a0 else 0.5 * a0
+    return -hr6 / (d * d)
+
+
+@kernel(inline=True)
 def vdw_saturated(hr6, gap, a0):
     """Van der Waals force -H R / (6 max(gap, a0)^2) [N] (manual eq. 8); 0 if H R = 0."""
     if hr6 == 0.0:

@@ -13,11 +13,11 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 
 from ..config.fields import Quantity, quantity
 from .base import MODELS, InteractionModel, pack
 from .vdw import VanDerWaalsSphere, inverse_square_attraction
+from ..numerics.jit import kernel
 
 __all__ = ["LennardJonesParams", "lennard_jones_force", "lennard_jones_switch",
            "lennard_jones_next_branch", "lennard_jones_initial_branch"]
@@ -52,7 +52,7 @@ MODELS.add("lennard-jones", InteractionModel(
     "manual IV A 10, eq. 15"))
 
 
-@nb.njit(cache=True)
+@kernel
 def lennard_jones_force(branch, gap, rate, aux, p):
     if gap <= 0.0:
         return math.nan
@@ -63,16 +63,16 @@ def lennard_jones_force(branch, gap, rate, aux, p):
     return f + p[C_LJ] * (s7 * s2 * s2 * s2 - s7)
 
 
-@nb.njit(cache=True)
+@kernel
 def lennard_jones_switch(branch, gap, rate, aux, p):
     return 1.0
 
 
-@nb.njit(cache=True)
+@kernel
 def lennard_jones_next_branch(branch, gap, rate, aux, p):
     return branch
 
 
-@nb.njit(cache=True)
+@kernel
 def lennard_jones_initial_branch(gap, rate, aux, p):
     return 0

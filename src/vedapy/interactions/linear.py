@@ -13,12 +13,12 @@ Branches: 0 = no contact (d > 0), 1 = contact (d <= 0); Kelvin-Voigt: see
 """
 from __future__ import annotations
 
-import numba as nb
 from pydantic import model_validator
 
 from ..config.fields import Quantity, Strict, quantity
 from .base import MODELS, InteractionModel, pack
 from .viscoelastic import ViscoelasticOption, check_viscoelastic, pack_linear_kv
+from ..numerics.jit import kernel
 
 __all__ = ["LinearParams", "linear_force", "linear_switch", "linear_next_branch",
            "linear_initial_branch"]
@@ -57,23 +57,23 @@ MODELS.add("linear", InteractionModel(
     "manual eq. 2 (Kelvin-Voigt: eq. 27)"))
 
 
-@nb.njit(cache=True)
+@kernel
 def linear_force(branch, gap, rate, aux, p):
     if branch == 0:
         return 0.0
     return -p[K_TS] * gap
 
 
-@nb.njit(cache=True)
+@kernel
 def linear_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else -gap
 
 
-@nb.njit(cache=True)
+@kernel
 def linear_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@nb.njit(cache=True)
+@kernel
 def linear_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

@@ -14,10 +14,10 @@ Branches: -1 = out of range (d >= L0), 0 = attractive, not in contact (0 < d < L
 """
 from __future__ import annotations
 
-import numba as nb
 
 from ..config.fields import Quantity, Strict, quantity
 from .base import MODELS, InteractionModel, pack
+from ..numerics.jit import kernel
 
 __all__ = ["LinearAttractiveParams", "linear_attractive_force", "linear_attractive_switch",
            "linear_attractive_next_branch", "linear_attractive_initial_branch"]
@@ -57,7 +57,7 @@ MODELS.add("linear-attractive", InteractionModel(
     "manual eq. 3"))
 
 
-@nb.njit(cache=True)
+@kernel
 def linear_attractive_force(branch, gap, rate, aux, p):
     if branch == OUT_OF_RANGE:
         return 0.0
@@ -66,7 +66,7 @@ def linear_attractive_force(branch, gap, rate, aux, p):
     return -p[F_AD] - p[K_TS] * gap
 
 
-@nb.njit(cache=True)
+@kernel
 def linear_attractive_switch(branch, gap, rate, aux, p):
     if branch == OUT_OF_RANGE:
         return gap - p[L0]
@@ -75,14 +75,14 @@ def linear_attractive_switch(branch, gap, rate, aux, p):
     return -gap
 
 
-@nb.njit(cache=True)
+@kernel
 def linear_attractive_next_branch(branch, gap, rate, aux, p):
     if branch == ATTRACTIVE:
         return CONTACT if abs(gap) < abs(p[L0] - gap) else OUT_OF_RANGE
     return ATTRACTIVE
 
 
-@nb.njit(cache=True)
+@kernel
 def linear_attractive_initial_branch(gap, rate, aux, p):
     if gap >= p[L0]:
         return OUT_OF_RANGE

@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 
 from ..config.fields import Quantity, quantity
 from ..constants import MU_0
 from .base import MODELS, InteractionModel, pack
 from .common import SphericalTip
+from ..numerics.jit import kernel
 
 __all__ = ["MagneticDipoleParams", "magnetic_dipole_force", "magnetic_dipole_switch",
            "magnetic_dipole_next_branch", "magnetic_dipole_initial_branch"]
@@ -64,7 +64,7 @@ MODELS.add("magnetic-dipole", InteractionModel(
     "manual IV A 18"))
 
 
-@nb.njit(cache=True)
+@kernel
 def magnetic_dipole_force(branch, gap, rate, aux, p):
     r = gap + p[Z0]
     if r <= 0.0:
@@ -73,16 +73,16 @@ def magnetic_dipole_force(branch, gap, rate, aux, p):
     return -p[K_DIPOLE] / (r2 * r2)
 
 
-@nb.njit(cache=True)
+@kernel
 def magnetic_dipole_switch(branch, gap, rate, aux, p):
     return 1.0
 
 
-@nb.njit(cache=True)
+@kernel
 def magnetic_dipole_next_branch(branch, gap, rate, aux, p):
     return branch
 
 
-@nb.njit(cache=True)
+@kernel
 def magnetic_dipole_initial_branch(gap, rate, aux, p):
     return 0

@@ -15,11 +15,11 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 
 from ..config.fields import Quantity, quantity
 from .base import MODELS, InteractionModel, pack
 from .vdw import VanDerWaalsSphere, inverse_square_attraction
+from ..numerics.jit import kernel
 
 __all__ = ["MorseParams", "morse_force", "morse_switch", "morse_next_branch",
            "morse_initial_branch"]
@@ -53,7 +53,7 @@ MODELS.add("morse", InteractionModel(
     "manual IV A 12, eq. 16"))
 
 
-@nb.njit(cache=True)
+@kernel
 def morse_force(branch, gap, rate, aux, p):
     if gap <= 0.0:
         return math.nan
@@ -61,16 +61,16 @@ def morse_force(branch, gap, rate, aux, p):
     return inverse_square_attraction(p[HR6], gap) + p[C_MORSE] * e * (e - 1.0)
 
 
-@nb.njit(cache=True)
+@kernel
 def morse_switch(branch, gap, rate, aux, p):
     return 1.0
 
 
-@nb.njit(cache=True)
+@kernel
 def morse_next_branch(branch, gap, rate, aux, p):
     return branch
 
 
-@nb.njit(cache=True)
+@kernel
 def morse_initial_branch(gap, rate, aux, p):
     return 0

@@ -25,12 +25,12 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 from pydantic import Field
 
 from ..config.fields import Quantity, Strict, quantity
 from ..constants import K_B
 from .base import ADDITIVE_FORCES, MODELS, InteractionModel, pack
+from ..numerics.jit import kernel
 
 __all__ = ["SolvationParams", "HydrationParams",
            "solvation_force", "solvation_switch", "solvation_next_branch",
@@ -106,19 +106,19 @@ ADDITIVE_FORCES.add("hydration", InteractionModel(
 
 # --- branches: 0 above the surface (formula), 1 at or below it (saturated) --------------
 
-@nb.njit(cache=True)
+@kernel
 def _saturation_switch(branch, gap, p):
     if p[CONTINUOUS] != 0.0:
         return 1.0
     return gap - p[CONTACT_GAP] if branch == 0 else p[CONTACT_GAP] - gap
 
 
-@nb.njit(cache=True)
+@kernel
 def _saturation_initial_branch(gap, p):
     return 0 if (p[CONTINUOUS] != 0.0 or gap > p[CONTACT_GAP]) else 1
 
 
-@nb.njit(cache=True)
+@kernel
 def solvation_force(branch, gap, rate, aux, p):
     if branch != 0:
         return p[AMPLITUDE]
@@ -126,38 +126,38 @@ def solvation_force(branch, gap, rate, aux, p):
     return p[AMPLITUDE] * math.cos(2.0 * math.pi * x) * math.exp(-x)
 
 
-@nb.njit(cache=True)
+@kernel
 def solvation_switch(branch, gap, rate, aux, p):
     return _saturation_switch(branch, gap, p)
 
 
-@nb.njit(cache=True)
+@kernel
 def solvation_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@nb.njit(cache=True)
+@kernel
 def solvation_initial_branch(gap, rate, aux, p):
     return _saturation_initial_branch(gap, p)
 
 
-@nb.njit(cache=True)
+@kernel
 def hydration_force(branch, gap, rate, aux, p):
     if branch != 0:
         return p[AMPLITUDE]
     return p[AMPLITUDE] * math.exp(-(gap - p[CONTACT_GAP]) / p[LENGTH])
 
 
-@nb.njit(cache=True)
+@kernel
 def hydration_switch(branch, gap, rate, aux, p):
     return _saturation_switch(branch, gap, p)
 
 
-@nb.njit(cache=True)
+@kernel
 def hydration_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@nb.njit(cache=True)
+@kernel
 def hydration_initial_branch(gap, rate, aux, p):
     return _saturation_initial_branch(gap, p)

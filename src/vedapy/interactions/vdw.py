@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 
 from ..config.fields import Quantity, quantity
 from .common import SphericalTip
+from ..numerics.jit import kernel
 
 __all__ = ["VanDerWaalsSphere", "inverse_square_attraction"]
 
@@ -30,7 +30,7 @@ class VanDerWaalsSphere(SphericalTip):
         return self.hamaker * self.tip_radius / 6.0
 
 
-@nb.njit(cache=True)
+@kernel
 def inverse_square_attraction(k, gap):
     """Attractive force -k / gap^2 [N] of a non-contact model, k [N m^2].
 

@@ -12,9 +12,9 @@ caller that names the system's functions as globals (engine.loop).
 """
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _c
+from .jit import kernel, generic
 
 N_STAGES = 12
 N_STAGES_EXTENDED = 16
@@ -31,17 +31,19 @@ __all__ = ["rk_step", "error_norm", "dense_coefficients", "dense_eval", "dense_e
            "N_STAGES", "N_STAGES_EXTENDED", "ORDER"]
 
 
-@nb.njit(inline="always", error_model="numpy")
-def rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp):
+@generic
+def rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp, n_dyn):
     """One DOP853 step of size h from (t, y) with f0 = rhs(t, y).
 
-    Fills K[0:13] with the stages (K[12] = f_new, FSAL), y_new and f_new.
+    Fills K[0:13] with the stages (K[12] = f_new, FSAL), y_new and f_new. Only the
+    first n_dyn components feed back into the right-hand side; the others are
+    quadratures (write-only), so the stage states are formed for the first n_dyn only.
     """
     n = y.shape[0]
     for i in range(n):
         K[0, i] = f0[i]
     for s in range(1, N_STAGES):
-        for i in range(n):
+        for i in range(n_dyn):
             acc = 0.0
             for j in range(s):
                 acc += A[s, j] * K[j, i]
@@ -57,7 +59,7 @@ def rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp):
         K[N_STAGES, i] = f_new[i]
 
 
-@nb.njit(cache=True, error_model="numpy")
+@kernel
 def error_norm(K, h, y, y_new, n_ctrl, rtol, atol):
     """Hairer's combined 5th/3rd-order error norm over the first n_ctrl components.
 
@@ -82,15 +84,16 @@ def error_norm(K, h, y, y_new, n_ctrl, rtol, atol):
     return abs(h) * err5 / np.sqrt(denom * n_ctrl)
 
 
-@nb.njit(inline="always", error_model="numpy")
-def dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp):
+@generic
+def dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_dyn):
     """Coefficients F[0:7] of the 7th-order continuous extension of the last step.
 
-    Costs three extra right-hand-side evaluations (stages 14-16).
+    Costs three extra right-hand-side evaluations (stages 14-16); stage states for the
+    first n_dyn components only (see rk_step).
     """
     n = y.shape[0]
     for s in range(N_STAGES + 1, N_STAGES_EXTENDED):
-        for i in range(n):
+        for i in range(n_dyn):
             acc = 0.0
             for j in range(s):
                 acc += A[s, j] * K[j, i]
@@ -108,7 +111,7 @@ def dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp):
             F[3 + r, i] = h * acc
 
 
-@nb.njit(cache=True, error_model="numpy")
+@kernel
 def dense_eval_prefix(F, y, theta, m, out):
     """Interpolated state at fraction theta of the step, first m components only."""
     x1 = 1.0 - theta
@@ -123,7 +126,7 @@ def dense_eval_prefix(F, y, theta, m, out):
         out[i] = y[i] + v * theta
 
 
-@nb.njit(cache=True, error_model="numpy")
+@kernel
 def dense_eval(F, y, theta, out):
     """Interpolated full state at fraction theta in [0, 1] of the step."""
     dense_eval_prefix(F, y, theta, y.shape[0], out)

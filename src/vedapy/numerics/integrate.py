@@ -4,81 +4,88 @@ Physics-free. A *system* is six jitted functions sharing an opaque ``sys`` tuple
 
 ``rhs(t, y, sys, dydt)``
     Right-hand side. Discrete states (branches) live in ``sys`` and are held fixed
-    within a step: the branch is never decided by a stage evaluation.
+    within a step: a branch is never decided by a stage evaluation.
 ``switches(t, ys, sys, g)``
-    Switching function of every component, g[c] >= 0 inside the current branch;
-    ``ys`` is the first ``n_sw`` state components.
+    ``g[c]`` for every component c < n_comp is its switching function, >= 0 inside the
+    current branch; ``g[n_comp]`` is a *watch* scalar whose zero crossings are located
+    and handed to ``monitor`` (e.g. the gap rate: turning points, peak force). ``ys`` is
+    the first ``n_sw`` state components.
 ``on_event(t, y, sys, c, mon)``
     Discrete update at a located zero of g[c] (changes the branch in ``sys``).
 ``monitor(t, ys, sys, mon, reset) -> int``
     Per-period running extrema; called with reset=True at each period start and with
-    samples (step ends, interior dense-output samples, events, zeros of ``watch``).
+    samples (step ends, dense-output samples near boundaries, events, watch zeros).
     A non-zero return stops the run with that status.
-``watch(t, ys, sys) -> float``
-    A scalar whose zero crossings are located and handed to ``monitor`` (e.g. the gap
-    rate, so that the turning point and the peak force are found exactly).
 ``sample(t, y, sys, row)``
     One row of a time history.
+``on_period_end(t, y, sys)``
+    Called at the end of every period (t exactly on the period grid), before the
+    quadratures are stored; may adjust the state (e.g. re-normalise carried phases).
 
-Components ``y[quad_start:]`` are quadratures: integrated with the rest, excluded from
-error control, written to ``quad_out[k]`` and reset to zero at the end of period k, so
-per-period integrals (Fourier coefficients, mean force, work) are exact integrals.
+Components ``y[quad_start:]`` are quadratures: the right-hand side never reads them
+(their stage values are not even formed), they are integrated with the rest, excluded
+from error control, written to ``quad_out[k]`` and reset to zero at the end of period
+k, so per-period integrals (Fourier coefficients, mean force, work) are exact integrals.
 
-Event location follows the lessons of the prototype recorded in DESIGN.md: the
-restart point counts as inside the new branch; crossings are bracketed from dense
-output samples, grazing touches are found from the interpolated minimum of g; a
-tangential touch is an immediate exit; repeated zero-length events stop the run.
+Event location follows the lessons of the prototype recorded in DESIGN.md. Each
+accepted step is screened with the cubic Hermite interpolant (free: y and f at both
+ends); only a step that comes near a switching boundary, holds a watch zero or a
+time-history sample gets the 7th-order dense output (3 more RHS evaluations). There,
+crossings are bracketed from samples of the interpolant and located by Illinois; a
+grazing touch is found from the interpolated minimum of g; the restart point after an
+event counts as inside the new branch, a tangential touch is an immediate exit, and
+repeated zero-length events stop the run. A rejected trial step that left its branch
+is retried aimed just past the predicted crossing.
 """
 from __future__ import annotations
 
-import math
-
-import numba as nb
 import numpy as np
 
 from .dop853 import N_STAGES_EXTENDED, dense_coefficients, dense_eval, dense_eval_prefix, error_norm, rk_step
+from .jit import generic, kernel
 from .status import CHATTER, MAX_STEPS, NON_FINITE, OK, STEP_TOO_SMALL
 
-N_SAMPLES = 4          # interior dense-output samples per step for bracketing (incl. the end)
+N_SAMPLES = 4          # interpolant samples per step at theta = j/4, j = 1..4
 SAFETY = 0.9
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
 MAX_ZERO_LENGTH_EVENTS = 50
 
+# rows of the work array
+W_K, W_F, W_F0, W_YNEW, W_FNEW, W_TMP, W_YFULL, W_YS, W_G, W_GSAMP = 0, 16, 23, 24, 25, 26, 27, 28, 29, 30
 # indices into the stats array
 ST_RHS, ST_STEPS, ST_REJECTED, ST_EVENTS = 0, 1, 2, 3
 
 
-@nb.njit(inline="always", error_model="numpy")
+def work_array(n_state: int, n_comp: int) -> np.ndarray:
+    """Scratch memory for integrate_periods, allocated by the caller (the compiled loop
+    runs without numba's reference counting and so does not allocate)."""
+    return np.zeros((W_GSAMP + n_comp + 1, max(n_state, N_SAMPLES + 1, n_comp + 1)))
+
+
+@generic
 def _g_at(switches, F, y, theta, t, h, sys, c, n_sw, ys, g):
+    """g[c] on the dense output at fraction theta of the step."""
     dense_eval_prefix(F, y, theta, n_sw, ys)
     switches(t + theta * h, ys, sys, g)
     return g[c]
 
 
-@nb.njit(inline="always", error_model="numpy")
-def _w_at(watch, F, y, theta, t, h, sys, n_sw, ys):
-    dense_eval_prefix(F, y, theta, n_sw, ys)
-    return watch(t + theta * h, ys, sys)
+@generic
+def _illinois(switches, F, y, t, h, sys, c, n_sw, ys, g, a, ga, b, gb, tol):
+    """Zero of g[c] between a and b (ga, gb of opposite sign, ga >= 0 > gb for a switch).
 
-
-@nb.njit(inline="always", error_model="numpy")
-def _illinois_g(switches, F, y, t, h, sys, c, n_sw, ys, g, a, b, gb):
-    """Zero of g[c] in (a, b] with g(a) >= 0 > g(b): returns the last theta with g >= 0
-    side ... i.e. the located crossing (right-biased so the event lies on the exit side)."""
-    ga = 0.0
+    Returns the end of the final bracket on b's side (for a switch: just outside the
+    old branch, so the restart lies in the new branch's region)."""
     side = 0
     for _ in range(100):
-        if b - a <= 1e-15 * max(1.0, abs(b)):
+        if b - a <= tol:
             break
-        if ga == gb:
+        m = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
+        if not (a < m < b):
             m = 0.5 * (a + b)
-        else:
-            m = b - gb * (b - a) / (gb - ga)
-            if not (a < m < b):
-                m = 0.5 * (a + b)
         gm = _g_at(switches, F, y, m, t, h, sys, c, n_sw, ys, g)
-        if gm >= 0.0:
+        if (gm >= 0.0) == (ga >= 0.0):
             a = m
             ga = gm
             if side == 1:
@@ -93,37 +100,9 @@ def _illinois_g(switches, F, y, t, h, sys, c, n_sw, ys, g, a, b, gb):
     return b
 
 
-@nb.njit(inline="always", error_model="numpy")
-def _illinois_w(watch, F, y, t, h, sys, n_sw, ys, a, wa, b, wb):
-    """Zero of the watch function in (a, b) where wa and wb have opposite signs."""
-    side = 0
-    for _ in range(100):
-        if b - a <= 1e-14 * max(1.0, abs(b)):
-            break
-        m = b - wb * (b - a) / (wb - wa)
-        if not (a < m < b):
-            m = 0.5 * (a + b)
-        wm = _w_at(watch, F, y, m, t, h, sys, n_sw, ys)
-        if wm == 0.0:
-            return m
-        if (wm > 0.0) == (wa > 0.0):
-            a = m
-            wa = wm
-            if side == 1:
-                wb *= 0.5
-            side = 1
-        else:
-            b = m
-            wb = wm
-            if side == -1:
-                wa *= 0.5
-            side = -1
-    return 0.5 * (a + b)
-
-
-@nb.njit(inline="always", error_model="numpy")
+@generic
 def _golden_min(switches, F, y, t, h, sys, c, n_sw, ys, g, a, b):
-    """Minimum of g[c] on [a, b] (golden section); returns (theta, g_min)."""
+    """Minimum of g[c] on [a, b] by golden section; returns (theta, g_min)."""
     r = 0.6180339887498949
     x1 = b - r * (b - a)
     x2 = a + r * (b - a)
@@ -131,83 +110,94 @@ def _golden_min(switches, F, y, t, h, sys, c, n_sw, ys, g, a, b):
     f2 = _g_at(switches, F, y, x2, t, h, sys, c, n_sw, ys, g)
     for _ in range(40):
         if f1 < f2:
-            b = x2
-            x2 = x1
-            f2 = f1
+            b, x2, f2 = x2, x1, f1
             x1 = b - r * (b - a)
             f1 = _g_at(switches, F, y, x1, t, h, sys, c, n_sw, ys, g)
         else:
-            a = x1
-            x1 = x2
-            f1 = f2
+            a, x1, f1 = x1, x2, f2
             x2 = a + r * (b - a)
             f2 = _g_at(switches, F, y, x2, t, h, sys, c, n_sw, ys, g)
-    if f1 < f2:
-        return x1, f1
-    return x2, f2
+    return (x1, f1) if f1 < f2 else (x2, f2)
 
 
-@nb.njit(inline="always", error_model="numpy")
-def _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gsamp):
-    """Earliest theta in (0, 1] where g[c] leaves its branch, or 2.0 if it does not.
+@generic
+def _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs):
+    """Earliest theta in [0, 1] where g[c] leaves its branch, or 2.0 if it stays inside.
 
-    gsamp[j] holds g[c] at theta = (j+1)/N_SAMPLES (gsamp[N_SAMPLES-1] is the step end).
+    gs[j] = g[c] at theta = j/N_SAMPLES on the dense output (gs[0]: the step start,
+    inside by convention even if a rounding error makes it slightly negative).
     """
-    prev = 0.0
-    for j in range(N_SAMPLES):
-        th = (j + 1.0) / N_SAMPLES
-        if gsamp[j] < -ev_tol:
-            a = prev
-            if j == 0:
-                # the start is inside by convention; find a point that is robustly inside
+    tol = 1e-15
+    for j in range(1, N_SAMPLES + 1):
+        if gs[j] < -ev_tol:
+            th = j / N_SAMPLES
+            a = (j - 1.0) / N_SAMPLES
+            ga = gs[j - 1]
+            if j == 1 and ga < 0.0:
+                # find a point robustly inside, or exit at once (tangential touch)
                 a = -1.0
                 s = th
                 for _ in range(30):
                     s *= 0.5
-                    if _g_at(switches, F, y, s, t, h, sys, c, n_sw, ys, g) >= 0.0:
+                    gsv = _g_at(switches, F, y, s, t, h, sys, c, n_sw, ys, g)
+                    if gsv >= 0.0:
                         a = s
+                        ga = gsv
                         break
                 if a < 0.0:
-                    return 0.0  # tangential touch: immediate exit
-            return _illinois_g(switches, F, y, t, h, sys, c, n_sw, ys, g, a, th, gsamp[j])
-        prev = th
-    # no sample outside: look for a grazing minimum between samples
-    jmin = 0
-    for j in range(1, N_SAMPLES):
-        if gsamp[j] < gsamp[jmin]:
+                    return 0.0
+            return _illinois(switches, F, y, t, h, sys, c, n_sw, ys, g, a, max(ga, 0.0), th, gs[j], tol)
+    # no sample outside: a grazing dip between samples? Look at the smallest interior
+    # sample; refine only if a parabola through its neighbours comes near zero.
+    jmin = 1
+    for j in range(2, N_SAMPLES + 1):
+        if gs[j] < gs[jmin]:
             jmin = j
-    if jmin < N_SAMPLES - 1:
-        lo = jmin / N_SAMPLES
-        hi = (jmin + 2.0) / N_SAMPLES
-    else:
+    if jmin == N_SAMPLES:
+        # smallest at the step end: a minimum inside (N-1)/N..1 only if g turns up there
         d = 1e-3 / N_SAMPLES
-        if _g_at(switches, F, y, 1.0 - d, t, h, sys, c, n_sw, ys, g) >= gsamp[N_SAMPLES - 1]:
-            return 2.0  # still decreasing at the end: the next step looks further
-        lo = (N_SAMPLES - 1.0) / N_SAMPLES
-        hi = 1.0
-    thm, gm = _golden_min(switches, F, y, t, h, sys, c, n_sw, ys, g, lo, hi)
-    if gm < -ev_tol:
-        a = lo if jmin > 0 or lo > 0.0 else 0.0
-        ga = _g_at(switches, F, y, a, t, h, sys, c, n_sw, ys, g) if a > 0.0 else 0.0
-        if ga < 0.0:
-            a = 0.0
-        return _illinois_g(switches, F, y, t, h, sys, c, n_sw, ys, g, a, thm, gm)
+        if _g_at(switches, F, y, 1.0 - d, t, h, sys, c, n_sw, ys, g) >= gs[N_SAMPLES]:
+            return 2.0
+        lo, hi = (N_SAMPLES - 1.0) / N_SAMPLES, 1.0
+    else:
+        gl, gm, gr = gs[jmin - 1], gs[jmin], gs[jmin + 1]
+        curv = gl - 2.0 * gm + gr
+        if curv > 0.0:
+            pmin = gm - (gr - gl) ** 2 / (8.0 * curv)
+            if pmin > 0.5 * gm:
+                return 2.0
+        lo, hi = (jmin - 1.0) / N_SAMPLES, (jmin + 1.0) / N_SAMPLES
+    thm, gmin = _golden_min(switches, F, y, t, h, sys, c, n_sw, ys, g, lo, hi)
+    if gmin < -ev_tol:
+        ga = _g_at(switches, F, y, lo, t, h, sys, c, n_sw, ys, g) if lo > 0.0 else 0.0
+        return _illinois(switches, F, y, t, h, sys, c, n_sw, ys, g, lo, max(ga, 0.0), thm, gmin, tol)
     return 2.0
 
 
-@nb.njit(inline="always", error_model="numpy")
+@kernel(inline=True)
+def _hermite(y0, f0, y1, f1, h, th, m, out):
+    """Cubic Hermite interpolant of the first m components at fraction th of a step."""
+    u = 1.0 - th
+    h00 = (1.0 + 2.0 * th) * u * u
+    h10 = th * u * u
+    h01 = th * th * (3.0 - 2.0 * th)
+    h11 = th * th * (th - 1.0)
+    for i in range(m):
+        out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
+
+
+@generic
 def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g):
     """Earliest fraction of a trial step at which a switch leaves its branch, predicted
-    by cubic Hermite interpolation of the first n_sw components (1.0 if none)."""
+    on the cubic Hermite interpolant (1.0 if none does at the trial end)."""
     best = 1.0
     for c in range(n_comp):
         _hermite(y, f0, y1, f1, h, 1.0, n_sw, ys)
         switches(t + h, ys, sys, g)
         if not g[c] < 0.0:
             continue
-        a = 0.0
-        b = 1.0
-        for _ in range(40):
+        a, b = 0.0, 1.0
+        while b - a > 1e-6:
             m = 0.5 * (a + b)
             _hermite(y, f0, y1, f1, h, m, n_sw, ys)
             switches(t + m * h, ys, sys, g)
@@ -215,45 +205,32 @@ def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g):
                 b = m
             else:
                 a = m
-            if b - a < 1e-6:
-                break
-        if b < best:
-            best = b
+        best = min(best, b)
     return best
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
-def _hermite(y0, f0, y1, f1, h, th, m, out):
-    h00 = (1.0 + 2.0 * th) * (1.0 - th) ** 2
-    h10 = th * (1.0 - th) ** 2
-    h01 = th * th * (3.0 - 2.0 * th)
-    h11 = th * th * (th - 1.0)
-    for i in range(m):
-        out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
-
-
-@nb.njit(inline="always", error_model="numpy")
-def integrate_periods(rhs, switches, on_event, monitor, watch, sample,
+@generic
+def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
                       y, t0, period, n_periods, sys,
                       n_ctrl, n_sw, n_comp, quad_start, rtol, atol, h0, max_steps, ev_tol,
-                      quad_out, mon, mon_out, hist_index, hist_n, hist_out, stats):
+                      quad_out, mon, mon_out, hist_index, hist_n, hist_out, stats, work):
     """Integrate n_periods periods from t0; y is advanced in place.
 
-    Returns (status, t, h): the status code (numerics.status), the time reached and
-    the step size proposed for the next call.
+    ``work`` comes from :func:`work_array`. Returns (status, t, h): the status code
+    (numerics.status), the time reached and the step size proposed for the next call.
     """
     n = y.shape[0]
-    K = np.empty((N_STAGES_EXTENDED, n))
-    F = np.empty((7, n))
-    f0 = np.empty(n)
-    y_new = np.empty(n)
-    f_new = np.empty(n)
-    tmp = np.empty(n)
-    ys = np.empty(n_sw)
-    yfull = np.empty(n)
-    g = np.empty(n_comp)
-    gsamp = np.empty((n_comp, N_SAMPLES))
-    wsamp = np.empty(N_SAMPLES + 1)
+    K = work[W_K:W_K + N_STAGES_EXTENDED]
+    F = work[W_F:W_F + 7]
+    f0 = work[W_F0]
+    y_new = work[W_YNEW]
+    f_new = work[W_FNEW]
+    tmp = work[W_TMP]
+    yfull = work[W_YFULL]
+    ys = work[W_YS, :n_sw]
+    g = work[W_G, :n_comp + 1]
+    gs = work[W_GSAMP:W_GSAMP + n_comp + 1, :N_SAMPLES + 1]   # gs[c, j]: g[c] at theta j/4
+    nw = n_comp                                              # row of the watch
     t = t0
     h = h0
     rhs(t, y, sys, f0)
@@ -262,6 +239,7 @@ def integrate_periods(rhs, switches, on_event, monitor, watch, sample,
     retried_crossing = False
     n_rej_here = 0
     hmin = 1e-14 * period
+    g_start_valid = False
     for k in range(n_periods):
         t_start = t0 + k * period
         t_end = t0 + (k + 1) * period
@@ -278,33 +256,21 @@ def integrate_periods(rhs, switches, on_event, monitor, watch, sample,
                 return MAX_STEPS, t, h
             if t + h >= t_end - 1e-9 * period:
                 h = t_end - t
-            rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp)
+            rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp, n_ctrl)
             stats[ST_RHS] += 12
             err = error_norm(K, h, y, y_new, n_ctrl, rtol, atol)
-            if not np.isfinite(err):
+            if not err <= 1.0:
                 stats[ST_REJECTED] += 1
-                h *= MIN_FACTOR
-                if h < hmin:
-                    return NON_FINITE, t, h
-                continue
-            if err > 1.0:
-                stats[ST_REJECTED] += 1
-                # a repeated rejection means the local error does not scale like h^8
-                # (e.g. the (a0 - d)^1.5 Hertz onset right after a contact event):
-                # assume a low effective order and cut harder
-                # A trial step that leaves the branch integrates across the kink of the
-                # force's continuation and is rejected; instead of shrinking blindly, aim
-                # the retry just past the predicted crossing (cubic Hermite on the trial).
+                if not np.isfinite(err):
+                    h *= MIN_FACTOR
+                    if h < hmin:
+                        return NON_FINITE, t, h
+                    continue
                 n_rej_here += 1
                 h_err = h * max(MIN_FACTOR, SAFETY * err ** (-1.0 / 8.0))
+                # a trial that left its branch integrated across the kink of the force's
+                # continuation: retry aimed just past the predicted crossing
                 th_c = _hermite_crossing(switches, y, f0, y_new, f_new, t, h, sys, n_sw, n_comp, ys, g)
-                if stats.shape[0] > 6:
-                    if th_c < 1.0:
-                        stats[4] += 1
-                    if sys[2][0] == 1:
-                        stats[5] += 1
-                    if retried_crossing:
-                        stats[6] += 1
                 if th_c < 1.0 and not retried_crossing:
                     retried_crossing = True
                     h = max(th_c * h * 1.001, hmin * 10)
@@ -319,61 +285,74 @@ def integrate_periods(rhs, switches, on_event, monitor, watch, sample,
             if n_rej_here > 0:
                 factor = min(factor, 1.0)  # no growth right after a rejection (Hairer)
             n_rej_here = 0
-            # Screen the step with the cubic Hermite interpolant (free: y and f at both
-            # ends). The 7th-order dense output (3 more RHS evaluations) is built only when
-            # the step needs it: a time-history sample, a turning point of the watch, or a
-            # switching function that comes near zero relative to its variation.
+
+            # ---- screen the step: endpoints first, then the Hermite interpolant -------
+            if not g_start_valid:
+                for i in range(n_sw):
+                    ys[i] = y[i]
+                switches(t, ys, sys, g)
+                for c in range(n_comp + 1):
+                    gs[c, 0] = g[c]
             for i in range(n_sw):
-                ys[i] = y[i]
-            wsamp[0] = watch(t, ys, sys)
-            need_dense = slot >= 0 and next_hist < hist_n and t_start + next_hist * (period / hist_n) < t + h
-            for j in range(N_SAMPLES):
-                th = (j + 1.0) / N_SAMPLES
-                _hermite(y, f0, y_new, f_new, h, th, n_sw, ys)
-                switches(t + th * h, ys, sys, g)
-                for c in range(n_comp):
-                    gsamp[c, j] = g[c]
-                wsamp[j + 1] = watch(t + th * h, ys, sys)
-                if (wsamp[j] > 0.0) != (wsamp[j + 1] > 0.0):
-                    need_dense = True
+                ys[i] = y_new[i]
+            switches(t + h, ys, sys, g)
+            for c in range(n_comp + 1):
+                gs[c, N_SAMPLES] = g[c]
+            need_dense = (slot >= 0 and next_hist < hist_n and
+                          t_start + next_hist * (period / hist_n) < t + h)
+            need_dense = need_dense or (gs[nw, 0] > 0.0) != (gs[nw, N_SAMPLES] > 0.0)
             for c in range(n_comp):
-                gmin = gsamp[c, 0]
-                gmax = gsamp[c, 0]
-                for j in range(1, N_SAMPLES):
-                    gmin = min(gmin, gsamp[c, j])
-                    gmax = max(gmax, gsamp[c, j])
-                if gmin <= 0.25 * (gmax - gmin) or gmin <= ev_tol:
+                g0 = gs[c, 0]
+                g1 = gs[c, N_SAMPLES]
+                if min(g0, g1) <= 0.25 * abs(g1 - g0) or min(g0, g1) <= ev_tol:
                     need_dense = True
-            if need_dense:
-                dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp)
-                stats[ST_RHS] += 3
-                for j in range(N_SAMPLES):
-                    th = (j + 1.0) / N_SAMPLES
-                    dense_eval_prefix(F, y, th, n_sw, ys)
+            if not need_dense:
+                for j in range(1, N_SAMPLES):
+                    th = j / N_SAMPLES
+                    _hermite(y, f0, y_new, f_new, h, th, n_sw, ys)
                     switches(t + th * h, ys, sys, g)
-                    for c in range(n_comp):
-                        gsamp[c, j] = g[c]
-                    wsamp[j + 1] = watch(t + th * h, ys, sys)
+                    for c in range(n_comp + 1):
+                        gs[c, j] = g[c]
+                    if (gs[nw, j - 1] > 0.0) != (gs[nw, j] > 0.0):
+                        need_dense = True
+                for c in range(n_comp):
+                    gmin = gs[c, 0]
+                    gmax = gs[c, 0]
+                    for j in range(1, N_SAMPLES + 1):
+                        gmin = min(gmin, gs[c, j])
+                        gmax = max(gmax, gs[c, j])
+                    if gmin <= 0.25 * (gmax - gmin) or gmin <= ev_tol:
+                        need_dense = True
+
             theta_ev = 2.0
             c_ev = -1
             if need_dense:
+                dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_ctrl)
+                stats[ST_RHS] += 3
+                for j in range(1, N_SAMPLES):
+                    th = j / N_SAMPLES
+                    dense_eval_prefix(F, y, th, n_sw, ys)
+                    switches(t + th * h, ys, sys, g)
+                    for c in range(n_comp + 1):
+                        gs[c, j] = g[c]
                 for c in range(n_comp):
-                    th = _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gsamp[c])
+                    th = _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs[c])
                     if th < theta_ev:
                         theta_ev = th
                         c_ev = c
             theta_end = theta_ev if c_ev >= 0 else 1.0
-            # monitor: interior samples and watch zeros before the end of this (partial) step
+
+            # ---- monitor: dense samples and watch zeros before the end of the step -------
             if need_dense:
                 for j in range(N_SAMPLES):
                     th_a = j / N_SAMPLES
                     th_b = (j + 1.0) / N_SAMPLES
                     if th_a >= theta_end:
                         break
-                    wa = wsamp[j]
-                    wb = wsamp[j + 1]
+                    wa = gs[nw, j]
+                    wb = gs[nw, j + 1]
                     if (wa > 0.0 and wb < 0.0) or (wa < 0.0 and wb > 0.0):
-                        thw = _illinois_w(watch, F, y, t, h, sys, n_sw, ys, th_a, wa, th_b, wb)
+                        thw = _illinois(switches, F, y, t, h, sys, nw, n_sw, ys, g, th_a, wa, th_b, wb, 1e-14)
                         if thw < theta_end:
                             dense_eval_prefix(F, y, thw, n_sw, ys)
                             st = monitor(t + thw * h, ys, sys, mon, False)
@@ -384,24 +363,19 @@ def integrate_periods(rhs, switches, on_event, monitor, watch, sample,
                         st = monitor(t + th_b * h, ys, sys, mon, False)
                         if st != OK:
                             return st, t + th_b * h, h
-            else:
-                for j in range(N_SAMPLES - 1):
-                    th = (j + 1.0) / N_SAMPLES
-                    _hermite(y, f0, y_new, f_new, h, th, n_sw, ys)
-                    st = monitor(t + th * h, ys, sys, mon, False)
-                    if st != OK:
-                        return st, t + th * h, h
-            # time-history samples
-            if slot >= 0:
-                while next_hist < hist_n:
-                    ts = t_start + next_hist * (period / hist_n)
-                    th = (ts - t) / h
-                    if th >= theta_end or (c_ev < 0 and th >= 1.0):
-                        break
-                    dense_eval(F, y, max(th, 0.0), yfull)
-                    sample(ts, yfull, sys, hist_out[slot, next_hist])
-                    next_hist += 1
+                # time-history samples
+                if slot >= 0:
+                    while next_hist < hist_n:
+                        ts = t_start + next_hist * (period / hist_n)
+                        th = (ts - t) / h
+                        if th >= theta_end or (c_ev < 0 and th >= 1.0):
+                            break
+                        dense_eval(F, y, max(th, 0.0), yfull)
+                        sample(ts, yfull, sys, hist_out[slot, next_hist])
+                        next_hist += 1
+
             if c_ev >= 0:
+                # ---- event: move to the located crossing, switch branch, restart ----------
                 stats[ST_EVENTS] += 1
                 if theta_ev * h <= 1e-12 * period:
                     zero_events += 1
@@ -424,10 +398,10 @@ def integrate_periods(rhs, switches, on_event, monitor, watch, sample,
                     return st, t, h
                 rhs(t, y, sys, f0)
                 stats[ST_RHS] += 1
+                g_start_valid = False
                 if theta_ev > 0.0:
                     h = h * min(factor, 1.0)
-                if h < hmin:
-                    h = hmin * 10
+                h = max(h, hmin * 10)
             else:
                 zero_events = 0
                 t = t + h
@@ -439,12 +413,30 @@ def integrate_periods(rhs, switches, on_event, monitor, watch, sample,
                 st = monitor(t, ys, sys, mon, False)
                 if st != OK:
                     return st, t, h
+                h_used = h
                 h = h * factor
+                for c in range(n_comp + 1):
+                    gs[c, 0] = gs[c, N_SAMPLES]
+                g_start_valid = True
+                # aim the next step just past a predicted crossing (slope of g over the
+                # last quarter step): a step that overshoots deep into the kink of the
+                # branch's continuation would only be rejected
+                for c in range(n_comp):
+                    ge = gs[c, N_SAMPLES]
+                    slope = (ge - gs[c, N_SAMPLES - 1]) * N_SAMPLES / h_used
+                    if ge > ev_tol and slope < 0.0:
+                        t_hit = ge / -slope
+                        if h > 1.05 * t_hit:
+                            h = max(1.05 * t_hit, hmin * 10)
             for i in range(n_ctrl):
                 if not np.isfinite(y[i]):
                     return NON_FINITE, t, h
-        # period complete
+        # ---- period complete ----------------------------------------------------------
         t = t_end
+        on_period_end(t, y, sys)
+        rhs(t, y, sys, f0)
+        stats[ST_RHS] += 1
+        g_start_valid = False
         if slot >= 0:
             while next_hist < hist_n:  # (only if a sample fell exactly on the end)
                 sample(t, y, sys, hist_out[slot, next_hist])

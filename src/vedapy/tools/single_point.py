@@ -73,8 +73,7 @@ def run_single_point(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
         ds = ds.merge(history_dataset([(obs["harmonics"][0][0] / a0, pt.z, tail.history)],
                                       setup, fd, sim.points_per_cycle).isel(history=0))
     ds.attrs.update({"tool": cfg.tool, "transient_cycles": n_trans, "cycles": pt.cycles,
-                     **{f"integrator_{k}": v for k, v in integ.counters().items()
-                        if not isinstance(v, list)}})
+                     **{f"integrator_{k}": v for k, v in integ.counters().items()}})
     return ds
 
 
