@@ -61,7 +61,17 @@ class EngineSetup:
     @property
     def n_switch_states(self) -> int:
         """Leading states the switching functions read: q, v and the drive phases."""
-        return self.quad_start
+        return 2 * self.n_modes + 2 * int(self.ip[S.IP_NDRIVES])
+
+    def lockin(self, y: np.ndarray) -> list[tuple[float, float]]:
+        """(amplitude [m], phase [deg]) of every lock-in channel for the state y."""
+        out = []
+        order, k = int(self.ip[S.IP_LORDER]), int(self.ip[S.IP_LOFF])
+        for j in range(int(self.ip[S.IP_NLOCKIN])):
+            x = y[k + 2 * j * order]
+            yq = y[k + (2 * j + 1) * order]
+            out.append((math.hypot(x, yq) * self.length_scale, math.degrees(math.atan2(yq, x))))
+        return out
 
     @property
     def n_components(self) -> int:
@@ -75,7 +85,8 @@ class EngineSetup:
 def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSpec | None,
                  z: ZProgram, *, time_scale: float, length_scale: float,
                  harmonic_frequencies=(), z_drag: float = 0.0,
-                 max_indentation: float | None = None) -> EngineSetup:
+                 max_indentation: float | None = None,
+                 lockin_time_constant: float | None = None, lockin_order: int = 2) -> EngineSetup:
     """Pack modal, drive, Z-program and sample data into fp/ip/pp arrays.
 
     Parameters
@@ -94,6 +105,10 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         Hydrodynamic drag coefficient gamma_d [N s/m] of the Z motion (eq. 113-114).
     max_indentation
         Indentation [m] beyond which the run stops (tip through the sample).
+    lockin_time_constant, lockin_order
+        Lock-in amplifier (manual IV D) on every drive frequency: VEDA's time constant
+        TC [s] (about 1/cutoff: the RC constant is TC / 2 pi) and the Butterworth order
+        1, 2 or 4; None for no lock-in.
     """
     n = modes.n_modes
     om, lam = float(time_scale), float(length_scale)
@@ -150,13 +165,22 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     fp[h0:h0 + harm.size] = 2.0 * math.pi * harm / om
 
     nq = S.n_quadratures(n, harm.size)
-    qs = 2 * n + 2 * n_drives          # q, v, then cos/sin of each drive phase
+    n_lockin = n_drives if lockin_time_constant is not None else 0
+    if lockin_order not in (1, 2, 4):
+        raise ValueError(f"lockin_order = {lockin_order}: allowed 1, 2 or 4")
+    loff = 2 * n + 2 * n_drives        # q, v, cos/sin of each drive phase, lock-in states
+    qs = loff + 2 * lockin_order * n_lockin
     ip = np.zeros(S.IP_COMP + S.COMP_STRIDE * len(comps), dtype=np.int64)
     ip[S.IP_NMODES] = n
     ip[S.IP_NDRIVES] = n_drives
     ip[S.IP_NCOMP] = len(comps)
     ip[S.IP_NHARM] = harm.size
     ip[S.IP_QS] = qs
+    ip[S.IP_NLOCKIN] = n_lockin
+    ip[S.IP_LORDER] = lockin_order
+    ip[S.IP_LOFF] = loff
+    if n_lockin:
+        fp[S.FP_LTAU] = lockin_time_constant / (2.0 * math.pi) * om
     if harm.size > S.IP_MAX_HARM:
         raise ValueError(f"at most {S.IP_MAX_HARM} Fourier frequencies, got {harm.size}")
     fd1 = forcing.drive_frequency[0]
@@ -178,7 +202,18 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     y0 = np.zeros(qs + nq)
     y0[:n] = np.asarray(q0) / lam
     y0[n:2 * n] = np.asarray(v0) / (lam * om)
-    y0[2 * n:qs:2] = 1.0                # cos(0), sin(0) of each drive phase
+    y0[2 * n:loff:2] = 1.0              # cos(0), sin(0) of each drive phase
+    if n_lockin:
+        # filters start at the lock-in outputs of the linear steady state (X = Re, Y = Im
+        # of the observed complex amplitude; derivatives zero)
+        from ..cantilever import linear_response
+        resp = np.atleast_1d(linear_response(forcing))
+        for j in range(n_lockin):
+            y0[loff + 2 * j * lockin_order] = resp[j].real / lam
+            y0[loff + (2 * j + 1) * lockin_order] = -resp[j].imag / lam
+            if lockin_order == 4:
+                y0[loff + 2 * j * lockin_order + 2] = resp[j].real / lam
+                y0[loff + (2 * j + 1) * lockin_order + 2] = -resp[j].imag / lam
     branches = np.zeros(max(len(comps), 1), dtype=np.int64)
     setup = EngineSetup(fp, ip, pp, branches, y0, lam, om, n, harm, [c.name for c in comps])
     setup.branches[:] = initial_branches(setup, 0.0, y0)

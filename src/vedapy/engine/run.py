@@ -57,7 +57,7 @@ class Integrator:
         hist = np.zeros((max(nh, 1), samples_per_period, width))
         status, t, h = afm_integrate_periods(
             self.y, self.t, self.period, n_periods, self.sys,
-            s.n_switch_states, s.n_switch_states, s.n_components + 1, s.quad_start,
+            s.quad_start, s.n_switch_states, s.n_components + 1, s.quad_start,
             self.rtol, self.atol, self.h, self.max_steps, self.ev_tol,
             quad, self.mon, mon, hist_index, samples_per_period, hist, self.stats, self.work)
         self.t, self.h = t, h

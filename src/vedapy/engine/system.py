@@ -3,7 +3,8 @@
 State (nondimensional, tau = Omega t, lengths / Lambda; manual eq. 101):
     y[0:N]        modal coordinates q_i (tip-normalised, q > 0 away from the sample)
     y[N:2N]       modal velocities q_i' = dq_i/dtau
-    y[2N:QS]      cos, sin of each drive phase Omega_dj tau (see drive_trig)
+    y[2N:2N+2D]   cos, sin of each drive phase Omega_dj tau (see drive_trig)
+    y[LOFF:QS]    lock-in low-pass filter states (see lockin_rhs), if a lock-in is used
     y[QS:]        quadratures (see Q_* below), integrated exactly and reset per period
 
 Equations of motion (manual eq. 101, drive eq. 103-111, Z drag eq. 113-114):
@@ -46,7 +47,8 @@ FP_ZRATE = 12      # sine program: pi * curves per unit tau
 FP_TRIGGER = 13    # triangle: reverse when the observed deflection exceeds this (nondim)
 FP_TRIGGERED = 14  # 1.0: reversal by the trigger, 0.0: at FP_TREV
 FP_ZPHASE = 15     # triangle phase: 0 approach, 1 turnaround, 2 retract (set by events)
-FP_MODES = 16
+FP_LTAU = 16       # lock-in low-pass RC time constant (nondim)
+FP_MODES = 17
 ZK_RAMP, ZK_TRIANGLE, ZK_SINE = 0, 1, 2
 MODE_STRIDE = 6    # per mode: Omega_i, damping Omega_i/Q_i, g_i, w_i, drag gain, k_i/(omega_i Q_i) [kg/s]
 M_OMEGA, M_DAMP, M_GAIN, M_WEIGHT, M_DRAG, M_MEDIUM = 0, 1, 2, 3, 4, 5
@@ -57,6 +59,9 @@ IP_NDRIVES = 1
 IP_NCOMP = 2
 IP_NHARM = 3
 IP_QS = 4
+IP_NLOCKIN = 5     # lock-in channels (one per drive frequency, 0 = none)
+IP_LORDER = 6      # Butterworth order of the lock-in low-pass: 1, 2 or 4
+IP_LOFF = 7        # first lock-in filter state
 IP_HARM = 8        # per Fourier frequency: integer multiple of the first drive, or 0
 IP_MAX_HARM = 24
 IP_COMP = IP_HARM + IP_MAX_HARM
@@ -229,6 +234,45 @@ def harmonic_trig(h, t, fp, ip, c1, s1):
     return math.cos(w * t), math.sin(w * t)
 
 
+# 4th-order Butterworth as two 2nd-order sections s^2 + b s + 1 (input section first)
+BUTTER4_IN = 1.8477590650225735
+BUTTER4_OUT = 0.7653668647301796
+SQRT2 = 1.4142135623730951
+
+
+@kernel(inline=True)
+def lowpass_rhs(y, dydt, k, x, order, tau):
+    """Butterworth low-pass of the input x with RC constant tau, states y[k:k+order]
+    (order 1: X' = (x - X)/tau; order 2: X'' + sqrt2 X'/tau + X/tau^2 = x/tau^2; order 4:
+    two such sections with damping 1.8478 then 0.7654). The output is y[k]."""
+    if order == 1:
+        dydt[k] = (x - y[k]) / tau
+    elif order == 2:
+        dydt[k] = y[k + 1]
+        dydt[k + 1] = (x - y[k] - SQRT2 * tau * y[k + 1]) / (tau * tau)
+    else:
+        # y[k], y[k+1]: output section; y[k+2], y[k+3]: input section
+        dydt[k + 2] = y[k + 3]
+        dydt[k + 3] = (x - y[k + 2] - BUTTER4_IN * tau * y[k + 3]) / (tau * tau)
+        dydt[k] = y[k + 1]
+        dydt[k + 1] = (y[k + 2] - y[k] - BUTTER4_OUT * tau * y[k + 1]) / (tau * tau)
+
+
+@kernel(inline=True)
+def lockin_rhs(y, dydt, u, c1, s1, c2, s2, fp, ip):
+    """Lock-in amplifier (manual IV D): the observed signal mixed with 2 cos and 2 sin of
+    each drive phase, each low-pass filtered; X, Y of drive j are the outputs of
+    channels 2j and 2j + 1."""
+    order = ip[IP_LORDER]
+    tau = fp[FP_LTAU]
+    k = ip[IP_LOFF]
+    lowpass_rhs(y, dydt, k, 2.0 * u * c1, order, tau)
+    lowpass_rhs(y, dydt, k + order, 2.0 * u * s1, order, tau)
+    if ip[IP_NLOCKIN] > 1:
+        lowpass_rhs(y, dydt, k + 2 * order, 2.0 * u * c2, order, tau)
+        lowpass_rhs(y, dydt, k + 3 * order, 2.0 * u * s2, order, tau)
+
+
 @kernel
 def afm_rhs(t, y, sys, dydt):
     fp, ip, br, pp = sys
@@ -275,6 +319,8 @@ def afm_rhs(t, y, sys, dydt):
     dydt[qs + Q_ETS] = fts * rate
     dydt[qs + Q_VIRIAL] = fts * lam * sum_q
     dydt[qs + Q_CONTACT] = 1.0 if (ip[IP_NCOMP] > 0 and br[0] >= 1) else 0.0
+    if ip[IP_NLOCKIN] > 0:
+        lockin_rhs(y, dydt, u, c1, s1, c2, s2, fp, ip)
     dydt[qs + Q_EBS] = fts * vscale * yb_rate
     hq = qs + Q_MODES + 3 * n
     for h in range(ip[IP_NHARM]):

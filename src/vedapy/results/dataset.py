@@ -33,6 +33,10 @@ VARIABLES = {
     "energy_propagated": ("J", "work of the tip-sample force on each mode per drive cycle"),
     "energy_base": ("J", "base-sample work per drive cycle (acoustic drive)"),
     "energy_anczykowski": ("J", "Anczykowski's dissipation formula per drive cycle (eq. 123)"),
+    "lockin_amplitude": ("m", "lock-in amplitude (drive 1)"),
+    "lockin_phase": ("deg", "lock-in phase (drive 1)"),
+    "lockin_amplitude_2": ("m", "lock-in amplitude at the second drive frequency"),
+    "lockin_phase_2": ("deg", "lock-in phase at the second drive frequency"),
     "time": ("s", "time since the start of the history"),
     "deflection": ("m", "observed deflection signal (photodiode or true deflection)"),
     "force": ("N", "tip-sample force"),
@@ -71,6 +75,12 @@ def point_variables(rows: list, setup, *, fourier, n_drives, free_amplitudes, dr
                                               [[r["harmonics"][i][0] for i in idx] for r in rows])
         data["harmonic_phase"] = variable("harmonic_phase", (dim, "harmonic"),
                                           [[r["harmonics"][i][1] for i in idx] for r in rows])
+    if rows[0].get("lockin"):
+        for j, suffix in enumerate(("", "_2")[:len(rows[0]["lockin"])]):
+            data[f"lockin_amplitude{suffix}"] = variable(f"lockin_amplitude{suffix}", dim,
+                                                         [r["lockin"][j][0] for r in rows])
+            data[f"lockin_phase{suffix}"] = variable(f"lockin_phase{suffix}", dim,
+                                                     [r["lockin"][j][1] for r in rows])
     for name in ("mean_force", "peak_force_repulsive", "peak_force_attractive", "indentation",
                  "contact_time", "dissipated_energy", "virial", "impacts", "min_gap",
                  "energy_base", "energy_anczykowski"):

@@ -78,12 +78,15 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
     n_cycles = whole_cycles(abs(zf - z0) / speed * fd)
     per_point = max(1, whole_cycles(n_cycles / sim.points))
     n_points = max(1, n_cycles // per_point)
-    n_trans = transient_cycles(sim.transient_cycles, modes, fd)
+    n_trans = transient_cycles(sim.transient_cycles, modes, fd, out.lockin_time_constant,
+                               out.lockin_order)
     omega = 2.0 * math.pi * fd
     setup = build_engine(modes, forcing, cfg.sample, ZProgram(z0, velocity, n_trans / fd),
                          time_scale=omega, length_scale=a0,
                          harmonic_frequencies=_fourier_frequencies(cfg),
-                         z_drag=cfg.cantilever.z_drag)
+                         z_drag=cfg.cantilever.z_drag,
+                         lockin_time_constant=out.lockin_time_constant,
+                         lockin_order=out.lockin_order)
     period = 2.0 * math.pi
     integ = Integrator(setup, period, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps)
 
@@ -114,6 +117,7 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
                 histories.append((pending[0], pending[1], np.concatenate(pending[3], axis=0)))
                 pending = None
         obs = window_observables(setup, rec.quad, rec.mon, period)
+        obs["lockin"] = setup.lockin(integ.y)     # filter outputs at the end of the window
         t_mid = (n_trans + (p + 0.5) * per_point) / fd
         obs["z"] = z0 + velocity * (t_mid - n_trans / fd)
         rows.append(obs)

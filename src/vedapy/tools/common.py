@@ -29,14 +29,19 @@ def whole_cycles(x: float) -> int:
     return int(r) if abs(x - r) < 1e-9 * max(1.0, abs(x)) else int(math.ceil(x))
 
 
-def transient_cycles(setting, modes: ModalProperties, drive_frequency: float) -> int:
+def transient_cycles(setting, modes: ModalProperties, drive_frequency: float,
+                     lockin_time_constant: float | None = None, lockin_order: int = 2) -> int:
     """Drive cycles simulated before recording.
 
     'auto' follows VEDA: 3 Q_i natural periods of the slowest-decaying mode, i.e.
-    3 Q_i f_d / f_i drive cycles. Starting from the linear steady state (as vedapy
-    does), this only settles the weak long-range forces at the start.
+    3 Q_i f_d / f_i drive cycles, or, with a lock-in, 2.5 TC sqrt(order) if longer.
+    Starting from the linear steady state (as vedapy does), this settles the weak
+    long-range forces and the lock-in's ripple at the start.
     """
     if setting != "auto":
         return int(setting)
     cyc = 3.0 * np.asarray(modes.quality_factor) * drive_frequency / np.asarray(modes.natural_frequency)
-    return whole_cycles(float(cyc.max()))
+    n = float(cyc.max())
+    if lockin_time_constant is not None:
+        n = max(n, 2.5 * lockin_time_constant * math.sqrt(lockin_order) * drive_frequency)
+    return whole_cycles(n)
