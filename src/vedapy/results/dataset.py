@@ -47,6 +47,9 @@ VARIABLES = {
     "frequency": ("Hz", "drive frequency"),
     "harmonic": ("1", "harmonic number"),
     "mode": ("1", "eigenmode number"),
+    "pull_off_force": ("N", "pull-off force: most negative tip-sample force on retract"),
+    "snap_in_z": ("m", "Z at which the tip snaps into contact on approach"),
+    "pull_off_z": ("m", "Z at which the tip leaves contact on retract"),
 }
 
 

@@ -1,0 +1,360 @@
+"""Force-distance (F-Z) curves (manual III G): the unexcited cantilever approached to and
+retracted from the sample.
+
+The cantilever (N eigenmodes, Q per mode, Z drag ``cantilever.z_drag``, eq. 113-114) is
+not driven; it deflects only under the tip-sample force. It starts at rest at Z =
+``z_start``, settles for the transient with Z held (``simulation.transient_cycles``
+natural periods of mode 1; 'auto' = 3 Q_i natural periods of the slowest-decaying mode,
+VEDA's rule: it lets the static deflection of the long-range force settle), then Z
+follows the ``[curve]`` program:
+
+* ``approach``: a ramp from z_start to z_end (VEDA's "untriggered, approach only");
+* ``triangle``: z_start -> z_end -> z_start at constant speed, reversing instantly, or
+  through a parabolic turnaround when ``rounding`` > 0 (the Z speed goes linearly from
+  +v to -v over ``rounding`` % of the curve length, so the apex overshoots the reversal
+  point by v T / 4);
+* ``sine``: Z = z_start + (z_end - z_start) sin(pi f_c t), one curve in 1 / f_c;
+* ``triangle`` with ``triggered = true``: the approach at ``velocity`` reverses when the
+  observed deflection (photodiode signal, eq. 102, or the true deflection) exceeds
+  ``trigger_deflection``; the retract ends at z_start. ``z_end`` is then only a limit:
+  if Z passes it before the trigger fires, the run stops with a ConfigError naming both
+  keys (the curve would otherwise go on indenting until the tip is through the sample).
+
+Speed (VEDA's rules, docs/veda-algorithms.md 5.1): untriggered curves take their speed
+from ``curve_rate`` f_c (curves per second; default 2 /s): a triangle lasts 1 / f_c
+(speed 2 |z_end - z_start| f_c), an approach-only ramp 1 / (2 f_c) (the same speed).
+VEDA ignores its "Z approach velocity" for untriggered curves; vedapy accepts
+``velocity`` instead of ``curve_rate`` (the mean speed; the sine then has f_c =
+velocity / (2 |z_end - z_start|)), but not both. Triggered curves use ``velocity``
+(default 200 nm/s); their length is unknown in advance, so the output interval is set
+from VEDA's estimate of the curve, 2 (z_start - max(z_end, -trigger_deflection)) /
+velocity (the reversal of a hard sample at Z = -trigger).
+
+Sampling: the curve (transient excluded, rounding included) is cut into
+``simulation.points`` output intervals (VEDA's rule: plotpnts intervals; a triggered
+curve gets as many intervals of the estimated length as it needs), and the state is
+sampled at both ends of every interval: points + 1 *instantaneous* values, the first at
+Z = z_start. VEDA instead reports u, F_ts and d as a 2-block moving average (the mean of
+all its fixed-step samples over the current and the previous output interval, so a
+value that is linear in time is reported one interval late: 0.03 nm of Z in
+force-distance/1), and Z, the gap rate, q_i and the indentation instantaneously. vedapy
+samples everything instantaneously; the jumps at snap-in and pull-off are therefore
+sharp, and ringing after snap-in is not smoothed.
+
+Extrema are not taken from the samples: ``pull_off_force`` is the minimum of the
+tip-sample force over the retract part of the curve, from the engine's per-interval
+monitors (evaluated at every accepted step and at both sides of every contact event,
+so the force at the DMT contact boundary, -F_ad, is exact). ``snap_in_z`` is the Z in
+the middle of the first approach interval in which the tip enters contact (the
+contact model's first branch switch into contact) while being pulled in (the observed
+deflection lower at the end of that interval than at its start); NaN when the tip
+never jumps into contact (no attraction, or it starts in contact). ``pull_off_z`` is
+the Z in the middle of the last retract interval in which the tip is in contact at
+its start and out of contact at its end. Both are resolved to half an output interval
+of Z.
+
+References
+----------
+Manual III G (F-Z curves, examples 1 DMT and 2 JKR), eq. 101-102 (modal equations,
+photodiode signal), eq. 113-114 (Z drag); VEDA's FZ tool as described in
+docs/veda-algorithms.md section 5.1.
+"""
+from __future__ import annotations
+
+import math
+from typing import Literal, Optional
+
+import numpy as np
+import xarray as xr
+from pydantic import Field
+
+from ..cantilever import modal_forcing_from_drive, modal_properties
+from ..config.errors import ConfigError
+from ..config.fields import Quantity, Strict, quantity
+from ..config.sections import CantileverConfig, SimulationConfig
+from ..engine import system as S
+from ..engine.build import ZProgram, build_engine
+from ..engine.run import Integrator
+from ..results.dataset import variable
+from .base import TOOLS, ParsedConfig, Progress, Tool
+from .common import transient_cycles
+
+__all__ = ["CurveConfig", "CurvePlan", "plan_curve", "run_force_distance"]
+
+LENGTH_SCALE = 1e-9          # Lambda [m]: VEDA's A_scale of the FZ tool (1 nm)
+DEFAULT_CURVE_RATE = 2.0     # [curves/s] VEDA's CurveRate default
+DEFAULT_VELOCITY = 200e-9    # [m/s] VEDA's AprchS default
+
+
+class CurveConfig(Strict):
+    """The Z program of a force-distance curve (manual III G; VEDA's operating conditions).
+
+    ``z_start``/``z_end`` are VEDA's initial and final Z separation (Z0, Zf); for a
+    triggered curve ``z_end`` is only the limit of the approach. ``curve_rate`` is VEDA's
+    "Curve Rate" (untriggered curves), ``velocity`` its "Z approach velocity" (triggered
+    curves), ``trigger_deflection`` its "Trigger level" and ``rounding`` its "Piezo
+    reversal time (% curve length)" of the rounded triangle.
+    """
+
+    program: Literal["approach", "triangle", "sine"] = Field(
+        "triangle", description="Z program: approach (ramp only), triangle (approach and "
+        "retract at constant speed), sine (approach and retract, sinusoidal)")
+    triggered: bool = Field(False, description="reverse at the trigger deflection instead of at "
+                            "z_end (triangle only; VEDA's 'Triggered, triangle')")
+    z_start: Quantity("nm") = quantity("10 nm", "initial Z separation Z0 (rest tip to undeformed surface)")
+    z_end: Quantity("nm") = quantity("-5 nm", "final Z separation Zf (turning point); for a "
+                                     "triggered curve the lowest Z allowed")
+    trigger_deflection: Quantity("nm", gt=0) = quantity(
+        "10 nm", "triggered curves: observed deflection at which Z reverses")
+    velocity: Optional[Quantity("nm/s", gt=0)] = quantity(
+        None, "Z speed: triggered curves (default 200 nm/s), or instead of curve_rate",
+        json_schema_extra={"unit": "nm/s"})
+    curve_rate: Optional[Quantity("Hz", gt=0)] = quantity(
+        None, "untriggered curves: curves per second (default 2 /s; sets the speed)",
+        json_schema_extra={"unit": "Hz"})
+    rounding: Quantity("percent", ge=0, lt=50) = quantity(
+        0.0, "triangle: duration of the parabolic turnaround, % of the curve length (0: instant)")
+
+
+class CurvePlan:
+    """The Z program and output sampling of a curve, from the config (SI).
+
+    Attributes: z0, zf [m], speed [m/s] (mean speed for the sine), rate [curves/s]
+    (untriggered), duration [s] (of the Z program; the estimate for triggered curves),
+    rounding_time [s], interval [s] (output interval), n_intervals (untriggered; None
+    for triggered curves, which run until Z is back at z0), zprogram(t_start).
+    """
+
+    def __init__(self, cfg: ParsedConfig):
+        c = cfg.curve
+        self.program, self.triggered = c.program, c.triggered
+        self.z0, self.zf = c.z_start, c.z_end
+        span = self.z0 - self.zf
+        self.trigger = c.trigger_deflection if c.triggered else None
+        if c.triggered:
+            self.speed = c.velocity if c.velocity is not None else DEFAULT_VELOCITY
+            self.rate = None
+            approach = self.z0 - max(self.zf, -c.trigger_deflection)
+            base = 2.0 * approach / self.speed              # VEDA's loop-length estimate
+        else:
+            if c.curve_rate is not None:
+                self.rate = c.curve_rate
+            elif c.velocity is not None:
+                self.rate = c.velocity / (2.0 * span)
+            else:
+                self.rate = DEFAULT_CURVE_RATE
+            self.speed = 2.0 * span * self.rate
+            base = 1.0 / self.rate if self.program != "approach" else 0.5 / self.rate
+        self.rounding_time = c.rounding * base if self.program == "triangle" else 0.0
+        self.duration = base + self.rounding_time
+        self.interval = self.duration / cfg.simulation.points
+        self.n_intervals = None if c.triggered else cfg.simulation.points
+
+    def zprogram(self, t_start: float) -> ZProgram:
+        if self.program == "approach":
+            return ZProgram(self.z0, -self.speed, t_start, kind="ramp")
+        if self.program == "sine":
+            return ZProgram(self.z0, 0.0, t_start, kind="sine", amplitude=self.zf - self.z0,
+                            rate=self.rate)
+        if self.triggered:
+            return ZProgram(self.z0, -self.speed, t_start, kind="triangle", trigger=self.trigger,
+                            rounding=self.rounding_time)
+        half = (self.z0 - self.zf) / self.speed
+        return ZProgram(self.z0, -self.speed, t_start, kind="triangle", reverse_at=t_start + half,
+                        rounding=self.rounding_time)
+
+
+def plan_curve(cfg: ParsedConfig) -> CurvePlan:
+    """Validate the [curve] section against itself and return the curve's plan."""
+    c = cfg.curve
+    if c.z_end >= c.z_start:
+        raise ConfigError(f"curve.z_end = {c.z_end * 1e9:g} nm is not below curve.z_start = "
+                          f"{c.z_start * 1e9:g} nm: a force-distance curve approaches the sample "
+                          "first (decreasing Z); swap the two values")
+    if c.triggered and c.program != "triangle":
+        raise ConfigError(f"curve.triggered = true needs curve.program = \"triangle\" (got "
+                          f"{c.program!r}): only the triangle reverses at a trigger")
+    if c.triggered and c.curve_rate is not None:
+        raise ConfigError("curve.curve_rate is not used by triggered curves (their length is set "
+                          "by the trigger); give curve.velocity instead")
+    if not c.triggered and c.curve_rate is not None and c.velocity is not None:
+        raise ConfigError("curve.velocity and curve.curve_rate both given: an untriggered curve takes "
+                          "its speed from curve_rate (VEDA's rule); give only one of them")
+    if c.rounding > 0 and c.program != "triangle":
+        raise ConfigError(f"curve.rounding = {c.rounding * 100:g} % applies to the triangle only "
+                          f"(program = {c.program!r}); set it to 0")
+    sim = cfg.simulation
+    if "points_per_cycle" in sim.model_fields_set:
+        raise ConfigError("simulation.points_per_cycle is not used by force-distance (every output "
+                          "point is one instantaneous sample); use simulation.points")
+    return CurvePlan(cfg)
+
+
+def _check(cfg: ParsedConfig) -> None:
+    plan_curve(cfg)
+
+
+def _cantilever(cant):
+    try:
+        modes = modal_properties(cant.modes, list(cant.k), list(cant.f), list(cant.Q),
+                                 cant.tip_mass_ratio, None if cant.chi is None else list(cant.chi))
+    except ValueError as exc:
+        raise ConfigError(f"cantilever: {exc}") from None
+    # no excitation (VEDA: fexcite = NO_EXC, drive frequency = f_1, zero force)
+    forcing = modal_forcing_from_drive("magnetic-lorentz", modes, float(modes.natural_frequency[0]),
+                                       0.0, cant.observed)
+    return modes, forcing
+
+
+def _sample(integ: Integrator, row: np.ndarray) -> np.ndarray:
+    """The instantaneous state at the integrator's current time as a history row."""
+    S.afm_sample(integ.t, integ.y, integ.sys, row)
+    return row.copy()
+
+
+def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Dataset:
+    """Run a force-distance curve; returns the result Dataset (SI)."""
+    progress = progress or Progress()
+    sim = cfg.simulation
+    plan = plan_curve(cfg)
+    modes, forcing = _cantilever(cfg.cantilever)
+    f1 = float(modes.natural_frequency[0])
+    omega = 2.0 * math.pi * f1
+    n_trans = transient_cycles(sim.transient_cycles, modes, f1)
+    t_z = n_trans / f1
+    setup = build_engine(modes, forcing, cfg.sample, plan.zprogram(t_z), time_scale=omega,
+                         length_scale=LENGTH_SCALE, z_drag=cfg.cantilever.z_drag)
+    period = plan.interval * omega
+    integ = Integrator(setup, period, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps)
+    total = plan.n_intervals if plan.n_intervals is not None else sim.points
+    progress.start(total + 1, cfg.tool)
+    if n_trans:
+        integ.period = 2.0 * math.pi * n_trans          # the transient as one long period
+        integ.advance(1)
+        integ.period = period
+    progress.update(1)
+
+    row = np.zeros(S.history_width(setup.n_modes))
+    rows = [_sample(integ, row)]
+    mon = []
+    # a triggered curve runs until Z is back at z0; bound its length generously
+    limit = plan.n_intervals if plan.n_intervals is not None else \
+        int(math.ceil(4.0 * (plan.z0 - plan.zf) / plan.speed / plan.interval)) + 2 * sim.points + 10
+    lam = setup.length_scale
+    for p in range(limit):
+        rec = integ.advance(1)
+        mon.append(rec.mon[0].copy())
+        rows.append(_sample(integ, row))
+        progress.update(1)
+        if plan.triggered:
+            z = integ.z_now()
+            if integ.z_phase == 0 and z <= plan.zf:
+                umax = max(r[S.H_SIGNAL] for r in rows)
+                raise ConfigError(
+                    f"curve.trigger_deflection = {plan.trigger * 1e9:g} nm was not reached before Z "
+                    f"passed curve.z_end = {plan.zf * 1e9:g} nm (largest observed deflection "
+                    f"{umax * 1e9:.4g} nm): lower curve.z_end or curve.trigger_deflection")
+            if integ.z_phase == 2 and z >= plan.z0 - 1e-6 * lam:
+                break
+    else:
+        if plan.triggered:
+            raise ConfigError("the triggered curve did not return to curve.z_start (internal limit "
+                              f"of {limit} output intervals); check curve.velocity and the sample")
+    progress.close()
+    hist = np.array(rows)
+    mon = np.array(mon)
+    ds = _dataset(cfg, plan, setup, hist, mon)
+    reversal = {}
+    if plan.program == "triangle":
+        fp = setup.fp
+        reversal = {"reversal_time_s": float(fp[S.FP_TREV]) / omega - t_z,
+                    "reversal_z_m": float(fp[S.FP_ZREV]) * lam}
+    ds.attrs.update({
+        "tool": cfg.tool,
+        "title": f"force-distance: {cfg.sample.model}, {plan.program}"
+                 + (" (triggered)" if plan.triggered else ""),
+        "program": plan.program,
+        "triggered": int(plan.triggered),
+        "z_start_m": plan.z0,
+        "z_end_m": plan.zf,
+        "speed_m_per_s": plan.speed,
+        "curve_rate_per_s": plan.rate if plan.rate is not None else 0.0,
+        "trigger_deflection_m": plan.trigger if plan.trigger is not None else 0.0,
+        "rounding_time_s": plan.rounding_time,
+        "output_interval_s": plan.interval,
+        "transient_cycles": n_trans,
+        "natural_frequency_hz": f1,
+        **reversal,
+        **{f"integrator_{k}": v for k, v in integ.counters().items()},
+    })
+    return ds
+
+
+def _dataset(cfg, plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray) -> xr.Dataset:
+    n = setup.n_modes
+    z = hist[:, S.H_Z]
+    u = hist[:, S.H_SIGNAL]
+    gap = hist[:, S.H_GAP]
+    branch = hist[:, S.H_BRANCH]
+    contact = branch >= 1
+    contact_gap = float(setup.fp[S.FP_CONTACT_GAP])
+    indentation = np.where(contact, contact_gap - gap, 0.0)
+    apex = int(np.argmin(z))
+    retract = np.arange(z.size) > apex
+    if plan.program == "approach":
+        retract[:] = False
+    direction = np.where(retract, "retract", "approach")
+
+    # intervals k (between samples k and k+1) after the apex belong to the retract
+    k = np.arange(mon.shape[0])
+    ret_int = (k >= apex) & (plan.program != "approach")
+    pull_off = float(mon[ret_int, S.MON_FMIN].min()) if ret_int.any() else math.nan
+    mid = 0.5 * (z[:-1] + z[1:])
+    snap = math.nan
+    entries = np.nonzero((k < apex) & (mon[:, S.MON_IMPACTS] > 0))[0]
+    if entries.size and not contact[0]:
+        j = int(entries[0])
+        if u[j + 1] < u[j]:
+            snap = float(mid[j])
+    pull_z = math.nan
+    leaves = np.nonzero(ret_int & contact[:-1] & ~contact[1:])[0]
+    if leaves.size:
+        pull_z = float(mid[int(leaves[-1])])
+
+    dim = "time"
+    coords = {
+        "time": variable("time", dim, hist[:, S.H_TIME] / setup.time_scale
+                         - hist[0, S.H_TIME] / setup.time_scale,
+                         long_name="time since the start of the Z program"),
+        "z": variable("z", dim, z),
+        "direction": xr.Variable(dim, direction.astype(str), {
+            "units": "1", "long_name": "part of the curve: approach (up to the lowest Z) or retract"}),
+        "mode": variable("mode", "mode", np.arange(1, n + 1)),
+    }
+    data = {
+        "deflection": variable("deflection", dim, u),
+        "force": variable("force", dim, hist[:, S.H_FORCE]),
+        "gap": variable("gap", dim, gap),
+        "gap_rate": variable("gap_rate", dim, hist[:, S.H_RATE]),
+        "indentation": variable("indentation", dim, indentation,
+                                long_name="indentation: contact gap - gap in contact, else 0 "
+                                          "(negative on a stretched JKR neck)"),
+        "mode_displacement": variable("mode_displacement", ("mode", dim),
+                                      hist[:, S.H_MODES:S.H_MODES + n].T),
+        "pull_off_force": variable("pull_off_force", (), pull_off),
+        "snap_in_z": variable("snap_in_z", (), snap),
+        "pull_off_z": variable("pull_off_z", (), pull_z),
+    }
+    return xr.Dataset(data, coords=coords)
+
+
+def _figure(ds):
+    from ..results.figures import force_distance_figure
+    return force_distance_figure(ds)
+
+
+TOOLS.add("force-distance", Tool(
+    "force-distance", "force-distance (F-Z) curves of the unexcited cantilever: approach and "
+    "retract, untriggered or triggered (manual III G)",
+    {"cantilever": CantileverConfig, "curve": CurveConfig, "simulation": SimulationConfig},
+    run_force_distance, _figure, reference="manual III G", checks=(_check,)))
