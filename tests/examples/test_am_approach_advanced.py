@@ -106,3 +106,17 @@ def test_ex5_hamaker_contrast_in_second_mode_phase():
         ref = interp_on(z, x + 0.5 * 9267 / 1000 * 100 / 48900, y)
         assert np.max(np.abs(ds.lockin_amplitude.values * 1e9 - ref)[away]) < 0.15
     assert abs(phase2["9e-20 J"] - phase2["4e-20 J"]) > 5.0
+
+
+def test_poincare_sections_of_a_period_one_orbit():
+    """In a period-1 single-impact regime the stroboscopic section is a slowly drifting
+    point: its cycle-to-cycle change is the Z step per cycle (v / f_d); every cycle has an
+    impact, at a drive phase that drifts smoothly with Z, with the tip moving towards the sample."""
+    ds = run("am-approach-advanced/1", approach={"z_start": "9.6 nm", "z_end": "9.3 nm"},
+             simulation={"points": 5},
+             output={"poincare": True, "time_histories": {"amplitude_ratios": []}})
+    step = np.diff(ds.strobe_gap.values[-100:])
+    assert np.allclose(step, -20e-9 / 9.3e3, rtol=0.2)
+    assert np.all(np.isfinite(ds.impact_phase.values[-100:]))
+    assert np.max(np.abs(np.diff(ds.impact_phase.values[-100:]))) < 0.1   # drifts with Z only
+    assert np.all(ds.impact_velocity.values[-100:] < 0)

@@ -117,3 +117,5 @@ class OutputConfig(Strict):
     lockin_time_constant: Optional[Quantity("us", gt=0)] = quantity(
         None, "lock-in low-pass time constant (manual IV D); none = Fourier integrals only")
     lockin_order: Literal[1, 2, 4] = Field(2, description="Butterworth filter order of the lock-in")
+    poincare: bool = Field(False, description="record the stroboscopic (once per drive cycle) and "
+                           "impact (first contact of each cycle) Poincare sections")

@@ -19,7 +19,7 @@ class PeriodRecord:
     """Per-period integrals and monitors of a run of consecutive periods."""
 
     quad: np.ndarray      # (n_periods, n_quadratures)
-    mon: np.ndarray       # (n_periods, N_MON)
+    mon: np.ndarray       # (n_periods, n_monitors(n_modes))
     history: np.ndarray | None   # (n_recorded_periods, samples, width) or None
 
 
@@ -37,7 +37,7 @@ class Integrator:
         self.y = setup.y0.copy()
         self.h = self.period / 50.0
         self.stats = np.zeros(4, dtype=np.int64)
-        self.mon = np.zeros(S.N_MON)
+        self.mon = np.zeros(S.n_monitors(setup.n_modes))
         self.work = work_array(setup.n_state, setup.n_components + 1)
         self.sys = (setup.fp, setup.ip, setup.branches, setup.pp)
         self.ev_tol = 1e-12 * 1e-9   # ignore penetrations below 1e-12 nm
@@ -49,7 +49,7 @@ class Integrator:
         s = self.setup
         nq = s.n_state - s.quad_start
         quad = np.zeros((n_periods, nq))
-        mon = np.zeros((n_periods, S.N_MON))
+        mon = np.zeros((n_periods, S.n_monitors(s.n_modes)))
         hist_index = -np.ones(n_periods, dtype=np.int64)
         nh = min(history_periods, n_periods)
         hist_index[:nh] = np.arange(nh)

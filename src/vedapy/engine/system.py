@@ -85,7 +85,19 @@ MON_GAPMIN = 2     # min gap [m]
 MON_INDENT = 3     # max indentation while in contact [m]
 MON_IMPACTS = 4    # entries into contact
 MON_GAPMAX = 5     # max gap [m]
-N_MON = 6
+# Poincare sections: the stroboscopic one samples the state at the start of each period;
+# the impact one records the first entry into contact of each period (NaN if none)
+MON_STROBE_GAP = 6     # gap [m] at the period start
+MON_STROBE_RATE = 7    # gap rate [m/s] at the period start
+MON_IMPACT_T = 8       # tau of the first impact in the period
+MON_IMPACT_RATE = 9    # gap rate [m/s] at that impact
+MON_STROBE_MODES = 10  # then q_i [m], q_i' [m/s] of every mode at the period start
+N_MON = MON_STROBE_MODES   # per-mode entries follow; see n_monitors
+
+
+def n_monitors(n_modes: int) -> int:
+    """Length of the per-period monitor record."""
+    return MON_STROBE_MODES + 2 * n_modes
 
 
 @kernel(inline=True)
@@ -377,6 +389,9 @@ def afm_on_event(t, y, sys, c, mon):
     br[c] = kernel_next_branch(ip[b + C_KID], old, gap, rate, y[ao:ao + ip[b + C_NAUX]], pp[ip[b + C_POFF]:])
     if c == 0 and old < 1 and br[c] >= 1:
         mon[MON_IMPACTS] += 1.0
+        if mon[MON_IMPACT_T] != mon[MON_IMPACT_T]:   # NaN: first impact of this period
+            mon[MON_IMPACT_T] = t
+            mon[MON_IMPACT_RATE] = rate
 
 
 @kernel
@@ -389,6 +404,16 @@ def afm_monitor(t, ys, sys, mon, reset):
         mon[MON_INDENT] = 0.0
         mon[MON_IMPACTS] = 0.0
         mon[MON_GAPMAX] = -1e300
+        gap0, rate0, _ = gap_and_rate(t, ys, fp, ip)
+        mon[MON_STROBE_GAP] = gap0
+        mon[MON_STROBE_RATE] = rate0
+        mon[MON_IMPACT_T] = math.nan
+        mon[MON_IMPACT_RATE] = math.nan
+        n = ip[IP_NMODES]
+        lam = fp[FP_LAMBDA]
+        for i in range(n):
+            mon[MON_STROBE_MODES + 2 * i] = lam * ys[i]
+            mon[MON_STROBE_MODES + 2 * i + 1] = lam * fp[FP_OMEGA] * ys[n + i]
         return OK
     gap, rate, _ = gap_and_rate(t, ys, fp, ip)
     f = tip_sample_force(gap, rate, ys, fp, ip, br, pp)

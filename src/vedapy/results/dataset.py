@@ -37,6 +37,13 @@ VARIABLES = {
     "lockin_phase": ("deg", "lock-in phase (drive 1)"),
     "lockin_amplitude_2": ("m", "lock-in amplitude at the second drive frequency"),
     "lockin_phase_2": ("deg", "lock-in phase at the second drive frequency"),
+    "strobe_gap": ("m", "gap at the start of each drive cycle (stroboscopic Poincare section)"),
+    "strobe_gap_rate": ("m/s", "gap rate at the start of each drive cycle"),
+    "strobe_mode_displacement": ("m", "modal displacement at the start of each drive cycle"),
+    "strobe_mode_velocity": ("m/s", "modal velocity at the start of each drive cycle"),
+    "impact_phase": ("deg", "drive phase of the first impact of each cycle (impact Poincare section)"),
+    "impact_velocity": ("m/s", "gap rate at the first impact of each cycle"),
+    "cycle_z": ("m", "Z at the start of the drive cycle"),
     "time": ("s", "time since the start of the history"),
     "deflection": ("m", "observed deflection signal (photodiode or true deflection)"),
     "force": ("N", "tip-sample force"),
@@ -123,4 +130,24 @@ def history_dataset(histories: list, setup, drive_frequency: float, samples_per_
         "history_z": xr.Variable("history", [h[1] for h in histories],
                                  {"units": "m", "long_name": "Z at the start of the history"}),
     }
+    return xr.Dataset(data, coords=coords)
+
+
+def poincare_dataset(mon: np.ndarray, setup, cycle_start_tau: np.ndarray, cycle_z: np.ndarray,
+                     period: float) -> xr.Dataset:
+    """Stroboscopic and impact Poincare sections, one entry per drive cycle (dim `cycle`)."""
+    n = setup.n_modes
+    k = S.MON_STROBE_MODES
+    phase = (mon[:, S.MON_IMPACT_T] - cycle_start_tau) * (360.0 / period)
+    data = {
+        "strobe_gap": variable("strobe_gap", "cycle", mon[:, S.MON_STROBE_GAP]),
+        "strobe_gap_rate": variable("strobe_gap_rate", "cycle", mon[:, S.MON_STROBE_RATE]),
+        "strobe_mode_displacement": variable("strobe_mode_displacement", ("cycle", "mode"),
+                                             mon[:, k:k + 2 * n:2]),
+        "strobe_mode_velocity": variable("strobe_mode_velocity", ("cycle", "mode"), mon[:, k + 1:k + 2 * n:2]),
+        "impact_phase": variable("impact_phase", "cycle", phase),
+        "impact_velocity": variable("impact_velocity", "cycle", mon[:, S.MON_IMPACT_RATE]),
+    }
+    coords = {"cycle": xr.Variable("cycle", np.arange(mon.shape[0]), {"units": "1", "long_name": "drive cycle"}),
+              "cycle_z": variable("cycle_z", "cycle", cycle_z)}
     return xr.Dataset(data, coords=coords)

@@ -21,7 +21,7 @@ from ..config.sections import (ApproachConfig, CantileverConfig, ExcitationConfi
 from ..engine.build import ZProgram, build_engine
 from ..engine.run import Integrator
 from ..observables import anczykowski_dissipation, window_observables
-from ..results.dataset import history_dataset, point_variables
+from ..results.dataset import history_dataset, poincare_dataset, point_variables
 from .base import TOOLS, ParsedConfig, Progress, Tool
 from .common import cantilever_and_drive, transient_cycles, whole_cycles
 
@@ -105,6 +105,7 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
     histories = []           # (ratio, z_start, array)
     pending = None           # [ratio, z, remaining cycles, collected arrays]
     rows = []
+    strobe = []              # per-cycle monitor records for the Poincare sections
     for p in range(n_points):
         want = 0
         if pending is not None:
@@ -116,6 +117,8 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
             if pending[2] == 0:
                 histories.append((pending[0], pending[1], np.concatenate(pending[3], axis=0)))
                 pending = None
+        if out.poincare:
+            strobe.append(rec.mon)
         obs = window_observables(setup, rec.quad, rec.mon, period)
         obs["lockin"] = setup.lockin(integ.y)     # filter outputs at the end of the window
         t_mid = (n_trans + (p + 0.5) * per_point) / fd
@@ -143,6 +146,10 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
                          harmonics=list(out.harmonics), coord="z")
     if histories:
         ds = ds.merge(history_dataset(histories, setup, fd, spp))
+    if strobe:
+        mon = np.concatenate(strobe)
+        k = np.arange(mon.shape[0])
+        ds = ds.merge(poincare_dataset(mon, setup, (n_trans + k) * period, z0 + velocity * k / fd, period))
     ds.attrs.update({
         "tool": cfg.tool,
         "drive_cycles": n_cycles,
