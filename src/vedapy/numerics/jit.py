@@ -8,8 +8,8 @@ than the arithmetic. ``kernel(inline=True)`` is inlined into its callers.
 
 ``generic``: functions that take other jitted functions as arguments (the integrator).
 They cannot be cached on their own (numba cannot cache a specialisation on a function
-argument across processes); they are always inlined into a ``kernel`` that names the
-concrete functions as globals (engine.loop), which is cached.
+argument across processes); a ``kernel`` that names the concrete functions as globals
+(engine.loop) calls them, and its cached machine code carries them along.
 """
 from __future__ import annotations
 
@@ -29,5 +29,5 @@ def kernel(fn=None, *, inline: bool = False):
 
 
 def generic(fn):
-    """Decorator: a function over function arguments, always inlined, never cached itself."""
-    return nb.njit(inline="always", error_model="numpy", _nrt=False)(fn)
+    """Decorator: a function over function arguments, never cached itself."""
+    return nb.njit(error_model="numpy", _nrt=False)(fn)

@@ -162,3 +162,37 @@ def force_viewer_figure(ds):
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     return fig
+
+
+def force_distance_figure(ds):
+    """Deflection and force vs Z, approach and retract in two colours (manual figs 59-60,
+    63); force vs gap and indentation vs Z beside them (figs 61-62)."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6.4))
+    z = ds["z"].values * 1e9
+    direction = np.asarray(ds["direction"].values).astype(str)
+    colours = {"approach": "tab:blue", "retract": "tab:red"}
+    panels = (("z", "deflection"), ("z", "force"), ("gap", "force"), ("z", "indentation"))
+    for ax, (xname, yname) in zip(axes.ravel(), panels):
+        x, xlabel = (z, "Z distance [nm]") if xname == "z" else display(ds[xname])
+        y, ylabel = display(ds[yname])
+        ylabel = {"deflection": "observed deflection [nm]", "force": "tip-sample force [nN]",
+                  "indentation": "indentation [nm]"}.get(yname, ylabel)
+        style = dict(ls="none", marker=".", ms=2) if xname == "gap" else dict(lw=1.1)
+        for label in ("approach", "retract"):
+            sel = direction == label
+            if sel.any():
+                ax.plot(x[sel], y[sel], color=colours[label], label=label, **style)
+        ax.axhline(0.0, color="0.7", lw=0.6, ls=":")
+        ax.set_xlabel(xlabel if xname == "z" else "tip-sample gap [nm]", fontsize=8)
+        ax.set_ylabel(ylabel, fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.legend(fontsize=7)
+    title = ds.attrs.get("title", "force-distance")
+    if "pull_off_force" in ds and np.isfinite(float(ds["pull_off_force"])):
+        title += f"   pull-off force = {float(ds['pull_off_force']) * 1e9:.4g} nN"
+    if "snap_in_z" in ds and np.isfinite(float(ds["snap_in_z"])):
+        title += f", snap-in at Z = {float(ds['snap_in_z']) * 1e9:.3g} nm"
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig
