@@ -162,7 +162,10 @@ def cold_run(name: str, overrides: list[str], timeout: float) -> dict:
         for o in overrides:
             cmd += ["--set", o]
         t0 = time.perf_counter()
-        proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=timeout)
+        try:
+            proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            raise TimeoutError(f"no result within --timeout {timeout:g} s") from None
         total = time.perf_counter() - t0
     for line in proc.stdout.splitlines():
         if line.startswith("BENCH_CHILD "):
@@ -200,6 +203,12 @@ def jump_mask(phase: np.ndarray, margin: int = JUMP_MARGIN, threshold: float = J
 def compare(ds, ref) -> dict | None:
     """Max amplitude [nm] / phase [deg] differences of ds against ref, jumps excluded."""
     if "amplitude" not in ds or "phase" not in ds or "amplitude" not in ref:
+        if "deflection" in ds and "deflection" in ref:      # force-distance curves
+            a = np.asarray(ds["deflection"].values, dtype=float).ravel() * 1e9
+            b = np.asarray(ref["deflection"].values, dtype=float).ravel() * 1e9
+            if a.shape != b.shape:
+                return {"error": f"point counts differ ({a.size} vs {b.size})"}
+            return {"max_deflection_diff_nm": float(np.nanmax(np.abs(a - b))), "points": int(a.size)}
         return None
     a = np.asarray(ds["amplitude"].values, dtype=float).ravel() * 1e9
     b = np.asarray(ref["amplitude"].values, dtype=float).ravel() * 1e9
@@ -242,6 +251,11 @@ def bench_example(name: str, args, reference: Path) -> dict:
             c = cold_run(name, over, args.timeout)
             row.update(first_run_s=c["run_s"], first_import_s=c["import_s"],
                        first_process_s=c["process_s"])
+        except TimeoutError as exc:
+            # an example that runs this long would stall the in-process runs too
+            row["skipped"] = f"first run gave no result: {exc}"
+            log(f"  {row['skipped']}")
+            return row
         except Exception as exc:  # noqa: BLE001
             row["first_run_error"] = str(exc)
             log(f"  failed: {exc}")
@@ -402,6 +416,13 @@ def print_table(rows: list[dict]) -> None:
             print(f"{r['example']}: first run failed: {r['first_run_error'].splitlines()[0]}")
         elif isinstance(r.get("accuracy"), str):
             print(f"{r['example']}: accuracy {r['accuracy']}")
+        elif isinstance(r.get("accuracy"), dict) and "max_amp_diff_nm" not in r["accuracy"]:
+            acc = r["accuracy"]
+            if "max_deflection_diff_nm" in acc:
+                print(f"{r['example']}: no amplitude/phase; max |deflection difference| against "
+                      f"the tight run {acc['max_deflection_diff_nm']:.1e} nm over {acc['points']} points")
+            else:
+                print(f"{r['example']}: accuracy {acc}")
         if "first_import_s" in r:
             print(f"  {r['example']}: first process {r['first_process_s']:.1f} s in all "
                   f"(import vedapy {r['first_import_s']:.1f} s); warm-up run in this process "
@@ -442,7 +463,9 @@ def main(argv=None) -> int:
                          "the linear steady state; default 1200)")
     ap.add_argument("--reference-dir", type=Path, default=None,
                     help=f"VEDA reference folder (default {DEFAULT_REFERENCE})")
-    ap.add_argument("--timeout", type=float, default=1800.0, help="timeout of a first run [s]")
+    ap.add_argument("--timeout", type=float, default=600.0,
+                    help="time limit of a first run [s]; an example that exceeds it is skipped "
+                         "(default 600)")
     ap.add_argument("--child", metavar="NAME", help=argparse.SUPPRESS)
     ap.add_argument("--set", action="append", default=[], help=argparse.SUPPRESS)
     args = ap.parse_args(argv)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import sys
 import tomllib
+import types
 import typing
 from pathlib import Path
 
@@ -46,7 +47,7 @@ def _walk(annotation, meta: list):
         args = typing.get_args(annotation)
         meta.extend(args[1:])
         return _walk(args[0], meta)
-    if origin is typing.Union or str(origin) == "<class 'types.UnionType'>":
+    if origin is typing.Union or origin is types.UnionType:
         out = []
         for a in typing.get_args(annotation):
             if a is not type(None):
@@ -93,11 +94,12 @@ def field_rows(cls, prefix: str = "") -> list[dict]:
         if type(None) in typing.get_args(f.annotation) and f.default is None:
             allowed.append("none")
         text = " or ".join(allowed) + (", " + " and ".join(bounds) if bounds else "")
-        rows.append(dict(key=key, unit=unit or "", default=default, allowed=text,
-                         description=f.description or ""))
-        for sub in nested:
-            doc = (sub.__doc__ or "").strip().splitlines()[0] if sub.__doc__ else ""
-            rows[-1]["description"] = (rows[-1]["description"] or doc)
+        row = dict(key=key, unit=unit or "", default=default, allowed=text,
+                   description=f.description or "")
+        rows.append(row)
+        for sub in nested:   # a table: its own keys follow as key.subkey
+            if not row["description"] and sub.__doc__:
+                row["description"] = sub.__doc__.strip().splitlines()[0]
             rows.extend(field_rows(sub, key + "."))
     return rows
 

@@ -27,7 +27,7 @@ D = np.ascontiguousarray(_c.D, dtype=np.float64)
 ORDER = 8
 ERROR_ORDER = 7  # exponent used for the step-size controller (error estimator order + 1 = 8)
 
-__all__ = ["rk_step", "error_norm", "dense_coefficients", "dense_eval", "dense_eval_prefix",
+__all__ = ["rk_step", "error_norm", "dense_coefficients", "dense_fill", "dense_eval", "dense_eval_prefix",
            "N_STAGES", "N_STAGES_EXTENDED", "ORDER"]
 
 
@@ -85,13 +85,13 @@ def error_norm(K, h, y, y_new, n_ctrl, rtol, atol):
 
 
 @generic
-def dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_dyn):
-    """Coefficients F[0:7] of the 7th-order continuous extension of the last step.
+def dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_dyn, n_fill):
+    """Coefficients F[0:7] of the 7th-order continuous extension of the last step, for
+    the first n_fill components (dense_fill adds the others when they are needed).
 
     Costs three extra right-hand-side evaluations (stages 14-16); stage states for the
     first n_dyn components only (see rk_step).
     """
-    n = y.shape[0]
     for s in range(N_STAGES + 1, N_STAGES_EXTENDED):
         for i in range(n_dyn):
             acc = 0.0
@@ -99,7 +99,13 @@ def dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_dyn):
                 acc += A[s, j] * K[j, i]
             tmp[i] = y[i] + h * acc
         rhs(t + C[s] * h, tmp, sys, K[s])
-    for i in range(n):
+    dense_fill(K, F, y, y_new, f_new, h, 0, n_fill)
+
+
+@kernel
+def dense_fill(K, F, y, y_new, f_new, h, start, stop):
+    """Dense-output coefficients of components start..stop-1 from the stages in K."""
+    for i in range(start, stop):
         dy = y_new[i] - y[i]
         F[0, i] = dy
         F[1, i] = h * K[0, i] - dy

@@ -41,7 +41,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dop853 import N_STAGES_EXTENDED, dense_coefficients, dense_eval, dense_eval_prefix, error_norm, rk_step
+from .dop853 import (N_STAGES_EXTENDED, dense_coefficients, dense_eval, dense_eval_prefix, dense_fill,
+                     error_norm, rk_step)
 from .jit import generic, kernel
 from .status import CHATTER, MAX_STEPS, NON_FINITE, OK, STEP_TOO_SMALL
 
@@ -162,10 +163,11 @@ def _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs):
     else:
         gl, gm, gr = gs[jmin - 1], gs[jmin], gs[jmin + 1]
         curv = gl - 2.0 * gm + gr
-        if curv > 0.0:
-            pmin = gm - (gr - gl) ** 2 / (8.0 * curv)
-            if pmin > 0.5 * gm:
-                return 2.0
+        if not curv > 0.0:
+            return 2.0      # flat or concave around the smallest sample: no dip
+        pmin = gm - (gr - gl) ** 2 / (8.0 * curv)
+        if pmin > 0.5 * gm:
+            return 2.0
         lo, hi = (jmin - 1.0) / N_SAMPLES, (jmin + 1.0) / N_SAMPLES
     thm, gmin = _golden_min(switches, F, y, t, h, sys, c, n_sw, ys, g, lo, hi)
     if gmin < -ev_tol:
@@ -286,7 +288,7 @@ def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
                 factor = min(factor, 1.0)  # no growth right after a rejection (Hairer)
             n_rej_here = 0
 
-            # ---- screen the step: endpoints first, then the Hermite interpolant -------
+            # ---- screen the step at its endpoints ---------------------------------------
             if not g_start_valid:
                 for i in range(n_sw):
                     ys[i] = y[i]
@@ -306,28 +308,15 @@ def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
                 g1 = gs[c, N_SAMPLES]
                 if min(g0, g1) <= 0.25 * abs(g1 - g0) or min(g0, g1) <= ev_tol:
                     need_dense = True
-            if not need_dense:
-                for j in range(1, N_SAMPLES):
-                    th = j / N_SAMPLES
-                    _hermite(y, f0, y_new, f_new, h, th, n_sw, ys)
-                    switches(t + th * h, ys, sys, g)
-                    for c in range(n_comp + 1):
-                        gs[c, j] = g[c]
-                    if (gs[nw, j - 1] > 0.0) != (gs[nw, j] > 0.0):
-                        need_dense = True
-                for c in range(n_comp):
-                    gmin = gs[c, 0]
-                    gmax = gs[c, 0]
-                    for j in range(1, N_SAMPLES + 1):
-                        gmin = min(gmin, gs[c, j])
-                        gmax = max(gmax, gs[c, j])
-                    if gmin <= 0.25 * (gmax - gmin) or gmin <= ev_tol:
-                        need_dense = True
+            # (no interior screening: a dip of a gap-based switching function inside the
+            # step needs a turning point, which the watch's sign change at the endpoints
+            # already reports; steps resolve the fastest mode, so two turning points never
+            # fall within one step)
 
             theta_ev = 2.0
             c_ev = -1
             if need_dense:
-                dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_ctrl)
+                dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_ctrl, n_sw)
                 stats[ST_RHS] += 3
                 for j in range(1, N_SAMPLES):
                     th = j / N_SAMPLES
@@ -341,6 +330,8 @@ def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
                         theta_ev = th
                         c_ev = c
             theta_end = theta_ev if c_ev >= 0 else 1.0
+            if need_dense and (c_ev >= 0 or slot >= 0):
+                dense_fill(K, F, y, y_new, f_new, h, n_sw, n)   # full state wanted
 
             # ---- monitor: dense samples and watch zeros before the end of the step -------
             if need_dense:
@@ -415,19 +406,22 @@ def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
                     return st, t, h
                 h_used = h
                 h = h * factor
-                for c in range(n_comp + 1):
-                    gs[c, 0] = gs[c, N_SAMPLES]
-                g_start_valid = True
                 # aim the next step just past a predicted crossing (slope of g over the
-                # last quarter step): a step that overshoots deep into the kink of the
-                # branch's continuation would only be rejected
+                # last quarter step, or the whole step): a step that overshoots deep into
+                # the kink of the branch's continuation would only be rejected
                 for c in range(n_comp):
                     ge = gs[c, N_SAMPLES]
-                    slope = (ge - gs[c, N_SAMPLES - 1]) * N_SAMPLES / h_used
+                    if need_dense:
+                        slope = (ge - gs[c, N_SAMPLES - 1]) * N_SAMPLES / h_used
+                    else:
+                        slope = (ge - gs[c, 0]) / h_used
                     if ge > ev_tol and slope < 0.0:
                         t_hit = ge / -slope
                         if h > 1.05 * t_hit:
                             h = max(1.05 * t_hit, hmin * 10)
+                for c in range(n_comp + 1):
+                    gs[c, 0] = gs[c, N_SAMPLES]     # the next step starts here
+                g_start_valid = True
             for i in range(n_ctrl):
                 if not np.isfinite(y[i]):
                     return NON_FINITE, t, h

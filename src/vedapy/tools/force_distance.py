@@ -21,14 +21,14 @@ follows the ``[curve]`` program:
   keys (the curve would otherwise go on indenting until the tip is through the sample).
 
 Speed (VEDA's rules, docs/veda-algorithms.md 5.1): untriggered curves take their speed
-from ``curve_rate`` f_c (curves per second; default 2 /s): a triangle lasts 1 / f_c
-(speed 2 |z_end - z_start| f_c), an approach-only ramp 1 / (2 f_c) (the same speed).
-VEDA ignores its "Z approach velocity" for untriggered curves; vedapy accepts
-``velocity`` instead of ``curve_rate`` (the mean speed; the sine then has f_c =
-velocity / (2 |z_end - z_start|)), but not both. Triggered curves use ``velocity``
-(default 200 nm/s); their length is unknown in advance, so the output interval is set
-from VEDA's estimate of the curve, 2 (z_start - max(z_end, -trigger_deflection)) /
-velocity (the reversal of a hard sample at Z = -trigger).
+from ``curve_rate`` f_c (curves per second; default 2 /s) and ignore ``velocity``, as
+VEDA ignores its "Z approach velocity" for them: a triangle or sine lasts 1 / f_c
+(triangle speed 2 |z_end - z_start| f_c), an approach-only ramp 1 / (2 f_c) (the same
+speed). Triggered curves use ``velocity`` (default 200 nm/s) and ignore ``curve_rate``;
+their length is unknown in advance, so the output interval is set from VEDA's estimate
+of the curve, 2 (z_start - max(z_end, -trigger_deflection)) / velocity (a hard sample
+reverses at Z = -trigger). The speed used is the attribute ``speed_m_per_s``. Both keys
+keep their values when ``triggered`` is switched, like VEDA's inputs.
 
 Sampling: the curve (transient excluded, rounding included) is cut into
 ``simulation.points`` output intervals (VEDA's rule: plotpnts intervals; a triggered
@@ -62,7 +62,7 @@ docs/veda-algorithms.md section 5.1.
 from __future__ import annotations
 
 import math
-from typing import Literal, Optional
+from typing import Literal
 
 import numpy as np
 import xarray as xr
@@ -82,8 +82,6 @@ from .common import transient_cycles
 __all__ = ["CurveConfig", "CurvePlan", "plan_curve", "run_force_distance"]
 
 LENGTH_SCALE = 1e-9          # Lambda [m]: VEDA's A_scale of the FZ tool (1 nm)
-DEFAULT_CURVE_RATE = 2.0     # [curves/s] VEDA's CurveRate default
-DEFAULT_VELOCITY = 200e-9    # [m/s] VEDA's AprchS default
 
 
 class CurveConfig(Strict):
@@ -106,12 +104,11 @@ class CurveConfig(Strict):
                                      "triggered curve the lowest Z allowed")
     trigger_deflection: Quantity("nm", gt=0) = quantity(
         "10 nm", "triggered curves: observed deflection at which Z reverses")
-    velocity: Optional[Quantity("nm/s", gt=0)] = quantity(
-        None, "Z speed: triggered curves (default 200 nm/s), or instead of curve_rate",
-        json_schema_extra={"unit": "nm/s"})
-    curve_rate: Optional[Quantity("Hz", gt=0)] = quantity(
-        None, "untriggered curves: curves per second (default 2 /s; sets the speed)",
-        json_schema_extra={"unit": "Hz"})
+    velocity: Quantity("nm/s", gt=0) = quantity(
+        "200 nm/s", "Z speed of triggered curves (untriggered curves ignore it, like VEDA)")
+    curve_rate: Quantity("Hz", gt=0) = quantity(
+        2.0, "untriggered curves: curves per second, which set their speed (triggered curves "
+        "ignore it)")
     rounding: Quantity("percent", ge=0, lt=50) = quantity(
         0.0, "triangle: duration of the parabolic turnaround, % of the curve length (0: instant)")
 
@@ -120,7 +117,7 @@ class CurvePlan:
     """The Z program and output sampling of a curve, from the config (SI).
 
     Attributes: z0, zf [m], speed [m/s] (mean speed for the sine), rate [curves/s]
-    (untriggered), duration [s] (of the Z program; the estimate for triggered curves),
+    (untriggered; None when triggered), duration [s] (of the Z program; the estimate for triggered curves),
     rounding_time [s], interval [s] (output interval), n_intervals (untriggered; None
     for triggered curves, which run until Z is back at z0), zprogram(t_start).
     """
@@ -132,17 +129,12 @@ class CurvePlan:
         span = self.z0 - self.zf
         self.trigger = c.trigger_deflection if c.triggered else None
         if c.triggered:
-            self.speed = c.velocity if c.velocity is not None else DEFAULT_VELOCITY
+            self.speed = c.velocity
             self.rate = None
             approach = self.z0 - max(self.zf, -c.trigger_deflection)
             base = 2.0 * approach / self.speed              # VEDA's loop-length estimate
         else:
-            if c.curve_rate is not None:
-                self.rate = c.curve_rate
-            elif c.velocity is not None:
-                self.rate = c.velocity / (2.0 * span)
-            else:
-                self.rate = DEFAULT_CURVE_RATE
+            self.rate = c.curve_rate
             self.speed = 2.0 * span * self.rate
             base = 1.0 / self.rate if self.program != "approach" else 0.5 / self.rate
         self.rounding_time = c.rounding * base if self.program == "triangle" else 0.0
@@ -174,12 +166,6 @@ def plan_curve(cfg: ParsedConfig) -> CurvePlan:
     if c.triggered and c.program != "triangle":
         raise ConfigError(f"curve.triggered = true needs curve.program = \"triangle\" (got "
                           f"{c.program!r}): only the triangle reverses at a trigger")
-    if c.triggered and c.curve_rate is not None:
-        raise ConfigError("curve.curve_rate is not used by triggered curves (their length is set "
-                          "by the trigger); give curve.velocity instead")
-    if not c.triggered and c.curve_rate is not None and c.velocity is not None:
-        raise ConfigError("curve.velocity and curve.curve_rate both given: an untriggered curve takes "
-                          "its speed from curve_rate (VEDA's rule); give only one of them")
     if c.rounding > 0 and c.program != "triangle":
         raise ConfigError(f"curve.rounding = {c.rounding * 100:g} % applies to the triangle only "
                           f"(program = {c.program!r}); set it to 0")
