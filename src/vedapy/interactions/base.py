@@ -11,9 +11,12 @@ A tip-sample model is
     force(branch, gap, rate, aux, p) -> F [N]
         Tip-sample force, positive = repulsive (pushes the tip away from the sample),
         for the discrete state ``branch`` (int). Within one branch the force must be a
-        smooth function of (gap, rate) and finite slightly outside the branch's region
-        (clamp, e.g. ``max(0, -gap)**1.5``): the integrator evaluates a branch's force
-        a rounding error beyond its boundary and never switches branch inside a step.
+        smooth function of (gap, rate) and finite beyond the branch's region: the
+        integrator never switches branch inside a step, so a step that ends past a
+        boundary evaluates the branch's force there before the crossing is located.
+        Continue the formula analytically where it exists (e.g. -HR/6d^2 below a0, which
+        lets such a step be accepted) and clamp only where it does not
+        (``max(0, -gap)**1.5``).
     switch(branch, gap, rate, aux, p) -> g
         Switching function of the branch: g >= 0 while the state belongs to the
         branch; the integrator locates the time where g crosses zero (event location
