@@ -106,7 +106,7 @@ def _cmd_plot(args) -> int:
             print(f"vedapy plot: no file has a variable {v!r}", file=sys.stderr)
             return 2
     fig = overlay_figure(datasets, [Path(f).stem for f in args.files], variables)
-    out = args.output or Path(args.files[0]).with_suffix(".png")
+    out = args.output or Path(args.files[0]).with_name(Path(args.files[0]).stem + "-overlay.png")
     _save_figure(fig, out)
     print(f"wrote {out}")
     return 0

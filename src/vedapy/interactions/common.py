@@ -70,7 +70,7 @@ class VanDerWaalsAdhesion(Strict):
 
     hamaker: Quantity("J", gt=0) = quantity("7.1e-20 J", "Hamaker constant H")
     intermolecular_distance: Optional[Quantity("nm", gt=0)] = quantity(
-        None, "intermolecular distance a0 (give this or adhesion_force)",
+        None, "intermolecular distance a0 (give this or adhesion_force; neither: a0 = 0.164 nm)",
         json_schema_extra={"unit": "nm"})
     adhesion_force: Optional[Quantity("nN", gt=0)] = quantity(
         None, "van der Waals adhesion force F_ad = H R / (6 a0^2) (instead of a0)",

@@ -418,7 +418,10 @@ def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
                     if ge > ev_tol and slope < 0.0:
                         t_hit = ge / -slope
                         if h > 1.05 * t_hit:
-                            h = max(1.05 * t_hit, hmin * 10)
+                            # never below 1/8 of the controller's step: a switching
+                            # function that creeps towards zero must not make steps
+                            # shrink without bound (Zeno)
+                            h = max(1.05 * t_hit, 0.125 * h, hmin * 10)
                 for c in range(n_comp + 1):
                     gs[c, 0] = gs[c, N_SAMPLES]     # the next step starts here
                 g_start_valid = True

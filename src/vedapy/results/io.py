@@ -64,11 +64,17 @@ def write_csv(ds: xr.Dataset, path) -> list[Path]:
         groups.setdefault(var.dims, []).append(name)
     for dims, names in groups.items():
         sub = ds[names]
-        df = sub.to_dataframe()
+        if not dims:   # scalars (single-point, force-viewer summaries): one row
+            import pandas as pd
+            df = pd.DataFrame({n: [float(sub[n].values)] for n in names})
+            df.index.name = "row"
+        else:
+            df = sub.to_dataframe()
         df.columns = [f"{c} [{ds[c].attrs.get('units', '')}]" for c in df.columns]
         df.index.names = [f"{n} [{ds[n].attrs.get('units', '')}]" if n in ds.coords else n
                           for n in df.index.names]
-        target = path if len(groups) == 1 else path.with_name(f"{path.stem}_{'_'.join(dims)}{path.suffix}")
+        tag = "_".join(dims) or "scalars"
+        target = path if len(groups) == 1 else path.with_name(f"{path.stem}_{tag}{path.suffix}")
         tmp = _atomic_target(target)
         try:
             df.to_csv(tmp)

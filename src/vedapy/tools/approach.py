@@ -40,7 +40,7 @@ def z_range(cfg: ParsedConfig) -> tuple[float, float]:
         raise ConfigError(f"approach.z_start = approach.z_end = {z0 * 1e9:g} nm: the Z range is empty")
     for name, z in (("approach.z_start", z0), ("approach.z_end", zf)):
         if z < 0:
-            raise ConfigError(f"{name} = {z * 1e9:g} nm starts inside the sample: Z is the rest "
+            raise ConfigError(f"{name} = {z * 1e9:g} nm is inside the sample: Z is the rest "
                               f"separation of the tip from the undeformed surface and must be >= 0 nm")
     return z0, zf
 
@@ -152,6 +152,7 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
         ds = ds.merge(poincare_dataset(mon, setup, (n_trans + k) * period, z0 + velocity * k / fd, period))
     ds.attrs.update({
         "tool": cfg.tool,
+        "x_axis": out.x_axis,
         "drive_cycles": n_cycles,
         "cycles_per_point": per_point,
         "transient_cycles": n_trans,
@@ -165,7 +166,7 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
 
 def _figure(ds):
     from ..results.figures import approach_figure
-    return approach_figure(ds)
+    return approach_figure(ds, ds.attrs.get("x_axis"))
 
 
 _SECTIONS = {"cantilever": CantileverConfig, "excitation": ExcitationConfig,
