@@ -83,9 +83,10 @@ def test_layout_and_units(ex1, tmp_path):
 def test_dmt_snap_in_and_pull_off(ex1):
     u, z = ex1.deflection.values, ex1.z.values
     # snap-in: the van der Waals branch turns unstable where dF/dd = 2 C / d^3 reaches k,
-    # at d_j = (2 C / k)^(1/3) = 0.507 nm, Z = 3/2 d_j = 0.760 nm; resolved to one interval
+    # at d_j = (2 C / k)^(1/3) = 0.507 nm, Z = 3/2 d_j = 0.7604 nm; the tip reaches d = a0
+    # (snap_in_z: the contact event) ~2 natural periods later (measured 0.0027 nm of Z)
     z_snap = 1.5 * (2 * C_VDW / K) ** (1 / 3)
-    assert abs(float(ex1.snap_in_z) - z_snap) <= DZ
+    assert 0 < z_snap - float(ex1.snap_in_z) < 0.005e-9
     app = slice(0, 501)
     assert np.diff(u[app]).min() < -0.25e-9          # a visible jump (VEDA: -0.17 -> -0.49 nm)
     # pull-off: contact breaks at d = a0 under the force -F_ad: Z = a0 + F_ad / k = 1.828 nm
@@ -104,7 +105,7 @@ def test_jkr_snap_in_and_pull_off(ex2):
     w = params.work_of_adhesion()
     u = ex2.deflection.values
     # no force before contact: the tip touches at d = 0, Z = 0, and is pulled in (-4/3 pi R W)
-    assert abs(float(ex2.snap_in_z)) <= DZ / 2 + 1e-13
+    assert abs(float(ex2.snap_in_z)) < 1e-15
     assert np.diff(u[:501]).min() < -0.2e-9
     # the soft cantilever follows the contact branch through its minimum -3/2 pi R W
     assert float(ex2.pull_off_force) == pytest.approx(-1.5 * math.pi * R * w, rel=0.02)
@@ -224,7 +225,8 @@ def test_other_programs():
     assert ds.attrs["speed_m_per_s"] == pytest.approx(2 * 15e-9 * 10)
     assert ds.z.values[-1] == pytest.approx(-5e-9, abs=1e-18)
     assert set(ds.direction.values.astype(str)) == {"approach"}
-    assert math.isnan(float(ds.pull_off_force)) and abs(float(ds.snap_in_z) - 0.76e-9) < 0.15e-9
+    assert math.isnan(float(ds.pull_off_force))
+    assert 0 < 0.7604e-9 - float(ds.snap_in_z) < 0.015e-9   # 300 nm/s: the jump lags 0.009 nm
     # sine: Z = Z0 + (Zf - Z0) sin(pi f_c t), one curve in 1 / f_c
     ds = vedapy.run(load(1, curve__program="sine", curve__curve_rate=10, simulation__points=100))
     t = ds.time.values

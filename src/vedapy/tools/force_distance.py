@@ -44,14 +44,15 @@ sharp, and ringing after snap-in is not smoothed.
 Extrema are not taken from the samples: ``pull_off_force`` is the minimum of the
 tip-sample force over the retract part of the curve, from the engine's per-interval
 monitors (evaluated at every accepted step and at both sides of every contact event,
-so the force at the DMT contact boundary, -F_ad, is exact). ``snap_in_z`` is the Z in
-the middle of the first approach interval in which the tip enters contact (the
-contact model's first branch switch into contact) while being pulled in (the observed
-deflection lower at the end of that interval than at its start); NaN when the tip
-never jumps into contact (no attraction, or it starts in contact). ``pull_off_z`` is
-the Z in the middle of the last retract interval in which the tip is in contact at
-its start and out of contact at its end. Both are resolved to half an output interval
-of Z.
+so the force at the DMT contact boundary, -F_ad, is exact). ``snap_in_z`` is the Z at
+the located contact event (the engine's impact time) of the first approach interval in
+which the tip enters contact (the contact model's first branch switch into contact)
+while being pulled in (the observed deflection lower at the end of that interval than
+at its start); NaN when the tip never jumps into
+contact (no attraction, or it starts in contact). ``pull_off_z`` is the Z in the middle
+of the last retract interval in which the tip is in contact at its start and out of
+contact at its end (resolved to half an output interval of Z; the engine reports no
+time of the exit).
 
 References
 ----------
@@ -117,9 +118,9 @@ class CurvePlan:
     """The Z program and output sampling of a curve, from the config (SI).
 
     Attributes: z0, zf [m], speed [m/s] (mean speed for the sine), rate [curves/s]
-    (untriggered; None when triggered), duration [s] (of the Z program; the estimate for triggered curves),
-    rounding_time [s], interval [s] (output interval), n_intervals (untriggered; None
-    for triggered curves, which run until Z is back at z0), zprogram(t_start).
+    (untriggered; None when triggered), duration [s] (of the Z program; the estimate for
+    triggered curves), rounding_time [s], interval [s] (output interval), n_intervals
+    (untriggered; None for triggered curves, which run until Z is back at z0).
     """
 
     def __init__(self, cfg: ParsedConfig):
@@ -141,6 +142,12 @@ class CurvePlan:
         self.duration = base + self.rounding_time
         self.interval = self.duration / cfg.simulation.points
         self.n_intervals = None if c.triggered else cfg.simulation.points
+
+    def z_approach(self, s: float) -> float:
+        """Z [m] at time s [s] after the start of the program, before the reversal."""
+        if self.program == "sine":
+            return self.z0 + (self.zf - self.z0) * math.sin(math.pi * self.rate * s)
+        return self.z0 - self.speed * s
 
     def zprogram(self, t_start: float) -> ZProgram:
         if self.program == "approach":
@@ -218,6 +225,10 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
         integ.period = 2.0 * math.pi * n_trans          # the transient as one long period
         integ.advance(1)
         integ.period = period
+    if plan.triggered and integ.z_phase != 0:
+        raise ConfigError(f"the observed deflection exceeds curve.trigger_deflection = "
+                          f"{plan.trigger * 1e9:g} nm already at curve.z_start = {plan.z0 * 1e9:g} nm "
+                          "(before the approach): raise the trigger or start farther from the sample")
     progress.update(1)
 
     row = np.zeros(S.history_width(setup.n_modes))
@@ -249,7 +260,7 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
     progress.close()
     hist = np.array(rows)
     mon = np.array(mon)
-    ds = _dataset(cfg, plan, setup, hist, mon)
+    ds = _dataset(plan, setup, hist, mon, t_z)
     reversal = {}
     if plan.program == "triangle":
         fp = setup.fp
@@ -276,7 +287,8 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
     return ds
 
 
-def _dataset(cfg, plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray) -> xr.Dataset:
+def _dataset(plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray, t_z: float) -> xr.Dataset:
+    """Samples (rows of engine.system's history layout) and per-interval monitors -> Dataset."""
     n = setup.n_modes
     z = hist[:, S.H_Z]
     u = hist[:, S.H_SIGNAL]
@@ -301,7 +313,9 @@ def _dataset(cfg, plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray) -> 
     if entries.size and not contact[0]:
         j = int(entries[0])
         if u[j + 1] < u[j]:
-            snap = float(mid[j])
+            # Z at the located contact event (the engine's time of the first impact)
+            t_hit = float(mon[j, S.MON_IMPACT_T]) / setup.time_scale - t_z
+            snap = plan.z_approach(t_hit) if math.isfinite(t_hit) else float(mid[j])
     pull_z = math.nan
     leaves = np.nonzero(ret_int & contact[:-1] & ~contact[1:])[0]
     if leaves.size:
