@@ -31,6 +31,16 @@ __all__ = ["rk_step", "error_norm", "dense_coefficients", "dense_fill", "dense_e
            "N_STAGES", "N_STAGES_EXTENDED", "ORDER"]
 
 
+@kernel(inline=True)
+def stage_state(K, y, h, s, n_dyn, tmp):
+    """State of stage s: y + h sum_j A[s, j] K[j], first n_dyn components."""
+    for i in range(n_dyn):
+        acc = 0.0
+        for j in range(s):
+            acc += A[s, j] * K[j, i]
+        tmp[i] = y[i] + h * acc
+
+
 @generic
 def rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp, n_dyn):
     """One DOP853 step of size h from (t, y) with f0 = rhs(t, y).
@@ -43,11 +53,7 @@ def rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp, n_dyn):
     for i in range(n):
         K[0, i] = f0[i]
     for s in range(1, N_STAGES):
-        for i in range(n_dyn):
-            acc = 0.0
-            for j in range(s):
-                acc += A[s, j] * K[j, i]
-            tmp[i] = y[i] + h * acc
+        stage_state(K, y, h, s, n_dyn, tmp)
         rhs(t + C[s] * h, tmp, sys, K[s])
     for i in range(n):
         acc = 0.0
@@ -93,11 +99,7 @@ def dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_dyn, n_fill
     first n_dyn components only (see rk_step).
     """
     for s in range(N_STAGES + 1, N_STAGES_EXTENDED):
-        for i in range(n_dyn):
-            acc = 0.0
-            for j in range(s):
-                acc += A[s, j] * K[j, i]
-            tmp[i] = y[i] + h * acc
+        stage_state(K, y, h, s, n_dyn, tmp)
         rhs(t + C[s] * h, tmp, sys, K[s])
     dense_fill(K, F, y, y_new, f_new, h, 0, n_fill)
 
