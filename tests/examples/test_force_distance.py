@@ -217,6 +217,10 @@ def test_trigger_not_reached_is_an_error():
     with pytest.raises(ConfigError, match="curve.trigger_deflection") as err:
         vedapy.run(load(1, curve__triggered=True, curve__trigger_deflection="10 nm"))
     assert "curve.z_end" in str(err.value)
+    # starting in contact beyond the trigger: refused (the trigger is disarmed while Z is held)
+    with pytest.raises(ConfigError, match="curve.trigger_deflection"):
+        vedapy.run(load(1, curve__triggered=True, curve__trigger_deflection="1 nm",
+                        curve__z_start="-3 nm", curve__z_end="-6 nm", simulation__points=20))
 
 
 def test_other_programs():

@@ -155,7 +155,8 @@ def protocol_switch(t, u, fp):
     if fp[FP_ZPHASE] == 1.0:
         return fp[FP_TREV] + fp[FP_TROUND] - t
     if fp[FP_TRIGGERED] == 1.0:
-        return fp[FP_TRIGGER] - u
+        # the trigger is armed only once Z moves (not during the transient hold)
+        return max(fp[FP_TZ] - t, fp[FP_TRIGGER] - u)
     return fp[FP_TREV] - t
 
 

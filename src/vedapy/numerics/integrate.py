@@ -51,6 +51,7 @@ SAFETY = 0.9
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
 MAX_ZERO_LENGTH_EVENTS = 50
+MAX_REJECTIONS_IN_A_ROW = 100   # a step that cannot be taken at all stops the run
 
 # rows of the work array
 W_K, W_F, W_F0, W_YNEW, W_FNEW, W_TMP, W_YFULL, W_YS, W_G, W_GSAMP = 0, 16, 23, 24, 25, 26, 27, 28, 29, 30
@@ -254,7 +255,7 @@ def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
         slot = hist_index[k]
         next_hist = 0
         while t < t_end - 1e-13 * period:
-            if stats[ST_STEPS] >= max_steps:
+            if stats[ST_STEPS] + stats[ST_REJECTED] >= max_steps:
                 return MAX_STEPS, t, h
             if t + h >= t_end - 1e-9 * period:
                 h = t_end - t
@@ -269,6 +270,8 @@ def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
                         return NON_FINITE, t, h
                     continue
                 n_rej_here += 1
+                if n_rej_here > MAX_REJECTIONS_IN_A_ROW:
+                    return STEP_TOO_SMALL, t, h
                 h_err = h * max(MIN_FACTOR, SAFETY * err ** (-1.0 / 8.0))
                 # a trial that left its branch integrated across the kink of the force's
                 # continuation: retry aimed just past the predicted crossing

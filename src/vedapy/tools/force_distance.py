@@ -221,18 +221,24 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
     integ = Integrator(setup, period, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps)
     total = plan.n_intervals if plan.n_intervals is not None else sim.points
     progress.start(total + 1, cfg.tool)
+    if plan.triggered:
+        # the trigger is disarmed while Z is held: fired there, the engine's triangle would
+        # reverse before the ramp starts and Z would jump at its start
+        setup.fp[S.FP_TRIGGERED] = 0.0
     if n_trans:
         integ.period = 2.0 * math.pi * n_trans          # the transient as one long period
         integ.advance(1)
         integ.period = period
-    if plan.triggered and integ.z_phase != 0:
-        raise ConfigError(f"the observed deflection exceeds curve.trigger_deflection = "
-                          f"{plan.trigger * 1e9:g} nm already at curve.z_start = {plan.z0 * 1e9:g} nm "
-                          "(before the approach): raise the trigger or start farther from the sample")
-    progress.update(1)
-
     row = np.zeros(S.history_width(setup.n_modes))
     rows = [_sample(integ, row)]
+    if plan.triggered:
+        setup.fp[S.FP_TRIGGERED] = 1.0
+        if rows[0][S.H_SIGNAL] >= plan.trigger:
+            raise ConfigError(
+                f"the observed deflection at curve.z_start = {plan.z0 * 1e9:g} nm is already "
+                f"{rows[0][S.H_SIGNAL] * 1e9:.4g} nm, above curve.trigger_deflection = "
+                f"{plan.trigger * 1e9:g} nm: raise the trigger or start farther from the sample")
+    progress.update(1)
     mon = []
     # a triggered curve runs until Z is back at z0; bound its length generously
     limit = plan.n_intervals if plan.n_intervals is not None else \
