@@ -11,7 +11,7 @@ import functools
 import math
 from typing import Any
 
-__all__ = ["to_si", "from_si", "format_quantity", "si_unit_of", "check_range", "ureg"]
+__all__ = ["to_si", "from_si", "format_quantity", "format_length_nm", "si_unit_of", "check_range", "ureg"]
 
 
 @functools.lru_cache(maxsize=1)
@@ -98,6 +98,11 @@ def format_quantity(value_si: float, unit: str) -> str:
     v = from_si(value_si, unit)
     text = f"{v:.12g}"
     return f"{text} {unit}".strip() if unit else text
+
+
+def format_length_nm(value_si: float) -> str:
+    """A length [m] as ``"12.5 nm"`` for messages."""
+    return f"{from_si(value_si, 'nm'):.6g} nm"
 
 
 def check_range(value: float, name: str, unit: str, *, gt=None, ge=None, lt=None, le=None) -> float:

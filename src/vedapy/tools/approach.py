@@ -22,6 +22,7 @@ from ..engine.build import ZProgram, build_engine
 from ..engine.run import Integrator
 from ..observables import anczykowski_dissipation, window_observables
 from ..results.dataset import history_dataset, poincare_dataset, point_variables
+from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool
 from .common import cantilever_and_drive, transient_cycles, whole_cycles
 
@@ -37,10 +38,10 @@ def z_range(cfg: ParsedConfig) -> tuple[float, float]:
     z0 = a0 + AUTO_Z_MARGIN if appr.z_start == "auto" else appr.z_start
     zf = appr.z_end
     if z0 == zf:
-        raise ConfigError(f"approach.z_start = approach.z_end = {z0 * 1e9:g} nm: the Z range is empty")
+        raise ConfigError(f"approach.z_start = approach.z_end = {nm(z0)}: the Z range is empty")
     for name, z in (("approach.z_start", z0), ("approach.z_end", zf)):
         if z < 0:
-            raise ConfigError(f"{name} = {z * 1e9:g} nm is inside the sample: Z is the rest "
+            raise ConfigError(f"{name} = {nm(z)} is inside the sample: Z is the rest "
                               f"separation of the tip from the undeformed surface and must be >= 0 nm")
     return z0, zf
 

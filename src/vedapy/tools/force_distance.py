@@ -77,6 +77,7 @@ from ..engine import system as S
 from ..engine.build import ZProgram, build_engine
 from ..engine.run import Integrator
 from ..results.dataset import variable
+from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool
 from .common import transient_cycles
 
@@ -167,8 +168,8 @@ def plan_curve(cfg: ParsedConfig) -> CurvePlan:
     """Validate the [curve] section against itself and return the curve's plan."""
     c = cfg.curve
     if c.z_end >= c.z_start:
-        raise ConfigError(f"curve.z_end = {c.z_end * 1e9:g} nm is not below curve.z_start = "
-                          f"{c.z_start * 1e9:g} nm: a force-distance curve approaches the sample "
+        raise ConfigError(f"curve.z_end = {nm(c.z_end)} is not below curve.z_start = "
+                          f"{nm(c.z_start)}: a force-distance curve approaches the sample "
                           "first (decreasing Z); swap the two values")
     if c.triggered and c.program != "triangle":
         raise ConfigError(f"curve.triggered = true needs curve.program = \"triangle\" (got "
@@ -235,9 +236,9 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
         setup.fp[S.FP_TRIGGERED] = 1.0
         if rows[0][S.H_SIGNAL] >= plan.trigger:
             raise ConfigError(
-                f"the observed deflection at curve.z_start = {plan.z0 * 1e9:g} nm is already "
-                f"{rows[0][S.H_SIGNAL] * 1e9:.4g} nm, above curve.trigger_deflection = "
-                f"{plan.trigger * 1e9:g} nm: raise the trigger or start farther from the sample")
+                f"the observed deflection at curve.z_start = {nm(plan.z0)} is already "
+                f"{nm(rows[0][S.H_SIGNAL])}, above curve.trigger_deflection = "
+                f"{nm(plan.trigger)}: raise the trigger or start farther from the sample")
     progress.update(1)
     mon = []
     # a triggered curve runs until Z is back at z0; bound its length generously
@@ -254,9 +255,9 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
             if integ.z_phase == 0 and z <= plan.zf:
                 umax = max(r[S.H_SIGNAL] for r in rows)
                 raise ConfigError(
-                    f"curve.trigger_deflection = {plan.trigger * 1e9:g} nm was not reached before Z "
-                    f"passed curve.z_end = {plan.zf * 1e9:g} nm (largest observed deflection "
-                    f"{umax * 1e9:.4g} nm): lower curve.z_end or curve.trigger_deflection")
+                    f"curve.trigger_deflection = {nm(plan.trigger)} was not reached before Z "
+                    f"passed curve.z_end = {nm(plan.zf)} (largest observed deflection "
+                    f"{nm(umax)}): lower curve.z_end or curve.trigger_deflection")
             if integ.z_phase == 2 and z >= plan.z0 - 1e-6 * lam:
                 break
     else:

@@ -52,6 +52,7 @@ from ..interactions.kernels import (kernel_force, kernel_initial_branch, kernel_
                                     kernel_switch)
 from ..numerics.status import CHATTER, SimulationError
 from ..results.dataset import variable
+from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool
 
 __all__ = ["MotionConfig", "GapProgram", "run_force_viewer", "walk_branches"]
@@ -91,7 +92,7 @@ class MotionConfig(Strict):
 def _check(cfg: ParsedConfig) -> None:
     m = cfg.motion
     if m.gap_end == m.gap_start:
-        raise ConfigError(f"motion.gap_end = motion.gap_start = {m.gap_start * 1e9:g} nm: the gap "
+        raise ConfigError(f"motion.gap_end = motion.gap_start = {nm(m.gap_start)}: the gap "
                           "range is empty (VEDA: 'Initial and final Z separations are the same')")
 
 
@@ -286,7 +287,7 @@ def walk_branches(comp, path: GapProgram) -> list[tuple[float, int, int]]:
             zero_run = zero_run + 1 if ue - last <= RESTART else 0
             if zero_run > MAX_ZERO_LENGTH:
                 raise SimulationError(CHATTER, f"force-viewer: {comp.name} switches branch "
-                                      f"{MAX_ZERO_LENGTH} times at gap {state(ue, k)[0] * 1e9:.6g} nm")
+                                      f"{MAX_ZERO_LENGTH} times at gap {nm(state(ue, k)[0])}")
             events.append((float(ue), b, nb_))
             b, t, last = nb_, float(ue), float(ue)
     return events
@@ -405,7 +406,7 @@ def run_force_viewer(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
         dfdd += _eval(_DFDD, comp, branches[:, c], gaps, rates)
     bad = ~(np.isfinite(force) & np.isfinite(dfdd))
     if bad.any():
-        _undefined(cfg, f"gap {gaps[np.argmax(bad)] * 1e9:.6g} nm")
+        _undefined(cfg, f"gap {nm(gaps[np.argmax(bad)])}")
     progress.update()
 
     dim = "time" if path.timed else "gap"
