@@ -21,6 +21,14 @@ class Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
 
 
+def _schema(unit: str, gt, ge, lt, le) -> dict:
+    """JSON-schema extras of a quantity field: its GUI unit and bounds (in that unit), so
+    that generated reference pages and forms can show them."""
+    extra = {"unit": unit}
+    extra.update({k: v for k, v in dict(gt=gt, ge=ge, lt=lt, le=le).items() if v is not None})
+    return extra
+
+
 def Quantity(unit: str, *, gt=None, ge=None, lt=None, le=None):
     """An annotated float type: parsed from `unit` (GUI unit), bounds in that unit.
 
@@ -34,7 +42,7 @@ def Quantity(unit: str, *, gt=None, ge=None, lt=None, le=None):
         si = to_si(value, unit, name=name)
         return check_range(si, name, unit, **bounds)
 
-    return Annotated[float, BeforeValidator(parse), Field(json_schema_extra={"unit": unit})]
+    return Annotated[float, BeforeValidator(parse), Field(json_schema_extra=_schema(unit, gt, ge, lt, le))]
 
 
 def QuantityList(unit: str, *, gt=None, ge=None, lt=None, le=None, max_len: int = 9):
@@ -53,7 +61,8 @@ def QuantityList(unit: str, *, gt=None, ge=None, lt=None, le=None, max_len: int 
             out.append(check_range(to_si(item, unit, name=label), label, unit, **bounds))
         return tuple(out)
 
-    return Annotated[tuple[float, ...], BeforeValidator(parse), Field(json_schema_extra={"unit": unit})]
+    return Annotated[tuple[float, ...], BeforeValidator(parse),
+                     Field(json_schema_extra=_schema(unit, gt, ge, lt, le))]
 
 
 def quantity(default: Any, description: str = "", **kwargs) -> Any:
