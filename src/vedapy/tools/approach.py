@@ -24,7 +24,7 @@ from ..observables import anczykowski_dissipation, window_observables
 from ..results.dataset import history_dataset, poincare_dataset, point_variables
 from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool
-from .common import cantilever_and_drive, transient_cycles, whole_cycles
+from .common import cantilever_and_drive, fourier_frequencies, transient_cycles, whole_cycles
 
 __all__ = ["run_approach", "z_range"]
 
@@ -60,12 +60,6 @@ def _check_advanced(cfg: ParsedConfig) -> None:
     z_range(cfg)
 
 
-def _fourier_frequencies(cfg: ParsedConfig) -> list[float]:
-    """Drive frequencies first, then the requested harmonics of the first drive."""
-    fd = list(cfg.excitation.frequency)
-    return fd + [n * fd[0] for n in cfg.output.harmonics]
-
-
 def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Dataset:
     """Run an AM approach (or retract) curve; returns the result Dataset (SI)."""
     progress = progress or Progress()
@@ -84,7 +78,7 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
     omega = 2.0 * math.pi * fd
     setup = build_engine(modes, forcing, cfg.sample, ZProgram(z0, velocity, n_trans / fd),
                          time_scale=omega, length_scale=a0,
-                         harmonic_frequencies=_fourier_frequencies(cfg),
+                         harmonic_frequencies=fourier_frequencies(cfg),
                          z_drag=cfg.cantilever.z_drag,
                          lockin_time_constant=out.lockin_time_constant,
                          lockin_order=out.lockin_order)
@@ -142,7 +136,7 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
     for obs in rows:
         amp, ph = obs["harmonics"][0]
         obs["anczykowski"] = anczykowski_dissipation(k1, Q1, f1, fd, a0, amp, ph)
-    ds = point_variables(rows, setup, fourier=_fourier_frequencies(cfg), n_drives=len(cfg.excitation.frequency),
+    ds = point_variables(rows, setup, fourier=fourier_frequencies(cfg), n_drives=len(cfg.excitation.frequency),
                          free_amplitudes=list(cfg.excitation.free_amplitude), drive_frequency=fd,
                          harmonics=list(out.harmonics), coord="z")
     if histories:

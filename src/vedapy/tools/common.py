@@ -8,7 +8,7 @@ import numpy as np
 from ..cantilever import ModalForcing, ModalProperties, modal_forcing, modal_properties
 from ..config.errors import ConfigError
 
-__all__ = ["cantilever_and_drive", "transient_cycles", "whole_cycles"]
+__all__ = ["cantilever_and_drive", "fourier_frequencies", "transient_cycles", "whole_cycles"]
 
 
 def cantilever_and_drive(cant, exc) -> tuple[ModalProperties, ModalForcing]:
@@ -45,3 +45,10 @@ def transient_cycles(setting, modes: ModalProperties, drive_frequency: float,
     if lockin_time_constant is not None:
         n = max(n, 2.5 * lockin_time_constant * math.sqrt(lockin_order) * drive_frequency)
     return whole_cycles(n)
+
+
+def fourier_frequencies(cfg) -> list[float]:
+    """Frequencies [Hz] of the Fourier integrals: the drive frequencies first, then the
+    requested harmonics of the first drive (output.harmonics)."""
+    fd = list(cfg.excitation.frequency)
+    return fd + [n * fd[0] for n in cfg.output.harmonics]

@@ -20,7 +20,7 @@ from ..engine.run import Integrator
 from ..observables import anczykowski_dissipation, window_observables
 from ..results.dataset import history_dataset, point_variables
 from .base import TOOLS, ParsedConfig, Progress, Tool
-from .common import cantilever_and_drive, transient_cycles
+from .common import cantilever_and_drive, fourier_frequencies, transient_cycles
 
 __all__ = ["PointConfig", "run_single_point"]
 
@@ -39,7 +39,7 @@ def run_single_point(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
     modes, forcing = cantilever_and_drive(cfg.cantilever, cfg.excitation)
     fd = cfg.excitation.frequency[0]
     a0 = cfg.excitation.free_amplitude[0]
-    fourier = list(cfg.excitation.frequency) + [n * fd for n in cfg.output.harmonics]
+    fourier = fourier_frequencies(cfg)
     setup = build_engine(modes, forcing, cfg.sample, ZProgram(pt.z), time_scale=2 * math.pi * fd,
                          length_scale=a0, harmonic_frequencies=fourier, z_drag=cfg.cantilever.z_drag)
     integ = Integrator(setup, 2 * math.pi, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps)
