@@ -45,11 +45,13 @@ def osc_on_event(t, y, sys, c, mon):
 
 
 @nb.njit
-def osc_monitor(t, ys, sys, mon, reset):
-    if reset:
-        mon[0] = 1e300
-        mon[1] = 0.0
-        return 0
+def osc_period_start(t, ys, sys, mon):
+    mon[0] = 1e300
+    mon[1] = 0.0
+
+
+@nb.njit
+def osc_monitor(t, ys, sys, mon):
     if ys[0] < mon[0]:
         mon[0] = ys[0]
     return 0
@@ -78,7 +80,7 @@ def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0)):
     hist_index[1:] = -1
     hist = np.zeros((1, 8, 2))
     stats = np.zeros(4, dtype=np.int64)
-    status, t, h = integrate_periods(osc_rhs, osc_switches, osc_on_event, osc_monitor,
+    status, t, h = integrate_periods(osc_rhs, osc_switches, osc_on_event, osc_period_start, osc_monitor,
                                      osc_sample, osc_period_end, y, 0.0, 2 * math.pi, n_periods, (fp, br, log),
                                      2, 2, 1, 2, rtol, rtol * 1e-3, 0.1, 10**7, 0.0,
                                      quad, mon, mon_out, hist_index, 8, hist, stats,
@@ -155,7 +157,7 @@ def test_chattering_stops_with_status():
     y = np.array([1.0, 0.0, 0.0, 0.0])
     stats = np.zeros(4, dtype=np.int64)
     status, t, h = integrate_periods(
-        osc_rhs, bad_switches, osc_on_event, osc_monitor, osc_sample, osc_period_end, y, 0.0,
+        osc_rhs, bad_switches, osc_on_event, osc_period_start, osc_monitor, osc_sample, osc_period_end, y, 0.0,
         2 * math.pi, 1, (np.array([0.0, 0.5]), np.zeros(1, dtype=np.int64), np.zeros(64)),
         2, 2, 1, 2, 1e-9, 1e-12, 0.1, 10**6, 0.0, np.zeros((1, 2)), np.zeros(2),
         np.zeros((1, 2)), -np.ones(1, dtype=np.int64), 8, np.zeros((1, 8, 2)), stats,

@@ -17,7 +17,8 @@ def afm_integrate_periods(y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp, q
                           rtol, atol, h0, max_steps, ev_tol, quad_out, mon, mon_out,
                           hist_index, hist_n, hist_out, stats, work):
     """numerics.integrate.integrate_periods for the cantilever-sample system."""
-    return integrate_periods(S.afm_rhs, S.afm_switches, S.afm_on_event, S.afm_monitor,
+    return integrate_periods(S.afm_rhs, S.afm_switches, S.afm_on_event, S.afm_on_period_start,
+                             S.afm_monitor,
                              S.afm_sample, S.afm_on_period_end, y, t0, period, n_periods, sys,
                              n_ctrl, n_sw, n_comp, quad_start, rtol, atol, h0, max_steps,
                              ev_tol, quad_out, mon, mon_out, hist_index, hist_n, hist_out, stats, work)

@@ -396,26 +396,30 @@ def afm_on_event(t, y, sys, c, mon):
 
 
 @kernel
-def afm_monitor(t, ys, sys, mon, reset):
+def afm_on_period_start(t, ys, sys, mon):
+    """Reset the monitors; record the stroboscopic Poincare section."""
     fp, ip, br, pp = sys
-    if reset:
-        mon[MON_FMAX] = -1e300
-        mon[MON_FMIN] = 1e300
-        mon[MON_GAPMIN] = 1e300
-        mon[MON_INDENT] = 0.0
-        mon[MON_IMPACTS] = 0.0
-        mon[MON_GAPMAX] = -1e300
-        gap0, rate0, _ = gap_and_rate(t, ys, fp, ip)
-        mon[MON_STROBE_GAP] = gap0
-        mon[MON_STROBE_RATE] = rate0
-        mon[MON_IMPACT_T] = math.nan
-        mon[MON_IMPACT_RATE] = math.nan
-        n = ip[IP_NMODES]
-        lam = fp[FP_LAMBDA]
-        for i in range(n):
-            mon[MON_STROBE_MODES + 2 * i] = lam * ys[i]
-            mon[MON_STROBE_MODES + 2 * i + 1] = lam * fp[FP_OMEGA] * ys[n + i]
-        return OK
+    mon[MON_FMAX] = -1e300
+    mon[MON_FMIN] = 1e300
+    mon[MON_GAPMIN] = 1e300
+    mon[MON_INDENT] = 0.0
+    mon[MON_IMPACTS] = 0.0
+    mon[MON_GAPMAX] = -1e300
+    gap0, rate0, _ = gap_and_rate(t, ys, fp, ip)
+    mon[MON_STROBE_GAP] = gap0
+    mon[MON_STROBE_RATE] = rate0
+    mon[MON_IMPACT_T] = math.nan
+    mon[MON_IMPACT_RATE] = math.nan
+    n = ip[IP_NMODES]
+    lam = fp[FP_LAMBDA]
+    for i in range(n):
+        mon[MON_STROBE_MODES + 2 * i] = lam * ys[i]
+        mon[MON_STROBE_MODES + 2 * i + 1] = lam * fp[FP_OMEGA] * ys[n + i]
+
+
+@kernel
+def afm_monitor(t, ys, sys, mon):
+    fp, ip, br, pp = sys
     gap, rate, _ = gap_and_rate(t, ys, fp, ip)
     f = tip_sample_force(gap, rate, ys, fp, ip, br, pp)
     if f > mon[MON_FMAX]:

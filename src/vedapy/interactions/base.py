@@ -5,7 +5,7 @@ A tip-sample model is
     with ``kernel_id()`` (which compiled kernel implements it), ``pack()`` (a float64
     array of parameters the kernels read) and ``contact_gap()`` (the gap [m] at which
     contact with the sample surface begins: a0 for DMT, 0 for Hertz);
-  * four module-level numba kernels named ``<model>_force``, ``<model>_switch``,
+  * four module-level numba kernels, ``kernel(inline=True)`` (see kernels.py), named ``<model>_force``, ``<model>_switch``,
     ``<model>_next_branch`` and ``<model>_initial_branch`` (SI units throughout):
 
     force(branch, gap, rate, aux, p) -> F [N]

@@ -59,7 +59,7 @@ ADDITIVE_FORCES.add("capillary", InteractionModel(
     "manual eq. 19"))
 
 
-@kernel
+@kernel(inline=True)
 def capillary_force(branch, gap, rate, aux, p):
     if branch == OFF:
         return 0.0
@@ -68,7 +68,7 @@ def capillary_force(branch, gap, rate, aux, p):
     return p[C_CAP] * (p[A0] - p[D0])
 
 
-@kernel
+@kernel(inline=True)
 def capillary_switch(branch, gap, rate, aux, p):
     if branch == OFF:
         return gap - p[A0]
@@ -77,7 +77,7 @@ def capillary_switch(branch, gap, rate, aux, p):
     return p[A0] - gap
 
 
-@kernel
+@kernel(inline=True)
 def capillary_next_branch(branch, gap, rate, aux, p):
     if branch == OFF:
         return SATURATED
@@ -86,6 +86,6 @@ def capillary_next_branch(branch, gap, rate, aux, p):
     return SATURATED if abs(gap - p[A0]) < abs(p[D0] - gap) else OFF
 
 
-@kernel
+@kernel(inline=True)
 def capillary_initial_branch(gap, rate, aux, p):
     return SATURATED if gap < p[A0] else OFF

@@ -46,23 +46,23 @@ MODELS.add("chadwick", InteractionModel(
     "manual eq. 12"))
 
 
-@kernel
+@kernel(inline=True)
 def chadwick_force(branch, gap, rate, aux, p):
     if branch == 0:
         return 0.0
     return p[K_CHAD] * power_2(-gap)
 
 
-@kernel
+@kernel(inline=True)
 def chadwick_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else -gap
 
 
-@kernel
+@kernel(inline=True)
 def chadwick_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@kernel
+@kernel(inline=True)
 def chadwick_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

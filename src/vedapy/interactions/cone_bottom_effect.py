@@ -52,7 +52,7 @@ MODELS.add("cone-bottom-effect", InteractionModel(
     "manual eq. 14"))
 
 
-@kernel
+@kernel(inline=True)
 def cone_bottom_effect_force(branch, gap, rate, aux, p):
     if branch == 0 or gap >= 0.0:
         return 0.0
@@ -60,16 +60,16 @@ def cone_bottom_effect_force(branch, gap, rate, aux, p):
     return p[K_BEC] * power_2(delta) * (1.0 + delta * (p[C1] + delta * p[C2]))
 
 
-@kernel
+@kernel(inline=True)
 def cone_bottom_effect_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else -gap
 
 
-@kernel
+@kernel(inline=True)
 def cone_bottom_effect_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@kernel
+@kernel(inline=True)
 def cone_bottom_effect_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

@@ -66,22 +66,22 @@ MODELS.add("dmt-dlvo", InteractionModel(
     "manual eq. 9"))
 
 
-@kernel
+@kernel(inline=True)
 def dmt_dlvo_force(branch, gap, rate, aux, p):
     d = gap if (branch == 0 and gap > p[A0]) else p[A0]
     return dmt_force(branch, gap, rate, aux, p) + p[C_DLVO] * math.exp(-p[K_D] * d)
 
 
-@kernel
+@kernel(inline=True)
 def dmt_dlvo_switch(branch, gap, rate, aux, p):
     return dmt_switch(branch, gap, rate, aux, p)
 
 
-@kernel
+@kernel(inline=True)
 def dmt_dlvo_next_branch(branch, gap, rate, aux, p):
     return dmt_next_branch(branch, gap, rate, aux, p)
 
 
-@kernel
+@kernel(inline=True)
 def dmt_dlvo_initial_branch(gap, rate, aux, p):
     return dmt_initial_branch(gap, rate, aux, p)

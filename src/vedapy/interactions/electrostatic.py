@@ -96,22 +96,22 @@ MODELS.add("electrostatic-xu", InteractionModel(
     "manual IV A 13, eq. 17"))
 
 
-@kernel
+@kernel(inline=True)
 def electrostatic_xu_force(branch, gap, rate, aux, p):
     return inverse_square_attraction(p[XU_K], gap)
 
 
-@kernel
+@kernel(inline=True)
 def electrostatic_xu_switch(branch, gap, rate, aux, p):
     return 1.0
 
 
-@kernel
+@kernel(inline=True)
 def electrostatic_xu_next_branch(branch, gap, rate, aux, p):
     return branch
 
 
-@kernel
+@kernel(inline=True)
 def electrostatic_xu_initial_branch(gap, rate, aux, p):
     return 0
 
@@ -175,7 +175,7 @@ MODELS.add("electrostatic-gil", InteractionModel(
     "(non-contact)", "manual IV A 13, eq. 18"))
 
 
-@kernel
+@kernel(inline=True)
 def electrostatic_gil_force(branch, gap, rate, aux, p):
     if gap <= 0.0:
         return math.nan
@@ -187,16 +187,16 @@ def electrostatic_gil_force(branch, gap, rate, aux, p):
     return cone + lever + inverse_square_attraction(p[GIL_HR6], gap)
 
 
-@kernel
+@kernel(inline=True)
 def electrostatic_gil_switch(branch, gap, rate, aux, p):
     return 1.0
 
 
-@kernel
+@kernel(inline=True)
 def electrostatic_gil_next_branch(branch, gap, rate, aux, p):
     return branch
 
 
-@kernel
+@kernel(inline=True)
 def electrostatic_gil_initial_branch(gap, rate, aux, p):
     return 0

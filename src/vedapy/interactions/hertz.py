@@ -59,23 +59,23 @@ MODELS.add("hertz", InteractionModel(
     "manual eq. 4-5 (Kelvin-Voigt: IV B 2)"))
 
 
-@kernel
+@kernel(inline=True)
 def hertz_force(branch, gap, rate, aux, p):
     if branch == 0:
         return 0.0
     return p[K_HERTZ] * power_15(-gap)
 
 
-@kernel
+@kernel(inline=True)
 def hertz_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else -gap
 
 
-@kernel
+@kernel(inline=True)
 def hertz_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@kernel
+@kernel(inline=True)
 def hertz_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

@@ -50,7 +50,7 @@ MODELS.add("hertz-bottom-effect", InteractionModel(
     "manual eq. 13"))
 
 
-@kernel
+@kernel(inline=True)
 def hertz_bottom_effect_force(branch, gap, rate, aux, p):
     if branch == 0 or gap >= 0.0:
         return 0.0
@@ -59,16 +59,16 @@ def hertz_bottom_effect_force(branch, gap, rate, aux, p):
     return p[K_BEC] * power_15(-gap) * series
 
 
-@kernel
+@kernel(inline=True)
 def hertz_bottom_effect_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else -gap
 
 
-@kernel
+@kernel(inline=True)
 def hertz_bottom_effect_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@kernel
+@kernel(inline=True)
 def hertz_bottom_effect_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

@@ -42,23 +42,23 @@ MODELS.add("hertz-cone", InteractionModel(
     "manual eq. 7"))
 
 
-@kernel
+@kernel(inline=True)
 def hertz_cone_force(branch, gap, rate, aux, p):
     if branch == 0:
         return 0.0
     return p[K_CONE] * power_2(-gap)
 
 
-@kernel
+@kernel(inline=True)
 def hertz_cone_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else -gap
 
 
-@kernel
+@kernel(inline=True)
 def hertz_cone_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@kernel
+@kernel(inline=True)
 def hertz_cone_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

@@ -76,7 +76,7 @@ MODELS.add("jkr", InteractionModel(
     "manual eq. 10-11"))
 
 
-@kernel
+@kernel(inline=True)
 def jkr_contact_radius(gap, p):
     """Contact radius a [m] of eq. 11 on the stable branch (a >= a_crit)."""
     d = gap if gap < p[D_CRIT] else p[D_CRIT]
@@ -96,7 +96,7 @@ def jkr_contact_radius(gap, p):
     return s * s
 
 
-@kernel
+@kernel(inline=True)
 def jkr_force(branch, gap, rate, aux, p):
     if branch == 0:
         return 0.0
@@ -105,16 +105,16 @@ def jkr_force(branch, gap, rate, aux, p):
     return p[K1] * a3 - p[K2] * math.sqrt(a3)
 
 
-@kernel
+@kernel(inline=True)
 def jkr_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else p[D_CRIT] - gap
 
 
-@kernel
+@kernel(inline=True)
 def jkr_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@kernel
+@kernel(inline=True)
 def jkr_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

@@ -3,6 +3,12 @@
 The engine is compiled once against these functions; a model is selected at run time
 by its integer id, so no recompilation happens per model or per parameter set. Every
 kernel module's four functions are listed here (see ``base.py`` for the contract).
+
+Compilation cost: the model kernels are ``kernel(inline=True)`` and are inlined here,
+so the whole library compiles as these four functions; compiled one by one, the ~80
+small model functions cost ~6 s of numba's per-function overhead on a cold cache. The
+four dispatchers themselves are not inlined into their callers (the engine's
+functions): inlining them copied the library into each caller and cost another ~5 s.
 """
 from __future__ import annotations
 
@@ -72,7 +78,7 @@ KERNEL_IDS = {
 }
 
 
-@kernel(inline=True)
+@kernel
 def kernel_force(kid, branch, gap, rate, aux, p):
     if kid == 0:
         return dmt_force(branch, gap, rate, aux, p)
@@ -117,7 +123,7 @@ def kernel_force(kid, branch, gap, rate, aux, p):
     return math_nan()
 
 
-@kernel(inline=True)
+@kernel
 def kernel_switch(kid, branch, gap, rate, aux, p):
     if kid == 0:
         return dmt_switch(branch, gap, rate, aux, p)
@@ -162,7 +168,7 @@ def kernel_switch(kid, branch, gap, rate, aux, p):
     return 1.0
 
 
-@kernel(inline=True)
+@kernel
 def kernel_next_branch(kid, branch, gap, rate, aux, p):
     if kid == 0:
         return dmt_next_branch(branch, gap, rate, aux, p)
@@ -207,7 +213,7 @@ def kernel_next_branch(kid, branch, gap, rate, aux, p):
     return branch
 
 
-@kernel(inline=True)
+@kernel
 def kernel_initial_branch(kid, gap, rate, aux, p):
     if kid == 0:
         return dmt_initial_branch(gap, rate, aux, p)

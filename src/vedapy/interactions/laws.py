@@ -29,7 +29,7 @@ def sneddon_cone_coefficient(e_star: float, half_angle: float) -> float:
     return 2.0 * e_star * math.tan(half_angle) / math.pi
 
 
-@kernel
+@kernel(inline=True)
 def power_15(delta):
     """max(delta, 0)^(3/2)."""
     if delta <= 0.0:
@@ -37,7 +37,7 @@ def power_15(delta):
     return delta * math.sqrt(delta)
 
 
-@kernel
+@kernel(inline=True)
 def power_2(delta):
     """max(delta, 0)^2."""
     if delta <= 0.0:

@@ -52,7 +52,7 @@ MODELS.add("lennard-jones", InteractionModel(
     "manual IV A 10, eq. 15"))
 
 
-@kernel
+@kernel(inline=True)
 def lennard_jones_force(branch, gap, rate, aux, p):
     if gap <= 0.0:
         return math.nan
@@ -63,16 +63,16 @@ def lennard_jones_force(branch, gap, rate, aux, p):
     return f + p[C_LJ] * (s7 * s2 * s2 * s2 - s7)
 
 
-@kernel
+@kernel(inline=True)
 def lennard_jones_switch(branch, gap, rate, aux, p):
     return 1.0
 
 
-@kernel
+@kernel(inline=True)
 def lennard_jones_next_branch(branch, gap, rate, aux, p):
     return branch
 
 
-@kernel
+@kernel(inline=True)
 def lennard_jones_initial_branch(gap, rate, aux, p):
     return 0

@@ -57,23 +57,23 @@ MODELS.add("linear", InteractionModel(
     "manual eq. 2 (Kelvin-Voigt: eq. 27)"))
 
 
-@kernel
+@kernel(inline=True)
 def linear_force(branch, gap, rate, aux, p):
     if branch == 0:
         return 0.0
     return -p[K_TS] * gap
 
 
-@kernel
+@kernel(inline=True)
 def linear_switch(branch, gap, rate, aux, p):
     return gap if branch == 0 else -gap
 
 
-@kernel
+@kernel(inline=True)
 def linear_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@kernel
+@kernel(inline=True)
 def linear_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1

@@ -57,7 +57,7 @@ MODELS.add("linear-attractive", InteractionModel(
     "manual eq. 3"))
 
 
-@kernel
+@kernel(inline=True)
 def linear_attractive_force(branch, gap, rate, aux, p):
     if branch == OUT_OF_RANGE:
         return 0.0
@@ -66,7 +66,7 @@ def linear_attractive_force(branch, gap, rate, aux, p):
     return -p[F_AD] - p[K_TS] * gap
 
 
-@kernel
+@kernel(inline=True)
 def linear_attractive_switch(branch, gap, rate, aux, p):
     if branch == OUT_OF_RANGE:
         return gap - p[L0]
@@ -75,14 +75,14 @@ def linear_attractive_switch(branch, gap, rate, aux, p):
     return -gap
 
 
-@kernel
+@kernel(inline=True)
 def linear_attractive_next_branch(branch, gap, rate, aux, p):
     if branch == ATTRACTIVE:
         return CONTACT if abs(gap) < abs(p[L0] - gap) else OUT_OF_RANGE
     return ATTRACTIVE
 
 
-@kernel
+@kernel(inline=True)
 def linear_attractive_initial_branch(gap, rate, aux, p):
     if gap >= p[L0]:
         return OUT_OF_RANGE

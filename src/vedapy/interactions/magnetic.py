@@ -64,7 +64,7 @@ MODELS.add("magnetic-dipole", InteractionModel(
     "manual IV A 18"))
 
 
-@kernel
+@kernel(inline=True)
 def magnetic_dipole_force(branch, gap, rate, aux, p):
     r = gap + p[Z0]
     if r <= 0.0:
@@ -73,16 +73,16 @@ def magnetic_dipole_force(branch, gap, rate, aux, p):
     return -p[K_DIPOLE] / (r2 * r2)
 
 
-@kernel
+@kernel(inline=True)
 def magnetic_dipole_switch(branch, gap, rate, aux, p):
     return 1.0
 
 
-@kernel
+@kernel(inline=True)
 def magnetic_dipole_next_branch(branch, gap, rate, aux, p):
     return branch
 
 
-@kernel
+@kernel(inline=True)
 def magnetic_dipole_initial_branch(gap, rate, aux, p):
     return 0

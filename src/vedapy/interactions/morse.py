@@ -53,7 +53,7 @@ MODELS.add("morse", InteractionModel(
     "manual IV A 12, eq. 16"))
 
 
-@kernel
+@kernel(inline=True)
 def morse_force(branch, gap, rate, aux, p):
     if gap <= 0.0:
         return math.nan
@@ -61,16 +61,16 @@ def morse_force(branch, gap, rate, aux, p):
     return inverse_square_attraction(p[HR6], gap) + p[C_MORSE] * e * (e - 1.0)
 
 
-@kernel
+@kernel(inline=True)
 def morse_switch(branch, gap, rate, aux, p):
     return 1.0
 
 
-@kernel
+@kernel(inline=True)
 def morse_next_branch(branch, gap, rate, aux, p):
     return branch
 
 
-@kernel
+@kernel(inline=True)
 def morse_initial_branch(gap, rate, aux, p):
     return 0

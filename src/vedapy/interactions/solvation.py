@@ -106,19 +106,19 @@ ADDITIVE_FORCES.add("hydration", InteractionModel(
 
 # --- branches: 0 above the surface (formula), 1 at or below it (saturated) --------------
 
-@kernel
+@kernel(inline=True)
 def _saturation_switch(branch, gap, p):
     if p[CONTINUOUS] != 0.0:
         return 1.0
     return gap - p[CONTACT_GAP] if branch == 0 else p[CONTACT_GAP] - gap
 
 
-@kernel
+@kernel(inline=True)
 def _saturation_initial_branch(gap, p):
     return 0 if (p[CONTINUOUS] != 0.0 or gap > p[CONTACT_GAP]) else 1
 
 
-@kernel
+@kernel(inline=True)
 def solvation_force(branch, gap, rate, aux, p):
     if branch != 0:
         return p[AMPLITUDE]
@@ -126,38 +126,38 @@ def solvation_force(branch, gap, rate, aux, p):
     return p[AMPLITUDE] * math.cos(2.0 * math.pi * x) * math.exp(-x)
 
 
-@kernel
+@kernel(inline=True)
 def solvation_switch(branch, gap, rate, aux, p):
     return _saturation_switch(branch, gap, p)
 
 
-@kernel
+@kernel(inline=True)
 def solvation_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@kernel
+@kernel(inline=True)
 def solvation_initial_branch(gap, rate, aux, p):
     return _saturation_initial_branch(gap, p)
 
 
-@kernel
+@kernel(inline=True)
 def hydration_force(branch, gap, rate, aux, p):
     if branch != 0:
         return p[AMPLITUDE]
     return p[AMPLITUDE] * math.exp(-(gap - p[CONTACT_GAP]) / p[LENGTH])
 
 
-@kernel
+@kernel(inline=True)
 def hydration_switch(branch, gap, rate, aux, p):
     return _saturation_switch(branch, gap, p)
 
 
-@kernel
+@kernel(inline=True)
 def hydration_next_branch(branch, gap, rate, aux, p):
     return 1 - branch
 
 
-@kernel
+@kernel(inline=True)
 def hydration_initial_branch(gap, rate, aux, p):
     return _saturation_initial_branch(gap, p)

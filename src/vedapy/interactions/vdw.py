@@ -30,7 +30,7 @@ class VanDerWaalsSphere(SphericalTip):
         return self.hamaker * self.tip_radius / 6.0
 
 
-@kernel
+@kernel(inline=True)
 def inverse_square_attraction(k, gap):
     """Attractive force -k / gap^2 [N] of a non-contact model, k [N m^2].
 

@@ -1,6 +1,6 @@
 """The integrate loop: adaptive DOP853 with event location, period by period.
 
-Physics-free. A *system* is six jitted functions sharing an opaque ``sys`` tuple:
+Physics-free. A *system* is seven jitted functions sharing an opaque ``sys`` tuple:
 
 ``rhs(t, y, sys, dydt)``
     Right-hand side. Discrete states (branches) live in ``sys`` and are held fixed
@@ -12,10 +12,12 @@ Physics-free. A *system* is six jitted functions sharing an opaque ``sys`` tuple
     the first ``n_sw`` state components.
 ``on_event(t, y, sys, c, mon)``
     Discrete update at a located zero of g[c] (changes the branch in ``sys``).
-``monitor(t, ys, sys, mon, reset) -> int``
-    Per-period running extrema; called with reset=True at each period start and with
-    samples (step ends, dense-output samples near boundaries, events, watch zeros).
-    A non-zero return stops the run with that status.
+``on_period_start(t, ys, sys, mon)``
+    Resets the per-period monitors at the start of every period.
+``monitor(t, ys, sys, mon) -> int``
+    Per-period running extrema, called with samples (step ends, dense-output samples
+    near boundaries, events, watch zeros). A non-zero return stops the run with that
+    status.
 ``sample(t, y, sys, row)``
     One row of a time history.
 ``on_period_end(t, y, sys)``
@@ -213,7 +215,7 @@ def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g):
 
 
 @generic
-def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
+def integrate_periods(rhs, switches, on_event, on_period_start, monitor, sample, on_period_end,
                       y, t0, period, n_periods, sys,
                       n_ctrl, n_sw, n_comp, quad_start, rtol, atol, h0, max_steps, ev_tol,
                       quad_out, mon, mon_out, hist_index, hist_n, hist_out, stats, work):
@@ -248,8 +250,8 @@ def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
         t_end = t0 + (k + 1) * period
         for i in range(n_sw):
             ys[i] = y[i]
-        monitor(t, ys, sys, mon, True)
-        st = monitor(t, ys, sys, mon, False)
+        on_period_start(t, ys, sys, mon)
+        st = monitor(t, ys, sys, mon)
         if st != OK:
             return st, t, h
         slot = hist_index[k]
@@ -317,7 +319,7 @@ def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
             # fall within one step)
 
             theta_ev = 2.0
-            c_ev = -1
+            c_ev = np.int64(-1)    # (a literal -1 would compile a second on_event)
             if need_dense:
                 dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_ctrl, n_sw)
                 stats[ST_RHS] += 3
@@ -349,12 +351,12 @@ def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
                         thw = _illinois(switches, F, y, t, h, sys, nw, n_sw, ys, g, th_a, wa, th_b, wb, 1e-14)
                         if thw < theta_end:
                             dense_eval_prefix(F, y, thw, n_sw, ys)
-                            st = monitor(t + thw * h, ys, sys, mon, False)
+                            st = monitor(t + thw * h, ys, sys, mon)
                             if st != OK:
                                 return st, t + thw * h, h
                     if th_b < theta_end:
                         dense_eval_prefix(F, y, th_b, n_sw, ys)
-                        st = monitor(t + th_b * h, ys, sys, mon, False)
+                        st = monitor(t + th_b * h, ys, sys, mon)
                         if st != OK:
                             return st, t + th_b * h, h
                 # time-history samples
@@ -383,11 +385,11 @@ def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
                     y[i] = yfull[i]
                 for i in range(n_sw):
                     ys[i] = y[i]
-                st = monitor(t, ys, sys, mon, False)
+                st = monitor(t, ys, sys, mon)
                 if st != OK:
                     return st, t, h
                 on_event(t, y, sys, c_ev, mon)
-                st = monitor(t, ys, sys, mon, False)
+                st = monitor(t, ys, sys, mon)
                 if st != OK:
                     return st, t, h
                 rhs(t, y, sys, f0)
@@ -404,7 +406,7 @@ def integrate_periods(rhs, switches, on_event, monitor, sample, on_period_end,
                     f0[i] = f_new[i]
                 for i in range(n_sw):
                     ys[i] = y[i]
-                st = monitor(t, ys, sys, mon, False)
+                st = monitor(t, ys, sys, mon)
                 if st != OK:
                     return st, t, h
                 h_used = h

@@ -87,7 +87,7 @@ def pack_linear_kv(stiffness: float, damping: float):
 
 # ---- branch logic shared by both models (x = d - a0, tau, ts in seconds) ----------
 
-@kernel
+@kernel(inline=True)
 def kv_switch(branch, x, rate, tau, ts):
     """Switching function of a Kelvin-Voigt branch (>= 0 inside), in metres."""
     if branch == NO_CONTACT:
@@ -99,7 +99,7 @@ def kv_switch(branch, x, rate, tau, ts):
     return min(-x, x + tau * rate)
 
 
-@kernel
+@kernel(inline=True)
 def kv_next_branch(branch, x, rate, tau, ts):
     """Branch entered at an event of `branch` (the function that reached zero decides)."""
     if branch == NO_CONTACT:
@@ -117,7 +117,7 @@ def kv_next_branch(branch, x, rate, tau, ts):
     return UNLOADING
 
 
-@kernel
+@kernel(inline=True)
 def kv_initial_branch(x, rate, tau):
     """Branch of a state away from the boundaries."""
     if x > 0.0:
@@ -131,7 +131,7 @@ def kv_initial_branch(x, rate, tau):
 
 # ---- Hertz (and DMT) ---------------------------------------------------------------
 
-@kernel
+@kernel(inline=True)
 def hertz_kv_force(branch, gap, rate, aux, p):
     a0 = p[H_A0]
     if branch == NO_CONTACT:
@@ -146,40 +146,40 @@ def hertz_kv_force(branch, gap, rate, aux, p):
     return f
 
 
-@kernel
+@kernel(inline=True)
 def hertz_kv_switch(branch, gap, rate, aux, p):
     return kv_switch(branch, gap - p[H_A0], rate, p[H_TAU], p[H_TS])
 
 
-@kernel
+@kernel(inline=True)
 def hertz_kv_next_branch(branch, gap, rate, aux, p):
     return kv_next_branch(branch, gap - p[H_A0], rate, p[H_TAU], p[H_TS])
 
 
-@kernel
+@kernel(inline=True)
 def hertz_kv_initial_branch(gap, rate, aux, p):
     return kv_initial_branch(gap - p[H_A0], rate, p[H_TAU])
 
 
 # ---- linear contact ----------------------------------------------------------------
 
-@kernel
+@kernel(inline=True)
 def linear_kv_force(branch, gap, rate, aux, p):
     if branch == LOADING or branch == UNLOADING:
         return p[L_K] * (-gap - p[L_TAU] * rate)
     return 0.0
 
 
-@kernel
+@kernel(inline=True)
 def linear_kv_switch(branch, gap, rate, aux, p):
     return kv_switch(branch, gap, rate, p[L_TAU], p[L_TS])
 
 
-@kernel
+@kernel(inline=True)
 def linear_kv_next_branch(branch, gap, rate, aux, p):
     return kv_next_branch(branch, gap, rate, p[L_TAU], p[L_TS])
 
 
-@kernel
+@kernel(inline=True)
 def linear_kv_initial_branch(gap, rate, aux, p):
     return kv_initial_branch(gap, rate, p[L_TAU])
