@@ -358,7 +358,9 @@ def bench_slice(z_start_nm: float, n_cycles: int, n_settle: int, repeat: int) ->
     res = None
     for r in range(max(1, min(repeat, 2))):
         log(f"[slice] scipy solve_ivp, {n_cycles} cycles (try {r + 1}) ...")
-        res = run_scipy_slice(z_start_nm, n_cycles, state=state, tau_start=tau0, problem=pb)
+        # the same tolerances as vedapy's run (its config's rtol, atol = rtol/1000)
+        res = run_scipy_slice(z_start_nm, n_cycles, state=state, tau_start=tau0, problem=pb,
+                              rtol=integ.rtol, atol=integ.atol)
         s_walls.append(res["wall_s"])
     da = np.abs(amp_v - res["amplitude_nm"])
     dp = np.abs((ph_v - res["phase_deg"] + 180.0) % 360.0 - 180.0)
@@ -432,7 +434,7 @@ def print_table(rows: list[dict]) -> None:
 def print_slice(s: dict) -> None:
     start = (f"after a {s['settle_cycles']}-cycle settle by vedapy at Z held"
              if s["settle_cycles"] else "from the linear steady state")
-    print(f"\nvedapy vs scipy solve_ivp (DOP853, rtol 1e-9, atol 1e-12), am-approach-basic/1: "
+    print(f"\nvedapy vs scipy solve_ivp (DOP853, the same rtol and atol), am-approach-basic/1: "
           f"{s['cycles']} drive cycles from Z = {s['z_start_nm']} nm approaching at 200 nm/s, "
           f"{start}")
     print(f"  vedapy {s['vedapy_s'] * 1e3:9.2f} ms  ({s['vedapy_s'] / s['cycles'] * 1e6:8.1f} us/cycle,"

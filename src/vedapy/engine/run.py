@@ -26,7 +26,7 @@ class PeriodRecord:
 class Integrator:
     """Advances one engine setup period by period, keeping its state between calls."""
 
-    def __init__(self, setup: EngineSetup, period: float, *, rtol: float = 1e-9,
+    def __init__(self, setup: EngineSetup, period: float, *, rtol: float = 1e-8,
                  atol: float | None = None, max_steps: int = 10**9, t0: float = 0.0):
         self.setup = setup
         self.period = float(period)

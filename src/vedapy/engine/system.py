@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 
 
-from ..interactions.kernels import kernel_force, kernel_next_branch, kernel_switch
+from ..interactions.kernels import kernel_force, kernel_force_inlined, kernel_next_branch, kernel_switch
 from ..numerics.status import OK, TIP_THROUGH_SAMPLE
 from ..numerics.jit import kernel
 
@@ -222,15 +222,22 @@ def gap_and_rate(t, ys, fp, ip):
 
 
 @kernel(inline=True)
-def tip_sample_force(gap, rate, y, fp, ip, br, pp):
-    """Sum of the components' forces [N] in their current branches."""
+def summed_force(force, gap, rate, y, ip, br, pp):
+    """Sum of the components' forces [N] in their current branches, each from
+    ``force`` (a dispatch over the kernel id, interactions.kernels)."""
     f = 0.0
     for c in range(ip[IP_NCOMP]):
         b = IP_COMP + c * COMP_STRIDE
         po = ip[b + C_POFF]
         ao = ip[b + C_AOFF]
-        f += kernel_force(ip[b + C_KID], br[c], gap, rate, y[ao:ao + ip[b + C_NAUX]], pp[po:])
+        f += force(ip[b + C_KID], br[c], gap, rate, y[ao:ao + ip[b + C_NAUX]], pp[po:])
     return f
+
+
+@kernel(inline=True)
+def tip_sample_force(gap, rate, y, fp, ip, br, pp):
+    """Sum of the components' forces [N] (the shared compiled force kernels)."""
+    return summed_force(kernel_force, gap, rate, y, ip, br, pp)
 
 
 @kernel(inline=True)
@@ -300,7 +307,7 @@ def afm_rhs(t, y, sys, dydt):
         w2 = fp[drive_offset(n) + drive_stride(n)]
         dydt[k + 2] = -w2 * s2
         dydt[k + 3] = w2 * c2
-    fts = tip_sample_force(gap, rate, y, fp, ip, br, pp)
+    fts = summed_force(kernel_force_inlined, gap, rate, y, ip, br, pp)
     z, vz = z_position(t, fp)
     d0 = drive_offset(n)
     ds = drive_stride(n)

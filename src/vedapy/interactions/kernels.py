@@ -123,6 +123,12 @@ def kernel_force(kid, branch, gap, rate, aux, p):
     return math_nan()
 
 
+# the right-hand side's own copy, inlined into it: the force is its hottest call (the
+# call itself, with the parameter arrays passed as flattened structs, cost ~5 ns of a
+# ~30 ns evaluation); every other caller shares the one compiled kernel_force
+kernel_force_inlined = kernel(inline=True)(kernel_force.py_func)
+
+
 @kernel
 def kernel_switch(kid, branch, gap, rate, aux, p):
     if kid == 0:

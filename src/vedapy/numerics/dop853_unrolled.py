@@ -9,7 +9,7 @@ import math
 from .jit import generic, kernel
 
 
-@generic
+@generic(inline=True)   # one call site, the hottest: see gen_dop853
 def rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp, n_dyn):
     n = y.shape[0]
     for i in range(n):
@@ -67,7 +67,7 @@ def extra_stages(rhs, t, y, h, sys, K, tmp, n_dyn):
     rhs(t + 0.7777777777777778 * h, tmp, sys, K[15])
 
 
-@kernel
+@kernel(inline=True)
 def error_norm(K, h, y, y_new, n_ctrl, rtol, atol):
     err5 = 0.0
     err3 = 0.0

@@ -202,7 +202,7 @@ def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g):
         if not g[c] < 0.0:
             continue
         a, b = 0.0, 1.0
-        while b - a > 1e-6:
+        while b - a > 1e-3:    # a prediction to aim a retry at, not an event time
             m = 0.5 * (a + b)
             _hermite(y, f0, y1, f1, h, m, n_sw, ys)
             switches(t + m * h, ys, sys, g)

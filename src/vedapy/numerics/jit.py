@@ -28,6 +28,12 @@ def kernel(fn=None, *, inline: bool = False):
     return nb.njit(**opts)(fn)
 
 
-def generic(fn):
-    """Decorator: a function over function arguments, never cached itself."""
-    return nb.njit(error_model="numpy", _nrt=False)(fn)
+def generic(fn=None, *, inline: bool = False):
+    """Decorator: a function over function arguments, never cached itself (optionally
+    always inlined)."""
+    opts = dict(error_model="numpy", _nrt=False)
+    if inline:
+        opts["inline"] = "always"
+    if fn is None:
+        return lambda f: nb.njit(**opts)(f)
+    return nb.njit(**opts)(fn)
