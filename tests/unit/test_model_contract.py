@@ -19,8 +19,8 @@ from hypothesis import strategies as st
 from pydantic import ValidationError
 
 from vedapy.interactions import ADDITIVE_FORCES, MODELS
-from vedapy.interactions.kernels import (KERNEL_IDS, kernel_force, kernel_initial_branch,
-                                         kernel_next_branch, kernel_switch)
+from vedapy.interactions.kernels import (KERNEL_IDS, entry_address, model_force,
+                                         model_initial_branch, model_next_branch, model_switch)
 
 AUX = np.zeros(0)
 NM = 1e-9
@@ -76,32 +76,33 @@ def _config_id(c):
 
 @functools.lru_cache(maxsize=None)
 def kernels_of(config):
-    """(kid, packed params) of a configuration."""
+    """(entry address, packed parameters) of a configuration."""
     kind, name, variant, a0 = config
     cls = REGISTRIES[kind].get(name).params
     prm = _viscoelastic_variant(cls) if variant == "kelvin-voigt" else cls()
     p = prm.pack() if a0 is None else prm.pack(a0)
-    return prm.kernel_id(), p
+    return entry_address(prm.kernel_id()), p
 
 
+# the kernels are called through their compiled entries, as the engine calls them
 def _f(config, b, g, r):
     kid, p = kernels_of(config)
-    return kernel_force(kid, b, g, r, AUX, p)
+    return model_force(kid, b, g, r, AUX, p)
 
 
 def _g(config, b, g, r):
     kid, p = kernels_of(config)
-    return kernel_switch(kid, b, g, r, AUX, p)
+    return model_switch(kid, b, g, r, AUX, p)
 
 
 def _next(config, b, g, r):
     kid, p = kernels_of(config)
-    return kernel_next_branch(kid, b, g, r, AUX, p)
+    return model_next_branch(kid, b, g, r, AUX, p)
 
 
 def _initial(config, g, r):
     kid, p = kernels_of(config)
-    return kernel_initial_branch(kid, g, r, AUX, p)
+    return model_initial_branch(kid, g, r, AUX, p)
 
 
 def _grid():
@@ -190,8 +191,10 @@ def test_default_params_construct_and_pack(entry):
 
 @pytest.mark.parametrize("config", [c for c in CONFIGS if c[2] == "kelvin-voigt"], ids=_config_id)
 def test_viscoelastic_variant_packs(config):
-    kid, p = kernels_of(config)
-    assert kid in KERNEL_IDS.values() and p.dtype == np.float64 and p.flags.c_contiguous
+    kind, name, variant, a0 = config
+    prm = _viscoelastic_variant(REGISTRIES[kind].get(name).params)
+    p = prm.pack()
+    assert prm.kernel_id() in KERNEL_IDS.values() and p.dtype == np.float64 and p.flags.c_contiguous
 
 
 def _fields(pattern):

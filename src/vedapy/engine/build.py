@@ -8,6 +8,7 @@ import numpy as np
 
 from ..cantilever import ModalForcing, ModalProperties, steady_state_initial_conditions
 from ..config.sample import SampleSpec
+from ..interactions.kernels import entry_address
 from . import system as S
 
 __all__ = ["ZProgram", "EngineSetup", "build_engine"]
@@ -190,7 +191,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     offset = 0
     for c, comp in enumerate(comps):
         b = S.IP_COMP + c * S.COMP_STRIDE
-        ip[b + S.C_KID] = comp.kernel_id
+        ip[b + S.C_ENTRY] = entry_address(comp.kernel_id)
         ip[b + S.C_POFF] = offset
         ip[b + S.C_AOFF] = qs
         ip[b + S.C_NAUX] = 0
@@ -222,11 +223,11 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
 
 def initial_branches(setup: EngineSetup, t: float, y: np.ndarray) -> np.ndarray:
     """Branch of every component for the state (t, y)."""
-    from ..interactions.kernels import kernel_initial_branch
+    from ..interactions.kernels import model_initial_branch
     gap, rate, _ = S.gap_and_rate(t, y, setup.fp, setup.ip)
     out = np.zeros_like(setup.branches)
     for c in range(setup.n_components):
         b = S.IP_COMP + c * S.COMP_STRIDE
-        out[c] = kernel_initial_branch(int(setup.ip[b + S.C_KID]), gap, rate, y[0:0],
+        out[c] = model_initial_branch(int(setup.ip[b + S.C_ENTRY]), gap, rate, y[0:0],
                                        setup.pp[int(setup.ip[b + S.C_POFF]):])
     return out

@@ -17,15 +17,16 @@ zero for magnetic drives) and Z(tau) = Z0 + vz * max(tau - tau_z, 0). The observ
 signal is u = sum_i w_i q_i (w = chi for the photodiode, eq. 102, or 1 for the true
 deflection).
 
-Tip-sample force: the sum over components c of kernel_force(kid_c, branch_c, d, d_dot,
-aux, p_c) (interactions.kernels), each with its own branch held in ``br``.
+Tip-sample force: the sum over components c of model_force(entry_c, branch_c, d, d_dot,
+aux, p_c) (interactions.kernels: a call through the address of the component's compiled
+kernel entry), each with its own branch held in ``br``.
 """
 from __future__ import annotations
 
 import math
 
 
-from ..interactions.kernels import kernel_force, kernel_force_inlined, kernel_next_branch, kernel_switch
+from ..interactions.kernels import model_force, model_next_branch, model_switch
 from ..numerics.status import OK, TIP_THROUGH_SAMPLE
 from ..numerics.jit import kernel
 
@@ -65,8 +66,8 @@ IP_LOFF = 7        # first lock-in filter state
 IP_HARM = 8        # per Fourier frequency: integer multiple of the first drive, or 0
 IP_MAX_HARM = 24
 IP_COMP = IP_HARM + IP_MAX_HARM
-COMP_STRIDE = 4    # per component: kernel id, param offset, aux offset, n aux
-C_KID, C_POFF, C_AOFF, C_NAUX = 0, 1, 2, 3
+COMP_STRIDE = 4    # per component: kernel entry address, param offset, aux offset, n aux
+C_ENTRY, C_POFF, C_AOFF, C_NAUX = 0, 1, 2, 3   # C_ENTRY: address of the kernel's entry
 
 # ---- quadratures (offsets from QS) -------------------------------------------------
 Q_FORCE = 0        # int F dtau                        [N]
@@ -222,22 +223,15 @@ def gap_and_rate(t, ys, fp, ip):
 
 
 @kernel(inline=True)
-def summed_force(force, gap, rate, y, ip, br, pp):
-    """Sum of the components' forces [N] in their current branches, each from
-    ``force`` (a dispatch over the kernel id, interactions.kernels)."""
+def tip_sample_force(gap, rate, y, fp, ip, br, pp):
+    """Sum of the components' forces [N] in their current branches."""
     f = 0.0
     for c in range(ip[IP_NCOMP]):
         b = IP_COMP + c * COMP_STRIDE
         po = ip[b + C_POFF]
         ao = ip[b + C_AOFF]
-        f += force(ip[b + C_KID], br[c], gap, rate, y[ao:ao + ip[b + C_NAUX]], pp[po:])
+        f += model_force(ip[b + C_ENTRY], br[c], gap, rate, y[ao:ao + ip[b + C_NAUX]], pp[po:])
     return f
-
-
-@kernel(inline=True)
-def tip_sample_force(gap, rate, y, fp, ip, br, pp):
-    """Sum of the components' forces [N] (the shared compiled force kernels)."""
-    return summed_force(kernel_force, gap, rate, y, ip, br, pp)
 
 
 @kernel(inline=True)
@@ -307,7 +301,7 @@ def afm_rhs(t, y, sys, dydt):
         w2 = fp[drive_offset(n) + drive_stride(n)]
         dydt[k + 2] = -w2 * s2
         dydt[k + 3] = w2 * c2
-    fts = summed_force(kernel_force_inlined, gap, rate, y, ip, br, pp)
+    fts = tip_sample_force(gap, rate, y, fp, ip, br, pp)
     z, vz = z_position(t, fp)
     d0 = drive_offset(n)
     ds = drive_stride(n)
@@ -372,7 +366,7 @@ def afm_switches(t, ys, sys, g):
     for c in range(nc):
         b = IP_COMP + c * COMP_STRIDE
         ao = ip[b + C_AOFF]
-        g[c] = kernel_switch(ip[b + C_KID], br[c], gap, rate, ys[ao:ao + ip[b + C_NAUX]], pp[ip[b + C_POFF]:])
+        g[c] = model_switch(ip[b + C_ENTRY], br[c], gap, rate, ys[ao:ao + ip[b + C_NAUX]], pp[ip[b + C_POFF]:])
     g[nc] = protocol_switch(t, observed_signal(ys, fp, ip), fp)
     g[nc + 1] = rate
 
@@ -394,7 +388,7 @@ def afm_on_event(t, y, sys, c, mon):
     b = IP_COMP + c * COMP_STRIDE
     ao = ip[b + C_AOFF]
     old = br[c]
-    br[c] = kernel_next_branch(ip[b + C_KID], old, gap, rate, y[ao:ao + ip[b + C_NAUX]], pp[ip[b + C_POFF]:])
+    br[c] = model_next_branch(ip[b + C_ENTRY], old, gap, rate, y[ao:ao + ip[b + C_NAUX]], pp[ip[b + C_POFF]:])
     if c == 0 and old < 1 and br[c] >= 1:
         mon[MON_IMPACTS] += 1.0
         if mon[MON_IMPACT_T] != mon[MON_IMPACT_T]:   # NaN: first impact of this period

@@ -31,6 +31,12 @@ A tip-sample model is
   ``aux`` is the model's slice of auxiliary continuous states (empty for every model
   of this package so far; viscoelastic internal-variable models will use it).
 
+  * one entry function, ``<model>_entry``, listed in kernels.py: it joins the four
+    kernels into the C-callable entry of numerics.fnptr (``op`` = OP_FORCE, OP_SWITCH,
+    OP_NEXT_BRANCH or OP_INITIAL_BRANCH; a branch is returned as a float). The entry is
+    compiled on first use, on its own, and cached; the engine calls it through its
+    address, so adding a model never recompiles the engine.
+
 Convention for outputs: a branch number >= 1 means "in contact with the sample" for
 the contact model (the first component), and the indentation is
 ``contact_gap - gap``. Additive forces (capillary, ...) are further components summed
@@ -42,9 +48,30 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from numba import carray
+
+from ..numerics.jit import generic
 from ..registry import Registry
 
-__all__ = ["InteractionModel", "MODELS", "ADDITIVE_FORCES", "effective_modulus"]
+__all__ = ["InteractionModel", "MODELS", "ADDITIVE_FORCES", "effective_modulus",
+           "OP_FORCE", "OP_SWITCH", "OP_NEXT_BRANCH", "OP_INITIAL_BRANCH", "entry_dispatch"]
+
+OP_FORCE, OP_SWITCH, OP_NEXT_BRANCH, OP_INITIAL_BRANCH = 0, 1, 2, 3
+
+
+@generic(inline=True)
+def entry_dispatch(force, switch, next_branch, initial_branch,
+                   op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The body of every model entry: the four kernels behind one op code."""
+    a = carray(aux, n_aux)
+    q = carray(p, n_p)
+    if op == OP_FORCE:
+        return force(branch, gap, rate, a, q)
+    if op == OP_SWITCH:
+        return switch(branch, gap, rate, a, q)
+    if op == OP_NEXT_BRANCH:
+        return float(next_branch(branch, gap, rate, a, q))
+    return float(initial_branch(gap, rate, a, q))
 
 
 @dataclass(frozen=True)

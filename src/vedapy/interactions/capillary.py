@@ -23,6 +23,7 @@ from __future__ import annotations
 from ..config.fields import Quantity, Strict, quantity
 from .base import ADDITIVE_FORCES, InteractionModel, pack
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["CapillaryParams", "capillary_force", "capillary_switch", "capillary_next_branch",
            "capillary_initial_branch"]
@@ -89,3 +90,9 @@ def capillary_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def capillary_initial_branch(gap, rate, aux, p):
     return SATURATED if gap < p[A0] else OFF
+
+
+def capillary_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(capillary_force, capillary_switch, capillary_next_branch, capillary_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

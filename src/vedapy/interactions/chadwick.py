@@ -20,6 +20,7 @@ from .base import MODELS, InteractionModel, pack
 from .common import ElasticContact, LayerThickness, SphericalTip
 from .laws import power_2
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["ChadwickParams", "chadwick_force", "chadwick_switch", "chadwick_next_branch",
            "chadwick_initial_branch"]
@@ -66,3 +67,9 @@ def chadwick_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def chadwick_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1
+
+
+def chadwick_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(chadwick_force, chadwick_switch, chadwick_next_branch, chadwick_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

@@ -22,6 +22,7 @@ from .base import MODELS, InteractionModel, pack
 from .common import ConicalTip, IncompressibleLayer, LayerThickness
 from .laws import power_2
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["ConeBottomEffectParams", "cone_bottom_effect_force", "cone_bottom_effect_switch",
            "cone_bottom_effect_next_branch", "cone_bottom_effect_initial_branch"]
@@ -73,3 +74,9 @@ def cone_bottom_effect_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def cone_bottom_effect_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1
+
+
+def cone_bottom_effect_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(cone_bottom_effect_force, cone_bottom_effect_switch, cone_bottom_effect_next_branch, cone_bottom_effect_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

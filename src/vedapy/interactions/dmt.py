@@ -24,6 +24,7 @@ from .common import ElasticContact, SphericalTip, VanDerWaalsAdhesion
 from .laws import hertz_sphere_coefficient, power_15, vdw_continued, vdw_saturated
 from .viscoelastic import ViscoelasticOption, check_viscoelastic, pack_hertz_kv
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["DMTParams", "dmt_force", "dmt_switch", "dmt_next_branch", "dmt_initial_branch"]
 
@@ -84,3 +85,9 @@ def dmt_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def dmt_initial_branch(gap, rate, aux, p):
     return 0 if gap > p[A0] else 1
+
+
+def dmt_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(dmt_force, dmt_switch, dmt_next_branch, dmt_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

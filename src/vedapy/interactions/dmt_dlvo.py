@@ -25,6 +25,7 @@ from .common import ElasticContact, SphericalTip, VanDerWaalsAdhesion
 from .dmt import A0, dmt_force, dmt_initial_branch, dmt_next_branch, dmt_switch
 from .laws import hertz_sphere_coefficient
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["DMTDLVOParams", "dmt_dlvo_force", "dmt_dlvo_switch", "dmt_dlvo_next_branch",
            "dmt_dlvo_initial_branch"]
@@ -85,3 +86,9 @@ def dmt_dlvo_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def dmt_dlvo_initial_branch(gap, rate, aux, p):
     return dmt_initial_branch(gap, rate, aux, p)
+
+
+def dmt_dlvo_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(dmt_dlvo_force, dmt_dlvo_switch, dmt_dlvo_next_branch, dmt_dlvo_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

@@ -35,6 +35,7 @@ from .base import MODELS, InteractionModel, pack
 from .common import SphericalTip
 from .vdw import VanDerWaalsSphere, inverse_square_attraction
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["ElectrostaticXuParams", "ElectrostaticGilParams",
            "electrostatic_xu_force", "electrostatic_xu_switch",
@@ -200,3 +201,15 @@ def electrostatic_gil_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def electrostatic_gil_initial_branch(gap, rate, aux, p):
     return 0
+
+
+def electrostatic_xu_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(electrostatic_xu_force, electrostatic_xu_switch, electrostatic_xu_next_branch, electrostatic_xu_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)
+
+
+def electrostatic_gil_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(electrostatic_gil_force, electrostatic_gil_switch, electrostatic_gil_next_branch, electrostatic_gil_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

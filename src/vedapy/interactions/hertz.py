@@ -21,6 +21,7 @@ from .common import ElasticContact, SphericalTip
 from .laws import hertz_sphere_coefficient, power_15
 from .viscoelastic import ViscoelasticOption, check_viscoelastic, pack_hertz_kv
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["HertzParams", "hertz_force", "hertz_switch", "hertz_next_branch",
            "hertz_initial_branch"]
@@ -79,3 +80,9 @@ def hertz_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def hertz_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1
+
+
+def hertz_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(hertz_force, hertz_switch, hertz_next_branch, hertz_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

@@ -22,6 +22,7 @@ from .base import MODELS, InteractionModel, pack
 from .common import IncompressibleLayer, LayerThickness, SphericalTip
 from .laws import power_15
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["HertzBottomEffectParams", "hertz_bottom_effect_force", "hertz_bottom_effect_switch",
            "hertz_bottom_effect_next_branch", "hertz_bottom_effect_initial_branch"]
@@ -72,3 +73,9 @@ def hertz_bottom_effect_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def hertz_bottom_effect_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1
+
+
+def hertz_bottom_effect_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(hertz_bottom_effect_force, hertz_bottom_effect_switch, hertz_bottom_effect_next_branch, hertz_bottom_effect_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

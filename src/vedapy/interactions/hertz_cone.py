@@ -16,6 +16,7 @@ from .base import MODELS, InteractionModel, pack
 from .common import ConicalTip, ElasticContact
 from .laws import power_2, sneddon_cone_coefficient
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["HertzConeParams", "hertz_cone_force", "hertz_cone_switch",
            "hertz_cone_next_branch", "hertz_cone_initial_branch"]
@@ -62,3 +63,9 @@ def hertz_cone_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def hertz_cone_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1
+
+
+def hertz_cone_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(hertz_cone_force, hertz_cone_switch, hertz_cone_next_branch, hertz_cone_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

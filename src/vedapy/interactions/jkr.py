@@ -28,6 +28,7 @@ from ..config.fields import Quantity, quantity
 from .base import MODELS, InteractionModel, pack
 from .common import ElasticContact, SphericalTip
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["JKRParams", "jkr_force", "jkr_switch", "jkr_next_branch", "jkr_initial_branch",
            "jkr_contact_radius"]
@@ -118,3 +119,9 @@ def jkr_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def jkr_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1
+
+
+def jkr_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(jkr_force, jkr_switch, jkr_next_branch, jkr_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

@@ -18,6 +18,7 @@ from ..config.fields import Quantity, quantity
 from .base import MODELS, InteractionModel, pack
 from .vdw import VanDerWaalsSphere, inverse_square_attraction
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["LennardJonesParams", "lennard_jones_force", "lennard_jones_switch",
            "lennard_jones_next_branch", "lennard_jones_initial_branch"]
@@ -76,3 +77,9 @@ def lennard_jones_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def lennard_jones_initial_branch(gap, rate, aux, p):
     return 0
+
+
+def lennard_jones_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(lennard_jones_force, lennard_jones_switch, lennard_jones_next_branch, lennard_jones_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

@@ -19,6 +19,7 @@ from ..config.fields import Quantity, Strict, quantity
 from .base import MODELS, InteractionModel, pack
 from .viscoelastic import ViscoelasticOption, check_viscoelastic, pack_linear_kv
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["LinearParams", "linear_force", "linear_switch", "linear_next_branch",
            "linear_initial_branch"]
@@ -77,3 +78,9 @@ def linear_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def linear_initial_branch(gap, rate, aux, p):
     return 0 if gap > 0.0 else 1
+
+
+def linear_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(linear_force, linear_switch, linear_next_branch, linear_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

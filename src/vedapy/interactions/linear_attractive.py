@@ -18,6 +18,7 @@ from __future__ import annotations
 from ..config.fields import Quantity, Strict, quantity
 from .base import MODELS, InteractionModel, pack
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["LinearAttractiveParams", "linear_attractive_force", "linear_attractive_switch",
            "linear_attractive_next_branch", "linear_attractive_initial_branch"]
@@ -87,3 +88,9 @@ def linear_attractive_initial_branch(gap, rate, aux, p):
     if gap >= p[L0]:
         return OUT_OF_RANGE
     return ATTRACTIVE if gap > 0.0 else CONTACT
+
+
+def linear_attractive_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(linear_attractive_force, linear_attractive_switch, linear_attractive_next_branch, linear_attractive_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

@@ -21,6 +21,7 @@ from ..constants import MU_0
 from .base import MODELS, InteractionModel, pack
 from .common import SphericalTip
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["MagneticDipoleParams", "magnetic_dipole_force", "magnetic_dipole_switch",
            "magnetic_dipole_next_branch", "magnetic_dipole_initial_branch"]
@@ -86,3 +87,9 @@ def magnetic_dipole_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def magnetic_dipole_initial_branch(gap, rate, aux, p):
     return 0
+
+
+def magnetic_dipole_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(magnetic_dipole_force, magnetic_dipole_switch, magnetic_dipole_next_branch, magnetic_dipole_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

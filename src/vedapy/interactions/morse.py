@@ -20,6 +20,7 @@ from ..config.fields import Quantity, quantity
 from .base import MODELS, InteractionModel, pack
 from .vdw import VanDerWaalsSphere, inverse_square_attraction
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["MorseParams", "morse_force", "morse_switch", "morse_next_branch",
            "morse_initial_branch"]
@@ -74,3 +75,9 @@ def morse_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def morse_initial_branch(gap, rate, aux, p):
     return 0
+
+
+def morse_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(morse_force, morse_switch, morse_next_branch, morse_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

@@ -31,6 +31,7 @@ from ..config.fields import Quantity, Strict, quantity
 from ..constants import K_B
 from .base import ADDITIVE_FORCES, MODELS, InteractionModel, pack
 from ..numerics.jit import kernel
+from .base import entry_dispatch
 
 __all__ = ["SolvationParams", "HydrationParams",
            "solvation_force", "solvation_switch", "solvation_next_branch",
@@ -161,3 +162,15 @@ def hydration_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def hydration_initial_branch(gap, rate, aux, p):
     return _saturation_initial_branch(gap, p)
+
+
+def solvation_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(solvation_force, solvation_switch, solvation_next_branch, solvation_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)
+
+
+def hydration_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(hydration_force, hydration_switch, hydration_next_branch, hydration_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)

@@ -48,8 +48,8 @@ from scipy import integrate, optimize
 
 from ..config.errors import ConfigError
 from ..config.fields import Quantity, Strict, quantity
-from ..interactions.kernels import (kernel_force, kernel_initial_branch, kernel_next_branch,
-                                    kernel_switch)
+from ..interactions.kernels import (entry_address, model_force, model_initial_branch,
+                                    model_next_branch, model_switch)
 from ..numerics.status import CHATTER, SimulationError
 from ..results.dataset import variable
 from ..units import format_length_nm as nm
@@ -181,53 +181,31 @@ class GapProgram:
 
 # ---- compiled evaluation of one force component ---------------------------------
 
-# One call site per dispatch function (they are inline="always": every call site would
-# inline every model, and compiling _evaluate would take half a minute).
 @nb.njit(cache=True)
-def _force1(kid, b, d, r, aux, p):
-    return kernel_force(kid, b, d, r, aux, p)
-
-
-@nb.njit(cache=True)
-def _switch1(kid, b, d, r, aux, p):
-    return kernel_switch(kid, b, d, r, aux, p)
-
-
-@nb.njit(cache=True)
-def _initial1(kid, d, r, aux, p):
-    return kernel_initial_branch(kid, d, r, aux, p)
-
-
-@nb.njit(cache=True)
-def _next1(kid, b, d, r, aux, p):
-    return kernel_next_branch(kid, b, d, r, aux, p)
-
-
-@nb.njit(cache=True)
-def _evaluate(what, kid, branches, gaps, rates, aux, p, out):
+def _evaluate(what, entry, branches, gaps, rates, aux, p, out):
     """Force, switch value, dF/dd (same branch), initial or next branch, per sample."""
     for i in range(gaps.size):
         b, d, r = branches[i], gaps[i], rates[i]
         if what == 0:
-            out[i] = _force1(kid, b, d, r, aux, p)
+            out[i] = model_force(entry, b, d, r, aux, p)
         elif what == 1:
-            out[i] = _switch1(kid, b, d, r, aux, p)
+            out[i] = model_switch(entry, b, d, r, aux, p)
         elif what == 3:
-            out[i] = _initial1(kid, d, r, aux, p)
+            out[i] = model_initial_branch(entry, d, r, aux, p)
         elif what == 4:
-            out[i] = _next1(kid, b, d, r, aux, p)
+            out[i] = model_next_branch(entry, b, d, r, aux, p)
         else:
             h = DIFF_REL * max(abs(d), DIFF_MIN)
             xp, xm = d + h, d - h
-            inp = _switch1(kid, b, xp, r, aux, p) >= 0.0
-            inm = _switch1(kid, b, xm, r, aux, p) >= 0.0
+            inp = model_switch(entry, b, xp, r, aux, p) >= 0.0
+            inm = model_switch(entry, b, xm, r, aux, p) >= 0.0
             if inp == inm:     # both inside (or a branch narrower than 2h): central
-                out[i] = (_force1(kid, b, xp, r, aux, p) - _force1(kid, b, xm, r, aux, p)) / (xp - xm)
+                out[i] = (model_force(entry, b, xp, r, aux, p) - model_force(entry, b, xm, r, aux, p)) / (xp - xm)
                 continue
             x1, x2 = (xp, d + 2.0 * h) if inp else (xm, d - 2.0 * h)
-            f0 = _force1(kid, b, d, r, aux, p)
-            f1 = _force1(kid, b, x1, r, aux, p)
-            f2 = _force1(kid, b, x2, r, aux, p)
+            f0 = model_force(entry, b, d, r, aux, p)
+            f1 = model_force(entry, b, x1, r, aux, p)
+            f2 = model_force(entry, b, x2, r, aux, p)
             # derivative at d of the parabola through (d, f0), (x1, f1), (x2, f2)
             out[i] = (f0 * (2.0 * d - x1 - x2) / ((d - x1) * (d - x2))
                       + f1 * (d - x2) / ((x1 - d) * (x1 - x2))
@@ -239,7 +217,7 @@ def _eval(what, comp, branches, gaps, rates) -> np.ndarray:
     rates = np.broadcast_to(np.asarray(rates, dtype=float), gaps.shape).copy()
     br = np.broadcast_to(np.asarray(branches, dtype=np.int64), gaps.shape).copy()
     out = np.empty(gaps.shape)
-    _evaluate(what, comp.kernel_id, br, gaps, rates, AUX, comp.params, out)
+    _evaluate(what, entry_address(comp.kernel_id), br, gaps, rates, AUX, comp.params, out)
     return out
 
 

@@ -39,6 +39,7 @@ import math
 from ..base import pack
 from ..laws import hertz_sphere_coefficient, power_15, vdw_saturated
 from ...numerics.jit import kernel
+from ..base import entry_dispatch
 
 __all__ = ["NO_CONTACT", "LOADING", "UNLOADING", "DETACHED",
            "pack_hertz_kv", "pack_linear_kv",
@@ -183,3 +184,15 @@ def linear_kv_next_branch(branch, gap, rate, aux, p):
 @kernel(inline=True)
 def linear_kv_initial_branch(gap, rate, aux, p):
     return kv_initial_branch(gap, rate, p[L_TAU])
+
+
+def linear_kv_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(linear_kv_force, linear_kv_switch, linear_kv_next_branch, linear_kv_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)
+
+
+def hertz_kv_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(hertz_kv_force, hertz_kv_switch, hertz_kv_next_branch, hertz_kv_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)
