@@ -10,8 +10,15 @@ import numba as nb
 import numpy as np
 import pytest
 
-from vedapy.numerics.integrate import integrate_periods, work_array
+from vedapy.numerics.integrate import METHOD_DOP853, METHOD_RADAU, integrate_periods, work_array
+from vedapy.numerics.radau import stiff_work
 from vedapy.numerics.status import CHATTER, OK
+
+METHODS = {"dop853": METHOD_DOP853, "radau": METHOD_RADAU}
+
+
+def _stiff_memory(method, n, n_d):
+    return stiff_work(n, n_d) if method == "radau" else np.zeros(1)
 
 
 @nb.njit
@@ -68,7 +75,7 @@ def osc_sample(t, y, sys, row):
     row[1] = y[0]
 
 
-def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0)):
+def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853"):
     y = np.array([y0[0], y0[1], 0.0, 0.0])
     fp = np.array([k_wall, c])
     br = np.zeros(1, dtype=np.int64)
@@ -84,12 +91,13 @@ def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0)):
                                      osc_sample, osc_period_end, y, 0.0, 2 * math.pi, n_periods, (fp, br, log),
                                      2, 2, 1, 2, rtol, rtol * 1e-3, 0.1, 10**7, 0.0,
                                      quad, mon, mon_out, hist_index, 8, hist, stats,
-                                     work_array(4, 1))
+                                     work_array(4, 1), METHODS[method], _stiff_memory(method, 4, 2))
     return status, y, quad, mon_out, log[1:int(log[0]) + 1], hist, stats
 
 
-def test_free_oscillator_is_exact_to_tolerance():
-    status, y, quad, mon, events, hist, stats = run_osc(2.0, 0.0, 5, 1e-10)
+@pytest.mark.parametrize("method", ["dop853", "radau"])
+def test_free_oscillator_is_exact_to_tolerance(method):
+    status, y, quad, mon, events, hist, stats = run_osc(2.0, 0.0, 5, 1e-10, method=method)
     assert status == OK
     # x = cos t: after 5 periods back at (1, 0)
     assert abs(y[0] - 1.0) < 1e-8 and abs(y[1]) < 1e-8
@@ -97,14 +105,16 @@ def test_free_oscillator_is_exact_to_tolerance():
     assert np.allclose(quad[:, 0], math.pi, rtol=1e-9)
     # the minimum (x = -1 at t = pi) found exactly from the watch zero (turning point)
     assert np.allclose(mon[:, 0], -1.0, atol=1e-12)
-    # time history samples at t = j 2pi/8 are dense-output values of cos t
-    assert np.allclose(hist[0, :, 1], np.cos(hist[0, :, 0]), atol=1e-8)
+    # time history samples at t = j 2pi/8 are dense-output values of cos t (Radau's
+    # continuous extension is the collocation cubic: 1e-6 at its step sizes)
+    assert np.allclose(hist[0, :, 1], np.cos(hist[0, :, 0]), atol=1e-8 if method == "dop853" else 1e-6)
 
 
-def test_event_times_match_closed_form():
+@pytest.mark.parametrize("method", ["dop853", "radau"])
+def test_event_times_match_closed_form(method):
     """A zero-stiffness wall at x = -c: events at arccos(-c) and 2 pi - arccos(-c)."""
     c = 0.5
-    status, y, quad, mon, events, hist, stats = run_osc(c, 0.0, 3, 1e-10)
+    status, y, quad, mon, events, hist, stats = run_osc(c, 0.0, 3, 1e-10, method=method)
     assert status == OK
     t1 = math.acos(-c)
     expected = np.array([t1 + 2 * math.pi * k + s for k in range(3) for s in (0.0, 2 * math.pi - 2 * t1)])
@@ -115,21 +125,23 @@ def test_event_times_match_closed_form():
     assert np.all(mon[:, 1] == 2)
 
 
-def test_grazing_touch_is_detected():
+@pytest.mark.parametrize("method", ["dop853", "radau"])
+def test_grazing_touch_is_detected(method):
     """Amplitude 1, wall at -(1 - 1e-7): the tip dips 1e-7 below the switching level for
     ~9e-4 rad, far less than a step; the interpolated minimum must still report it."""
-    status, y, quad, mon, events, hist, stats = run_osc(1.0 - 1e-7, 0.0, 2, 1e-9)
+    status, y, quad, mon, events, hist, stats = run_osc(1.0 - 1e-7, 0.0, 2, 1e-9, method=method)
     assert status == OK
     assert events.size == 4          # enter + leave in each period
     t1 = math.acos(-(1.0 - 1e-7))
     assert abs(events[0] - t1) < 1e-6 and abs(events[1] - (2 * math.pi - t1)) < 1e-6
 
 
-def test_stiff_wall_converges_with_tolerance():
+@pytest.mark.parametrize("method", ["dop853", "radau"])
+def test_stiff_wall_converges_with_tolerance(method):
     """A stiff elastic wall: the state after 5 periods converges as rtol shrinks."""
     finals = []
     for rtol in (1e-6, 1e-8, 1e-10, 1e-12):
-        status, y, *_ = run_osc(0.5, 200.0, 5, rtol)
+        status, y, *_ = run_osc(0.5, 200.0, 5, rtol, method=method)
         assert status == OK
         finals.append(y[:2].copy())
     errs = [np.abs(f - finals[-1]).max() for f in finals[:-1]]
@@ -161,5 +173,88 @@ def test_chattering_stops_with_status():
         2 * math.pi, 1, (np.array([0.0, 0.5]), np.zeros(1, dtype=np.int64), np.zeros(64)),
         2, 2, 1, 2, 1e-9, 1e-12, 0.1, 10**6, 0.0, np.zeros((1, 2)), np.zeros(2),
         np.zeros((1, 2)), -np.ones(1, dtype=np.int64), 8, np.zeros((1, 8, 2)), stats,
-        work_array(4, 1))
+        work_array(4, 1), METHOD_DOP853, np.zeros(1))
     assert status == CHATTER
+
+
+def test_radau_and_dop853_agree_across_events():
+    """An elastic wall (k = 200) the oscillator bounces off 7 times in 5 periods: the two
+    methods give the same state, contact times and event times."""
+    runs = {}
+    for method in ("dop853", "radau"):
+        status, y, quad, mon, events, hist, stats = run_osc(0.5, 200.0, 5, 1e-11, method=method)
+        assert status == OK and events.size == 14
+        runs[method] = (y[:2].copy(), quad[:, 1].copy(), events.copy())
+    (y_e, c_e, ev_e), (y_i, c_i, ev_i) = runs["dop853"], runs["radau"]
+    assert np.abs(y_e - y_i).max() < 1e-8
+    assert np.allclose(c_e, c_i, atol=1e-8)
+    assert np.allclose(ev_e, ev_i, atol=1e-8)
+
+
+@nb.njit
+def _relax_rhs(t, y, sys, d):
+    # an oscillator x'' = -x and a stiff internal variable s' = -lambda (s - x) slaved
+    # to it (like a sample's relaxation driven by the tip), and a quadrature
+    lam = sys[0][0]
+    d[0] = y[1]
+    d[1] = -y[0]
+    d[2] = -lam * (y[2] - y[0])
+    d[3] = y[2] * math.cos(t)                    # quadrature: int s cos t dt
+
+
+@nb.njit
+def _relax_switches(t, ys, sys, g):
+    g[0] = ys[0] + 10.0                           # never crossed
+    g[1] = 1.0
+
+
+@nb.njit
+def _nothing_event(t, y, sys, c, mon):
+    pass
+
+
+@nb.njit
+def _nothing_start(t, ys, sys, mon):
+    pass
+
+
+@nb.njit
+def _nothing_monitor(t, ys, sys, mon):
+    return 0
+
+
+@nb.njit
+def _nothing_sample(t, y, sys, row):
+    pass
+
+
+@nb.njit
+def _nothing_end(t, y, sys):
+    pass
+
+
+@pytest.mark.parametrize("rtol", [1e-6, 1e-9])
+def test_radau_on_a_stiff_relaxation_matches_the_closed_form(rtol):
+    """x = cos t drives s' = -lambda (s - x), lambda = 1e6, s(0) = 1:
+    s = A cos t + B sin t + (1 - A) e^(-lambda t), A = lambda^2/(lambda^2+1),
+    B = lambda/(lambda^2+1). Radau's steps are set by the oscillator's accuracy, not by
+    stability (an explicit method would need ~lambda * 4 pi / 3 steps); the quadrature
+    int s cos t dt is A pi + (1 - A) B (1 - e^(-2 pi lambda)) in the first period."""
+    lam = 1e6
+    A, B = lam**2 / (lam**2 + 1), lam / (lam**2 + 1)
+    y = np.array([1.0, 0.0, 1.0, 0.0])
+    n_periods = 2
+    stats = np.zeros(4, dtype=np.int64)
+    quad = np.zeros((n_periods, 1))
+    status, t, h = integrate_periods(
+        _relax_rhs, _relax_switches, _nothing_event, _nothing_start, _nothing_monitor,
+        _nothing_sample, _nothing_end, y, 0.0, 2 * math.pi, n_periods,
+        (np.array([lam]),), 3, 3, 1, 3, rtol, rtol * 1e-3, 1e-9, 10**6, 0.0,
+        quad, np.zeros(1), np.zeros((n_periods, 1)), -np.ones(n_periods, dtype=np.int64), 1,
+        np.zeros((1, 1, 1)), stats, work_array(4, 1), METHOD_RADAU, stiff_work(4, 3))
+    assert status == OK
+    tol = 10 * rtol                 # (measured: 3e-8 and 5e-12)
+    assert abs(y[0] - 1.0) < tol and abs(y[2] - A) < tol        # t = 4 pi
+    assert abs(quad[0, 0] - (A * math.pi + (1 - A) * B)) < tol
+    assert abs(quad[1, 0] - A * math.pi) < tol
+    assert stats[1] < 1000      # steps (measured 122 and 650; DOP853 at 1e-6: 2e6)

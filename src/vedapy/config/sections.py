@@ -81,6 +81,9 @@ class SimulationConfig(Strict):
                         "am-approach-basic/1)")
     atol: Optional[float] = Field(None, gt=0, description="absolute tolerance (nondimensional); "
                                   "default rtol/1000")
+    method: Literal["dop853", "radau"] = Field(
+        "dop853", description="integrator: dop853 (explicit Runge-Kutta, 8th order) or radau "
+        "(implicit Radau IIA, 5th order, for stiff samples); both locate every force event")
     transient_cycles: Union[Literal["auto"], int] = Field(
         "auto", description="drive cycles simulated at the start before recording; "
         "'auto' = 3 Q_i natural periods (VEDA's rule)")

@@ -5,7 +5,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..numerics.integrate import ST_EVENTS, ST_REJECTED, ST_RHS, ST_STEPS, work_array
+from ..numerics.integrate import (METHOD_DOP853, METHOD_RADAU, ST_EVENTS, ST_REJECTED, ST_RHS,
+                                  ST_STEPS, work_array)
+from ..numerics.radau import stiff_work
 from .loop import afm_integrate_periods
 from ..numerics.status import check
 from . import system as S
@@ -23,11 +25,19 @@ class PeriodRecord:
     history: np.ndarray | None   # (n_recorded_periods, samples, width) or None
 
 
+METHODS = {"dop853": METHOD_DOP853, "radau": METHOD_RADAU}
+
+
 class Integrator:
-    """Advances one engine setup period by period, keeping its state between calls."""
+    """Advances one engine setup period by period, keeping its state between calls.
+
+    ``method``: "dop853" (explicit, 8th order; the default) or "radau" (implicit Radau
+    IIA, 5th order, for stiff systems), both with the same event location and outputs.
+    """
 
     def __init__(self, setup: EngineSetup, period: float, *, rtol: float = 1e-8,
-                 atol: float | None = None, max_steps: int = 10**9, t0: float = 0.0):
+                 atol: float | None = None, max_steps: int = 10**9, t0: float = 0.0,
+                 method: str = "dop853"):
         self.setup = setup
         self.period = float(period)
         self.rtol = float(rtol)
@@ -39,6 +49,9 @@ class Integrator:
         self.stats = np.zeros(4, dtype=np.int64)
         self.mon = np.zeros(S.n_monitors(setup.n_modes))
         self.work = work_array(setup.n_state, setup.n_components + 1)
+        self.method = METHODS[method]
+        self.stiff = (stiff_work(setup.n_state, setup.quad_start) if self.method == METHOD_RADAU
+                      else np.zeros(1))
         self.sys = (setup.fp, setup.ip, setup.branches, setup.pp)
         self.ev_tol = 1e-12 * 1e-9   # ignore penetrations below 1e-12 nm
         self.periods_done = 0
@@ -59,7 +72,8 @@ class Integrator:
             self.y, self.t, self.period, n_periods, self.sys,
             s.quad_start, s.n_switch_states, s.n_components + 1, s.quad_start,
             self.rtol, self.atol, self.h, self.max_steps, self.ev_tol,
-            quad, self.mon, mon, hist_index, samples_per_period, hist, self.stats, self.work)
+            quad, self.mon, mon, hist_index, samples_per_period, hist, self.stats, self.work,
+            self.method, self.stiff)
         self.t, self.h = t, h
         check(status, f"at t = {t / s.time_scale:.6g} s, after {self.periods_done} drive periods")
         self.periods_done += n_periods

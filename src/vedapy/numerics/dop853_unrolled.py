@@ -9,7 +9,7 @@ import math
 from .jit import generic, kernel
 
 
-@generic(inline=True)   # one call site, the hottest: see gen_dop853
+@generic
 def rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp, n_dyn):
     n = y.shape[0]
     for i in range(n):

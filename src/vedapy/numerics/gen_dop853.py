@@ -4,9 +4,11 @@ coefficients written out as literals.
 Why: a loop over a 16 x 16 coefficient table multiplies by its zeros (a third of the
 entries; IEEE arithmetic does not let the compiler drop 0 * x) and keeps the
 coefficients in memory. Written out, a step costs about 90 ns less (18%) on the
-am-approach-basic/1 system. ``rk_step`` and ``error_norm`` are inlined into the loop,
-their one call site: an out-of-line call passes its eleven arrays as flattened structs
-(~80 words), about 30 ns of a 400 ns step. The tableau stays in one place (scipy's table, read by
+am-approach-basic/1 system. ``error_norm`` is inlined into the loop (an out-of-line call
+passes its arrays as flattened structs). ``rk_step`` is not: the loop calls it or the
+implicit step in two branches, and numba-inlining a function that takes a function
+argument there makes numba unify the two copies of that argument, its experimental
+first-class-function path. The tableau stays in one place (scipy's table, read by
 numerics.dop853); this script only turns it into code, and a test checks that the
 committed file is what the script writes.
 
@@ -52,7 +54,7 @@ def source() -> str:
         "from .jit import generic, kernel",
         "",
         "",
-        "@generic(inline=True)   # one call site, the hottest: see gen_dop853",
+        "@generic",
         "def rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp, n_dyn):",
         "    n = y.shape[0]",
         "    for i in range(n):",

@@ -46,6 +46,7 @@ import numpy as np
 from .dop853 import (N_STAGES_EXTENDED, dense_coefficients, dense_eval, dense_eval_prefix, dense_fill,
                      error_norm, rk_step)
 from .jit import generic, kernel
+from .radau import RADAU_ERROR_EXPONENT, radau_step, stiff_invalidate
 from .status import CHATTER, MAX_STEPS, NON_FINITE, OK, STEP_TOO_SMALL
 
 N_SAMPLES = 4          # interpolant samples per step at theta = j/4, j = 1..4
@@ -57,6 +58,7 @@ MAX_REJECTIONS_IN_A_ROW = 100   # a step that cannot be taken at all stops the r
 
 # rows of the work array
 W_K, W_F, W_F0, W_YNEW, W_FNEW, W_TMP, W_YFULL, W_YS, W_G, W_GSAMP = 0, 16, 23, 24, 25, 26, 27, 28, 29, 30
+METHOD_DOP853, METHOD_RADAU = 0, 1
 # indices into the stats array
 ST_RHS, ST_STEPS, ST_REJECTED, ST_EVENTS = 0, 1, 2, 3
 
@@ -218,10 +220,13 @@ def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g):
 def integrate_periods(rhs, switches, on_event, on_period_start, monitor, sample, on_period_end,
                       y, t0, period, n_periods, sys,
                       n_ctrl, n_sw, n_comp, quad_start, rtol, atol, h0, max_steps, ev_tol,
-                      quad_out, mon, mon_out, hist_index, hist_n, hist_out, stats, work):
+                      quad_out, mon, mon_out, hist_index, hist_n, hist_out, stats, work,
+                      method, stiff):
     """Integrate n_periods periods from t0; y is advanced in place.
 
-    ``work`` comes from :func:`work_array`. Returns (status, t, h): the status code
+    ``work`` comes from :func:`work_array`. ``method``: METHOD_DOP853 (explicit) or
+    METHOD_RADAU (implicit, for stiff systems; ``stiff`` from radau.stiff_work, a
+    one-element array for DOP853). Returns (status, t, h): the status code
     (numerics.status), the time reached and the step size proposed for the next call.
     """
     n = y.shape[0]
@@ -245,6 +250,7 @@ def integrate_periods(rhs, switches, on_event, on_period_start, monitor, sample,
     n_rej_here = 0
     hmin = 1e-14 * period
     g_start_valid = False
+    expo = RADAU_ERROR_EXPONENT if method == METHOD_RADAU else -1.0 / 8.0
     for k in range(n_periods):
         t_start = t0 + k * period
         t_end = t0 + (k + 1) * period
@@ -261,9 +267,14 @@ def integrate_periods(rhs, switches, on_event, on_period_start, monitor, sample,
                 return MAX_STEPS, t, h
             if t + h >= t_end - 1e-9 * period:
                 h = t_end - t
-            rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp, n_ctrl)
-            stats[ST_RHS] += 12
-            err = error_norm(K, h, y, y_new, n_ctrl, rtol, atol)
+            if method == METHOD_RADAU:
+                err, n_ev = radau_step(rhs, t, y, f0, h, sys, n_ctrl, rtol, atol, stiff,
+                                       y_new, f_new, F)
+                stats[ST_RHS] += n_ev
+            else:
+                rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp, n_ctrl)
+                stats[ST_RHS] += 12
+                err = error_norm(K, h, y, y_new, n_ctrl, rtol, atol)
             if not err <= 1.0:
                 stats[ST_REJECTED] += 1
                 if not np.isfinite(err):
@@ -274,7 +285,7 @@ def integrate_periods(rhs, switches, on_event, on_period_start, monitor, sample,
                 n_rej_here += 1
                 if n_rej_here > MAX_REJECTIONS_IN_A_ROW:
                     return STEP_TOO_SMALL, t, h
-                h_err = h * max(MIN_FACTOR, SAFETY * err ** (-1.0 / 8.0))
+                h_err = h * max(MIN_FACTOR, SAFETY * err ** expo)
                 # a trial that left its branch integrated across the kink of the force's
                 # continuation: retry aimed just past the predicted crossing
                 th_c = _hermite_crossing(switches, y, f0, y_new, f_new, t, h, sys, n_sw, n_comp, ys, g)
@@ -288,7 +299,7 @@ def integrate_periods(rhs, switches, on_event, on_period_start, monitor, sample,
                 continue
             stats[ST_STEPS] += 1
             retried_crossing = False
-            factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** (-1.0 / 8.0))
+            factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** expo)
             if n_rej_here > 0:
                 factor = min(factor, 1.0)  # no growth right after a rejection (Hairer)
             n_rej_here = 0
@@ -321,8 +332,9 @@ def integrate_periods(rhs, switches, on_event, on_period_start, monitor, sample,
             theta_ev = 2.0
             c_ev = np.int64(-1)    # (a literal -1 would compile a second on_event)
             if need_dense:
-                dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_ctrl, n_sw)
-                stats[ST_RHS] += 3
+                if method != METHOD_RADAU:      # (Radau's step already filled F)
+                    dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_ctrl, n_sw)
+                    stats[ST_RHS] += 3
                 for j in range(1, N_SAMPLES):
                     th = j / N_SAMPLES
                     dense_eval_prefix(F, y, th, n_sw, ys)
@@ -335,7 +347,7 @@ def integrate_periods(rhs, switches, on_event, on_period_start, monitor, sample,
                         theta_ev = th
                         c_ev = c
             theta_end = theta_ev if c_ev >= 0 else 1.0
-            if need_dense and (c_ev >= 0 or slot >= 0):
+            if need_dense and (c_ev >= 0 or slot >= 0) and method != METHOD_RADAU:
                 dense_fill(K, F, y, y_new, f_new, h, n_sw, n)   # full state wanted
 
             # ---- monitor: dense samples and watch zeros before the end of the step -------
@@ -373,6 +385,8 @@ def integrate_periods(rhs, switches, on_event, on_period_start, monitor, sample,
             if c_ev >= 0:
                 # ---- event: move to the located crossing, switch branch, restart ----------
                 stats[ST_EVENTS] += 1
+                if method == METHOD_RADAU:
+                    stiff_invalidate(stiff)     # the branch (and so the Jacobian) changes
                 if theta_ev * h <= 1e-12 * period:
                     zero_events += 1
                     if zero_events > MAX_ZERO_LENGTH_EVENTS:

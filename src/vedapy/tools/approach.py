@@ -83,7 +83,8 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
                          lockin_time_constant=out.lockin_time_constant,
                          lockin_order=out.lockin_order)
     period = 2.0 * math.pi
-    integ = Integrator(setup, period, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps)
+    integ = Integrator(setup, period, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps,
+                       method=sim.method)
 
     progress.start(n_trans + n_points * per_point, cfg.tool)
     chunk = max(1, min(n_trans, 2000))

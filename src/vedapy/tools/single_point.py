@@ -42,7 +42,8 @@ def run_single_point(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
     fourier = fourier_frequencies(cfg)
     setup = build_engine(modes, forcing, cfg.sample, ZProgram(pt.z), time_scale=2 * math.pi * fd,
                          length_scale=a0, harmonic_frequencies=fourier, z_drag=cfg.cantilever.z_drag)
-    integ = Integrator(setup, 2 * math.pi, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps)
+    integ = Integrator(setup, 2 * math.pi, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps,
+                       method=sim.method)
     n_trans = transient_cycles(sim.transient_cycles, modes, fd)
     progress.start(n_trans + pt.cycles, cfg.tool)
     if n_trans:
