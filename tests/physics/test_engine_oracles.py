@@ -83,3 +83,19 @@ def test_conservative_interaction_at_resonance_sin_phase_equals_amplitude_ratio(
     assert float(ds.energy_medium.sum()) == pytest.approx(float(ds.energy_drive.sum()), rel=1e-6)
     # a conservative force dissipates nothing: residual from the slow approach to steady state
     assert abs(float(ds.dissipated_energy)) < 1e-6 * float(ds.energy_drive.sum())
+
+
+@pytest.mark.parametrize("z", ["28 nm", "20 nm"])
+def test_implicit_method_reproduces_the_explicit_one_in_intermittent_contact(z):
+    """simulation.method = radau on the DMT tapping of am-approach-basic/1's sample (an
+    event-driven, non-stiff case): amplitude, phase, peak force and contact time equal
+    DOP853's (measured 3e-6 nm, 2e-5 deg, 1e-4 nN at 1e-8)."""
+    out = {}
+    for method in ("dop853", "radau"):
+        cfg = base_point(point__z=z, simulation__method=method, simulation__rtol=1e-9)
+        out[method] = vedapy.run(cfg)
+    e, i = out["dop853"], out["radau"]
+    assert abs(float(e.amplitude - i.amplitude)) < 2e-5 * 1e-9
+    assert abs(float(e.phase - i.phase)) < 2e-3
+    assert abs(float(e.peak_force_repulsive - i.peak_force_repulsive)) < 2e-3 * 1e-9
+    assert abs(float(e.contact_time - i.contact_time)) < 1e-4 * float(e.contact_time) + 1e-12
