@@ -127,6 +127,32 @@ def _cmd_models(args) -> int:
     return 0
 
 
+def _cmd_fit_prony(args) -> int:
+    from .prony import fit_prony, fit_quality, plot_fit, read_dma_csv
+    from .units import to_si
+    data = read_dma_csv(args.data)
+    tau_min = to_si(args.tau_min, "s", name="--tau-min")
+    tau_max = to_si(args.tau_max, "s", name="--tau-max")
+    series = fit_prony(data, args.terms, tau_min, tau_max, nonlinear=args.nonlinear)
+    q = fit_quality(data, series)
+    stem = Path(args.data).with_suffix("")
+    out = args.output or Path(f"{stem}-prony.toml")
+    png = args.plot or Path(f"{stem}-prony.png")
+    comment = (f"Prony series fitted by `vedapy fit-prony` to {Path(args.data).name}: "
+               f"{args.terms} terms, tau {tau_min:g}-{tau_max:g} s"
+               f"{' (relaxation times refined)' if args.nonlinear else ''}\n"
+               f"relative deviation: storage rms {q['storage_rms']:.3g} (max {q['storage_max']:.3g}), "
+               f"loss rms {q['loss_rms']:.3g} (max {q['loss_max']:.3g})")
+    text = series.to_toml(comment)
+    tmp = Path(f"{out}.part")
+    tmp.write_text(text)
+    tmp.replace(out)
+    plot_fit(data, series, png)
+    print(text, end="")
+    print(f"wrote {out}\nwrote {png}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
     p = argparse.ArgumentParser(prog="vedapy", description="Virtual Environment for Dynamic AFM")
@@ -159,6 +185,17 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("name", nargs="?", help="show this model's parameters")
     m.add_argument("-v", "--verbose", action="store_true", help="show every model's parameters")
     m.set_defaults(func=_cmd_models)
+
+    fp = sub.add_parser("fit-prony", help="fit DMA storage/loss moduli to a Prony series")
+    fp.add_argument("data", help="CSV with columns 'frequency [Hz], storage [Pa], loss [Pa]'")
+    fp.add_argument("--terms", type=int, default=7, help="number of Maxwell elements (default 7)")
+    fp.add_argument("--tau-min", default="1e-7", help="shortest relaxation time (s, or with a unit)")
+    fp.add_argument("--tau-max", default="2e-3", help="longest relaxation time (s, or with a unit)")
+    fp.add_argument("--nonlinear", action="store_true",
+                    help="also adjust the relaxation times (within the range)")
+    fp.add_argument("-o", "--output", type=Path, help="TOML fragment (default DATA-prony.toml)")
+    fp.add_argument("--plot", type=Path, help="figure of data and fit (default DATA-prony.png)")
+    fp.set_defaults(func=_cmd_fit_prony)
     return p
 
 
