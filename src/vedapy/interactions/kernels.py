@@ -33,6 +33,8 @@ from .morse import morse_entry
 from .electrostatic import electrostatic_xu_entry, electrostatic_gil_entry
 from .solvation import solvation_entry, hydration_entry
 from .magnetic import magnetic_dipole_entry
+from .dissipative import squeeze_film_entry, solvation_damping_entry
+from .molecular import wlc_entry
 from .base import OP_FORCE, OP_INITIAL_BRANCH, OP_NEXT_BRANCH, OP_SWITCH
 from ..numerics.fnptr import ENTRY_SIGNATURE, call_entry
 from ..numerics.jit import kernel
@@ -52,6 +54,9 @@ KERNEL_IDS = {
     "linear-kv": 10,
     "hertz-kv": 11,
     "capillary": 12,
+    "squeeze-film": 13,
+    "solvation-damping": 14,
+    "wlc": 15,
     # 50-99: non-contact and liquid models (lennard_jones, morse, electrostatic,
     # solvation, magnetic)
     "lennard-jones": 50,
@@ -78,6 +83,9 @@ ENTRIES = {
     10: linear_kv_entry,
     11: hertz_kv_entry,
     12: capillary_entry,
+    13: squeeze_film_entry,
+    14: solvation_damping_entry,
+    15: wlc_entry,
     50: lennard_jones_entry,
     51: morse_entry,
     52: electrostatic_xu_entry,
