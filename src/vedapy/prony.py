@@ -126,10 +126,11 @@ def read_dma_csv(path: str | Path) -> DMAData:
         raise ConfigError(f"fit-prony: {path}: header {rows[0]!r} lacks the column(s) "
                           f"{', '.join(missing)} (expected 'frequency [Hz], storage [Pa], loss [Pa]')")
     cols = {c: [] for c in _COLUMNS}
+    scale = {c: to_si(f"1 {unit}", unit, name=c) for c, (i, unit) in where.items()}
     for k, row in enumerate(rows[1:], start=2):
         for c, (i, unit) in where.items():
             try:
-                cols[c].append(to_si(f"{row[i].strip()} {unit}", unit, name=c))
+                cols[c].append(float(row[i]) * scale[c])
             except (ValueError, IndexError):
                 raise ConfigError(f"fit-prony: {path}, row {k}: {c} = "
                                   f"{row[i] if i < len(row) else '(missing)'!r} is not a number "

@@ -52,9 +52,24 @@ def apply_overrides(raw: dict, overrides) -> dict:
     return out
 
 
+def _serialisable(value):
+    """A Python object given to the API (a custom force function) is recorded by name:
+    ``"python:module.qualname"`` (a result made that way is not rerunnable from its file;
+    give the force as "file.py:function" for that)."""
+    if isinstance(value, dict):
+        return {k: _serialisable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_serialisable(v) for v in value]
+    if callable(value):
+        fn = getattr(value, "py_func", value)
+        return f"python:{getattr(fn, '__module__', '?')}.{getattr(fn, '__qualname__', repr(fn))}"
+    return value
+
+
 def dumps_toml(raw: dict) -> str:
     """TOML text of a raw config (tool first, then scalars, then tables)."""
     import tomli_w
+    raw = _serialisable(raw)
     ordered = {}
     if "tool" in raw:
         ordered["tool"] = raw["tool"]

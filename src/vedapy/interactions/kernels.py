@@ -35,6 +35,7 @@ from .solvation import solvation_entry, hydration_entry
 from .magnetic import magnetic_dipole_entry
 from .dissipative import squeeze_film_entry, solvation_damping_entry
 from .molecular import wlc_entry
+from .custom import custom_table_entry
 from .base import OP_FORCE, OP_INITIAL_BRANCH, OP_NEXT_BRANCH, OP_SWITCH
 from ..numerics.fnptr import ENTRY_SIGNATURE, call_entry
 from ..numerics.jit import kernel
@@ -57,6 +58,7 @@ KERNEL_IDS = {
     "squeeze-film": 13,
     "solvation-damping": 14,
     "wlc": 15,
+    "custom-table": 16,
     # 50-99: non-contact and liquid models (lennard_jones, morse, electrostatic,
     # solvation, magnetic)
     "lennard-jones": 50,
@@ -86,6 +88,7 @@ ENTRIES = {
     13: squeeze_film_entry,
     14: solvation_damping_entry,
     15: wlc_entry,
+    16: custom_table_entry,
     50: lennard_jones_entry,
     51: morse_entry,
     52: electrostatic_xu_entry,
@@ -121,6 +124,17 @@ def model_initial_branch(address, gap, rate, aux, p):
 
 
 _COMPILED: dict[int, object] = {}
+FIRST_RUNTIME_ID = 1000          # ids of entries compiled at run time (custom force laws)
+
+
+def register_entry(compiled) -> int:
+    """An id for an entry compiled at run time (a ``numba.cfunc`` of ENTRY_SIGNATURE)."""
+    for kid, fn in _COMPILED.items():
+        if fn is compiled:
+            return kid
+    kid = max([FIRST_RUNTIME_ID - 1] + [k for k in _COMPILED if k >= FIRST_RUNTIME_ID]) + 1
+    _COMPILED[kid] = compiled
+    return kid
 
 
 def entry_address(kid: int) -> int:
