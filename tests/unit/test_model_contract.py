@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from pydantic import ValidationError
 
 from vedapy.interactions import ADDITIVE_FORCES, MODELS
-from vedapy.interactions.kernels import (KERNEL_IDS, entry_address, model_force,
+from vedapy.interactions.kernels import (FIRST_RUNTIME_ID, KERNEL_IDS, entry_address, model_force,
                                          model_initial_branch, model_next_branch, model_switch)
 
 AUX = np.zeros(0)
@@ -79,7 +79,8 @@ def kernels_of(config):
     """(entry address, packed parameters) of a configuration."""
     kind, name, variant, a0 = config
     cls = REGISTRIES[kind].get(name).params
-    prm = _viscoelastic_variant(cls) if variant == "kelvin-voigt" else cls()
+    prm = (_viscoelastic_variant(cls) if variant == "kelvin-voigt"
+           else REGISTRIES[kind].get(name).example_params())
     p = prm.pack() if a0 is None else prm.pack(a0)
     return entry_address(prm.kernel_id()), p
 
@@ -177,12 +178,12 @@ def explore(config):
 def test_default_params_construct_and_pack(entry):
     kind, name = entry
     model = REGISTRIES[kind].get(name)
-    prm = model.params()
+    prm = model.example_params()
     p = prm.pack() if kind == "model" else prm.pack(0.0)
     assert isinstance(p, np.ndarray) and p.dtype == np.float64 and p.ndim == 1
     assert p.flags.c_contiguous
     assert np.all(np.isfinite(p))
-    assert prm.kernel_id() in KERNEL_IDS.values()
+    assert prm.kernel_id() in KERNEL_IDS.values() or prm.kernel_id() >= FIRST_RUNTIME_ID
     if kind == "model":
         assert math.isfinite(prm.contact_gap()) and prm.contact_gap() >= 0.0
     assert model.name == name and model.summary and model.reference

@@ -45,6 +45,7 @@ on top, each with its own branch.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -82,6 +83,12 @@ class InteractionModel:
     params: type
     summary: str
     reference: str
+    example: Optional[dict] = None   # parameters for models without usable defaults
+
+    def example_params(self):
+        """An instance: the defaults, or the documented example for models that need
+        user input (custom force laws)."""
+        return self.params(**(self.example or {}))
 
     def parameters(self) -> list[tuple[str, str, object, str]]:
         """(name, unit, default in SI, description) of every parameter."""

@@ -201,7 +201,8 @@ class CustomParams(_Declared):
 
 MODELS.add("custom", InteractionModel(
     "custom", CustomParams, "a force law F(gap, gap_rate) supplied as a Python function",
-    "vedapy extension (manual IV: any force law)"))
+    "vedapy extension (manual IV: any force law)",
+    example={"force": "vedapy.examples.forces:dmt", "switching_gaps": ["0.164 nm"]}))
 
 
 # ---- a table --------------------------------------------------------------------------
@@ -265,7 +266,9 @@ class CustomTableParams(_Declared):
 
 MODELS.add("custom-table", InteractionModel(
     "custom-table", CustomTableParams, "a force law given as a table of force versus gap (PCHIP)",
-    "vedapy extension"))
+    "vedapy extension",
+    example={"table": str(Path(__file__).resolve().parent.parent / "examples" / "data"
+                          / "dmt-force-table.csv"), "switching_gaps": ["0.164 nm"]}))
 
 
 @kernel(inline=True)
