@@ -72,4 +72,4 @@ def test_unrolled_step_matches_the_tableau(h):
     e3 = (D.E3 @ K_ref[:13, :2]) / sc
     err5, err3 = np.sum(e5**2), np.sum(e3**2)
     err_ref = h * err5 / np.sqrt((err5 + 0.01 * err3) * 2)
-    assert D.error_norm(K, h, y, y_new, 2, 1e-9, 1e-12) == pytest.approx(err_ref, rel=1e-4)
+    assert D.error_norm(K, h, y, y_new, 2, 1e-9, np.full(2, 1e-12)) == pytest.approx(err_ref, rel=1e-4)

@@ -491,9 +491,11 @@ def test_linear_kv_force_and_branches():
 
 
 def test_viscoelastic_option_errors():
-    for name in ("maxwell", "three-element", "prony"):
-        with pytest.raises(ValidationError, match=f"'{name}' is not implemented yet"):
-            params("hertz", viscoelastic={"model": name, "viscosity": 1})
+    with pytest.raises(ValidationError, match="'prony' is not implemented yet"):
+        params("hertz", viscoelastic={"model": "prony", "viscosity": 1})
+    for name in ("maxwell", "three-element"):      # built for linear contact so far
+        with pytest.raises(ValidationError, match="built for linear contact so far"):
+            params("hertz", viscoelastic={"model": name, "damping": "1e-6 N s/m"})
     with pytest.raises(ValidationError, match="did you mean 'kelvin-voigt'"):
         params("hertz", viscoelastic={"model": "kelvin-voight", "viscosity": 1})
     with pytest.raises(ValidationError, match="needs viscosity"):

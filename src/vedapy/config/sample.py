@@ -26,6 +26,15 @@ class Component:
     name: str
     kernel_id: int
     params: np.ndarray
+    aux_initial: tuple = ()     # internal states of the model (SI) at the start
+    aux_scales: tuple = ()      # their typical sizes (SI): absolute tolerances scale with them
+
+
+def _component(name: str, params, packed) -> Component:
+    n_aux = params.n_aux() if hasattr(params, "n_aux") else 0
+    return Component(name, int(params.kernel_id()), np.asarray(packed),
+                     tuple(params.aux_initial()) if n_aux else (),
+                     tuple(params.aux_scales()) if n_aux else ())
 
 
 @dataclass(frozen=True)
@@ -41,10 +50,10 @@ class SampleSpec:
         return float(self.params.contact_gap())
 
     def components(self) -> list[Component]:
-        comps = [Component(self.model, int(self.params.kernel_id()), np.asarray(self.params.pack()))]
+        comps = [_component(self.model, self.params, self.params.pack())]
         a0 = self.contact_gap()
         for name, p in self.additive:
-            comps.append(Component(name, int(p.kernel_id()), np.asarray(p.pack(a0))))
+            comps.append(_component(name, p, p.pack(a0)))
         return comps
 
     def tip_radius(self) -> float | None:

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..cantilever import ModalForcing, ModalProperties, steady_state_initial_conditions
 from ..config.sample import SampleSpec
-from ..interactions.kernels import entry_address
+from ..interactions.kernels import aux_entry_address, entry_address
 from . import system as S
 
 __all__ = ["ZProgram", "EngineSetup", "build_engine"]
@@ -50,6 +50,7 @@ class EngineSetup:
     n_modes: int
     harmonic_frequencies: np.ndarray   # [Hz] of each Fourier quadrature pair
     component_names: list = field(default_factory=list)
+    _atol_scale: np.ndarray = None
 
     @property
     def quad_start(self) -> int:
@@ -61,8 +62,15 @@ class EngineSetup:
 
     @property
     def n_switch_states(self) -> int:
-        """Leading states the switching functions read: q, v and the drive phases."""
-        return 2 * self.n_modes + 2 * int(self.ip[S.IP_NDRIVES])
+        """Leading states the switching functions read: q, v, the drive phases and the
+        models' internal states."""
+        return 2 * self.n_modes + 2 * int(self.ip[S.IP_NDRIVES]) + int(self.ip[S.IP_NAUX])
+
+    @property
+    def atol_scale(self) -> np.ndarray:
+        """Factor on the absolute tolerance of each controlled state: 1 for the
+        nondimensional ones, the typical size [SI] of a model's internal state."""
+        return self._atol_scale
 
     def lockin(self, y: np.ndarray) -> list[tuple[float, float]]:
         """(amplitude [m], phase [deg]) of every lock-in channel for the state y."""
@@ -169,7 +177,9 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     n_lockin = n_drives if lockin_time_constant is not None else 0
     if lockin_order not in (1, 2, 4):
         raise ValueError(f"lockin_order = {lockin_order}: allowed 1, 2 or 4")
-    loff = 2 * n + 2 * n_drives        # q, v, cos/sin of each drive phase, lock-in states
+    aoff = 2 * n + 2 * n_drives        # q, v, cos/sin of each drive phase, models' states,
+    n_aux = sum(len(c.aux_initial) for c in comps)
+    loff = aoff + n_aux                # then lock-in states
     qs = loff + 2 * lockin_order * n_lockin
     ip = np.zeros(S.IP_COMP + S.COMP_STRIDE * len(comps), dtype=np.int64)
     ip[S.IP_NMODES] = n
@@ -180,6 +190,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     ip[S.IP_NLOCKIN] = n_lockin
     ip[S.IP_LORDER] = lockin_order
     ip[S.IP_LOFF] = loff
+    ip[S.IP_NAUX] = n_aux
     if n_lockin:
         fp[S.FP_LTAU] = lockin_time_constant / (2.0 * math.pi) * om
     if harm.size > S.IP_MAX_HARM:
@@ -189,13 +200,16 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         mult = fh / fd1
         ip[S.IP_HARM + h] = int(round(mult)) if abs(mult - round(mult)) < 1e-12 and mult >= 1 else 0
     offset = 0
+    a = aoff
     for c, comp in enumerate(comps):
         b = S.IP_COMP + c * S.COMP_STRIDE
         ip[b + S.C_ENTRY] = entry_address(comp.kernel_id)
+        ip[b + S.C_AUXENTRY] = aux_entry_address(comp.kernel_id) if comp.aux_initial else 0
         ip[b + S.C_POFF] = offset
-        ip[b + S.C_AOFF] = qs
-        ip[b + S.C_NAUX] = 0
+        ip[b + S.C_AOFF] = a
+        ip[b + S.C_NAUX] = len(comp.aux_initial)
         offset += comp.params.size
+        a += len(comp.aux_initial)
     pp = np.concatenate([c.params for c in comps]) if comps else np.zeros(1)
     pp = np.ascontiguousarray(pp, dtype=np.float64)
 
@@ -203,7 +217,13 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     y0 = np.zeros(qs + nq)
     y0[:n] = np.asarray(q0) / lam
     y0[n:2 * n] = np.asarray(v0) / (lam * om)
-    y0[2 * n:loff:2] = 1.0              # cos(0), sin(0) of each drive phase
+    y0[2 * n:aoff:2] = 1.0              # cos(0), sin(0) of each drive phase
+    atol_scale = np.ones(qs)
+    for comp, c in zip(comps, range(len(comps))):
+        b = S.IP_COMP + c * S.COMP_STRIDE
+        k = int(ip[b + S.C_AOFF])
+        y0[k:k + len(comp.aux_initial)] = comp.aux_initial
+        atol_scale[k:k + len(comp.aux_scales)] = comp.aux_scales
     if n_lockin:
         # filters start at the lock-in outputs of the linear steady state (X = Re, Y = Im
         # of the observed complex amplitude; derivatives zero)
@@ -216,7 +236,8 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
                 y0[loff + 2 * j * lockin_order + 2] = resp[j].real / lam
                 y0[loff + (2 * j + 1) * lockin_order + 2] = -resp[j].imag / lam
     branches = np.zeros(max(len(comps), 1), dtype=np.int64)
-    setup = EngineSetup(fp, ip, pp, branches, y0, lam, om, n, harm, [c.name for c in comps])
+    setup = EngineSetup(fp, ip, pp, branches, y0, lam, om, n, harm, [c.name for c in comps],
+                        atol_scale)
     setup.branches[:] = initial_branches(setup, 0.0, y0)
     return setup
 
@@ -228,6 +249,8 @@ def initial_branches(setup: EngineSetup, t: float, y: np.ndarray) -> np.ndarray:
     out = np.zeros_like(setup.branches)
     for c in range(setup.n_components):
         b = S.IP_COMP + c * S.COMP_STRIDE
-        out[c] = model_initial_branch(int(setup.ip[b + S.C_ENTRY]), gap, rate, y[0:0],
+        ao, na = int(setup.ip[b + S.C_AOFF]), int(setup.ip[b + S.C_NAUX])
+        out[c] = model_initial_branch(int(setup.ip[b + S.C_ENTRY]), gap, rate,
+                                      np.ascontiguousarray(y[ao:ao + na]),
                                        setup.pp[int(setup.ip[b + S.C_POFF]):])
     return out

@@ -42,6 +42,9 @@ class Integrator:
         self.period = float(period)
         self.rtol = float(rtol)
         self.atol = float(atol if atol is not None else rtol * 1e-3)
+        # per-state absolute tolerances: nondimensional states share atol; a model's
+        # internal variables (SI) scale it by their typical size
+        self.atol_states = self.atol * setup.atol_scale
         self.max_steps = int(max_steps)
         self.t = float(t0)
         self.y = setup.y0.copy()
@@ -71,7 +74,7 @@ class Integrator:
         status, t, h = afm_integrate_periods(
             self.y, self.t, self.period, n_periods, self.sys,
             s.quad_start, s.n_switch_states, s.n_components + 1, s.quad_start,
-            self.rtol, self.atol, self.h, self.max_steps, self.ev_tol,
+            self.rtol, self.atol_states, self.h, self.max_steps, self.ev_tol,
             quad, self.mon, mon, hist_index, samples_per_period, hist, self.stats, self.work,
             self.method, self.stiff)
         self.t, self.h = t, h

@@ -4,6 +4,8 @@ State (nondimensional, tau = Omega t, lengths / Lambda; manual eq. 101):
     y[0:N]        modal coordinates q_i (tip-normalised, q > 0 away from the sample)
     y[N:2N]       modal velocities q_i' = dq_i/dtau
     y[2N:2N+2D]   cos, sin of each drive phase Omega_dj tau (see drive_trig)
+    y[AOFF:LOFF]  internal states of the force models (SI; e.g. a viscoelastic sample's
+                  creep), their derivatives per second from the models' derivative entries
     y[LOFF:QS]    lock-in low-pass filter states (see lockin_rhs), if a lock-in is used
     y[QS:]        quadratures (see Q_* below), integrated exactly and reset per period
 
@@ -27,6 +29,7 @@ import math
 
 
 from ..interactions.kernels import model_force, model_next_branch, model_switch
+from ..numerics.fnptr import call_aux_entry
 from ..numerics.status import OK, TIP_THROUGH_SAMPLE
 from ..numerics.jit import kernel
 
@@ -65,9 +68,10 @@ IP_LORDER = 6      # Butterworth order of the lock-in low-pass: 1, 2 or 4
 IP_LOFF = 7        # first lock-in filter state
 IP_HARM = 8        # per Fourier frequency: integer multiple of the first drive, or 0
 IP_MAX_HARM = 24
-IP_COMP = IP_HARM + IP_MAX_HARM
-COMP_STRIDE = 4    # per component: kernel entry address, param offset, aux offset, n aux
-C_ENTRY, C_POFF, C_AOFF, C_NAUX = 0, 1, 2, 3   # C_ENTRY: address of the kernel's entry
+IP_NAUX = IP_HARM + IP_MAX_HARM   # internal states of all models (after the drive phases)
+IP_COMP = IP_NAUX + 1
+COMP_STRIDE = 5    # per component: kernel entry address, param offset, aux offset, n aux,
+C_ENTRY, C_POFF, C_AOFF, C_NAUX, C_AUXENTRY = 0, 1, 2, 3, 4   # derivative entry (0: none)
 
 # ---- quadratures (offsets from QS) -------------------------------------------------
 Q_FORCE = 0        # int F dtau                        [N]
@@ -234,6 +238,23 @@ def tip_sample_force(gap, rate, y, fp, ip, br, pp):
     return f
 
 
+@kernel
+def models_aux_rhs(gap, rate, y, dydt, fp, ip, br, pp):
+    """Derivatives of the models' internal states (their entries give them per second;
+    tau = Omega t)."""
+    per_tau = 1.0 / fp[FP_OMEGA]
+    for c in range(ip[IP_NCOMP]):
+        b = IP_COMP + c * COMP_STRIDE
+        na = ip[b + C_NAUX]
+        if na == 0:
+            continue
+        ao = ip[b + C_AOFF]
+        call_aux_entry(ip[b + C_AUXENTRY], br[c], gap, rate, y[ao:ao + na], pp[ip[b + C_POFF]:],
+                       dydt[ao:ao + na])
+        for i in range(ao, ao + na):
+            dydt[i] *= per_tau
+
+
 @kernel(inline=True)
 def harmonic_trig(h, t, fp, ip, c1, s1):
     """cos, sin of the h-th Fourier frequency: integer multiples of the first drive by
@@ -302,6 +323,8 @@ def afm_rhs(t, y, sys, dydt):
         dydt[k + 2] = -w2 * s2
         dydt[k + 3] = w2 * c2
     fts = tip_sample_force(gap, rate, y, fp, ip, br, pp)
+    if ip[IP_NAUX] > 0:
+        models_aux_rhs(gap, rate, y, dydt, fp, ip, br, pp)
     z, vz = z_position(t, fp)
     d0 = drive_offset(n)
     ds = drive_stride(n)

@@ -31,6 +31,14 @@ A tip-sample model is
   ``aux`` is the model's slice of auxiliary continuous states (empty for every model
   of this package so far; viscoelastic internal-variable models will use it).
 
+  * for a model with internal (auxiliary) continuous states, e.g. a viscoelastic
+    sample's creep: ``<model>_aux_rhs(branch, gap, rate, aux, p, daux)`` writing their
+    time derivatives (per second, SI) into daux, joined by ``aux_dispatch`` into
+    ``<model>_aux_entry`` (listed in kernels.AUX_ENTRIES); the parameter class then
+    has ``n_aux()``, ``aux_initial()`` (SI values at the start) and ``aux_scales()``
+    (typical sizes, SI: they set the states' absolute tolerances). The states are
+    integrated with the cantilever, under error control, and the force, switching
+    function and branch updates read them (``aux``).
   * one entry function, ``<model>_entry``, listed in kernels.py: it joins the four
     kernels into the C-callable entry of numerics.fnptr (``op`` = OP_FORCE, OP_SWITCH,
     OP_NEXT_BRANCH or OP_INITIAL_BRANCH; a branch is returned as a float). The entry is
@@ -55,7 +63,8 @@ from ..numerics.jit import generic
 from ..registry import Registry
 
 __all__ = ["InteractionModel", "MODELS", "ADDITIVE_FORCES", "effective_modulus",
-           "OP_FORCE", "OP_SWITCH", "OP_NEXT_BRANCH", "OP_INITIAL_BRANCH", "entry_dispatch"]
+           "OP_FORCE", "OP_SWITCH", "OP_NEXT_BRANCH", "OP_INITIAL_BRANCH", "entry_dispatch",
+           "aux_dispatch"]
 
 OP_FORCE, OP_SWITCH, OP_NEXT_BRANCH, OP_INITIAL_BRANCH = 0, 1, 2, 3
 
@@ -73,6 +82,13 @@ def entry_dispatch(force, switch, next_branch, initial_branch,
     if op == OP_NEXT_BRANCH:
         return float(next_branch(branch, gap, rate, a, q))
     return float(initial_branch(gap, rate, a, q))
+
+
+@generic(inline=True)
+def aux_dispatch(aux_rhs, branch, gap, rate, aux, n_aux, p, n_p, out):
+    """The body of every derivative entry: the model's aux_rhs on C arrays."""
+    aux_rhs(branch, gap, rate, carray(aux, n_aux), carray(p, n_p), carray(out, n_aux))
+    return 0.0
 
 
 @dataclass(frozen=True)

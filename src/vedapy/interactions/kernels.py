@@ -36,8 +36,9 @@ from .magnetic import magnetic_dipole_entry
 from .dissipative import squeeze_film_entry, solvation_damping_entry
 from .molecular import wlc_entry
 from .custom import custom_table_entry
+from .viscoelastic.linear_sls import linear_sls_aux_entry, linear_sls_entry
 from .base import OP_FORCE, OP_INITIAL_BRANCH, OP_NEXT_BRANCH, OP_SWITCH
-from ..numerics.fnptr import ENTRY_SIGNATURE, call_entry
+from ..numerics.fnptr import AUX_SIGNATURE, ENTRY_SIGNATURE, call_entry
 from ..numerics.jit import kernel
 
 KERNEL_IDS = {
@@ -59,6 +60,7 @@ KERNEL_IDS = {
     "solvation-damping": 14,
     "wlc": 15,
     "custom-table": 16,
+    "linear-sls": 17,
     # 50-99: non-contact and liquid models (lennard_jones, morse, electrostatic,
     # solvation, magnetic)
     "lennard-jones": 50,
@@ -89,6 +91,7 @@ ENTRIES = {
     14: solvation_damping_entry,
     15: wlc_entry,
     16: custom_table_entry,
+    17: linear_sls_entry,
     50: lennard_jones_entry,
     51: morse_entry,
     52: electrostatic_xu_entry,
@@ -123,7 +126,13 @@ def model_initial_branch(address, gap, rate, aux, p):
     return int(call_entry(address, OP_INITIAL_BRANCH, 0, gap, rate, aux, p))
 
 
+# derivative entries of the kernels with internal states (base.py)
+AUX_ENTRIES = {
+    17: linear_sls_aux_entry,
+}
+
 _COMPILED: dict[int, object] = {}
+_COMPILED_AUX: dict[int, object] = {}
 FIRST_RUNTIME_ID = 1000          # ids of entries compiled at run time (custom force laws)
 
 
@@ -135,6 +144,17 @@ def register_entry(compiled) -> int:
     kid = max([FIRST_RUNTIME_ID - 1] + [k for k in _COMPILED if k >= FIRST_RUNTIME_ID]) + 1
     _COMPILED[kid] = compiled
     return kid
+
+
+def aux_entry_address(kid: int) -> int:
+    """Address of kernel ``kid``'s derivative entry, or 0 if it has no internal states."""
+    if kid not in AUX_ENTRIES:
+        return 0
+    fn = _COMPILED_AUX.get(kid)
+    if fn is None:
+        fn = cfunc(AUX_SIGNATURE, cache=True, error_model="numpy")(AUX_ENTRIES[kid])
+        _COMPILED_AUX[kid] = fn
+    return int(fn.address)
 
 
 def entry_address(kid: int) -> int:

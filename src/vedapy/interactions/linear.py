@@ -6,7 +6,9 @@ Manual IV A 1, eq. 2:
     F(d) = 0            d > 0
     F(d) = -k_ts d      d <= 0
 With ``viscoelastic = { model = "kelvin-voigt", damping = ... }`` the corrected
-Kelvin-Voigt contact of manual IV B 1, eq. 27 (kernel ``linear-kv``).
+Kelvin-Voigt contact of manual IV B 1, eq. 27 (kernel ``linear-kv``); with
+``three-element`` or ``maxwell`` the relaxing sample of eq. 29-30 (kernel
+``linear-sls``, one internal state).
 
 Branches: 0 = no contact (d > 0), 1 = contact (d <= 0); Kelvin-Voigt: see
 ``viscoelastic.kelvin_voigt``.
@@ -17,7 +19,7 @@ from pydantic import model_validator
 
 from ..config.fields import Quantity, Strict, quantity
 from .base import MODELS, InteractionModel, pack
-from .viscoelastic import ViscoelasticOption, check_viscoelastic, pack_linear_kv
+from .viscoelastic import ViscoelasticOption, check_viscoelastic, pack_linear_kv, pack_linear_sls
 from ..numerics.jit import kernel
 from .base import entry_dispatch
 
@@ -32,8 +34,9 @@ class LinearParams(Strict):
 
     stiffness: Quantity("N/m", gt=0) = quantity("10 N/m", "sample (contact) stiffness k_ts")
     viscoelastic: ViscoelasticOption = quantity(
-        None, "Kelvin-Voigt dissipation (manual IV B 1): { model = \"kelvin-voigt\", "
-              "damping = \"1e-6 N s/m\" }")
+        None, "viscoelastic sample (manual IV B 1): { model = \"kelvin-voigt\", damping = "
+              "\"1e-6 N s/m\" }, { model = \"three-element\", stiffness2 = \"5 N/m\", "
+              "damping = ... } or { model = \"maxwell\", damping = ... }")
 
     @model_validator(mode="after")
     def _check_viscoelastic(self):
@@ -43,14 +46,33 @@ class LinearParams(Strict):
     def contact_gap(self) -> float:
         return 0.0
 
+    def _relaxing(self) -> bool:
+        return self.viscoelastic is not None and self.viscoelastic.model != "kelvin-voigt"
+
     def kernel_id(self) -> int:
         from .kernels import KERNEL_IDS
-        return KERNEL_IDS["linear-kv" if self.viscoelastic is not None else "linear"]
+        if self.viscoelastic is None:
+            return KERNEL_IDS["linear"]
+        return KERNEL_IDS["linear-sls" if self._relaxing() else "linear-kv"]
 
     def pack(self):
-        if self.viscoelastic is not None:
-            return pack_linear_kv(self.stiffness, self.viscoelastic.damping)
-        return pack(self.stiffness)
+        ve = self.viscoelastic
+        if ve is None:
+            return pack(self.stiffness)
+        if ve.model == "kelvin-voigt":
+            return pack_linear_kv(self.stiffness, ve.damping)
+        return pack_linear_sls(self.stiffness, getattr(ve, "stiffness2", 0.0), ve.damping)
+
+    # internal state of the three-element / Maxwell sample: the compression d2 [m] of
+    # its Kelvin-Voigt pair (viscoelastic.linear_sls)
+    def n_aux(self) -> int:
+        return 1 if self._relaxing() else 0
+
+    def aux_initial(self):
+        return [0.0] * self.n_aux()
+
+    def aux_scales(self):
+        return [1e-9] * self.n_aux()      # nanometres
 
 
 MODELS.add("linear", InteractionModel(

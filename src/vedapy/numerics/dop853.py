@@ -23,7 +23,8 @@ from .jit import kernel, generic
 #     others are quadratures (write-only), so stage states are formed for n_dyn only.
 #   extra_stages(...): stages 14-16 of the continuous extension.
 #   error_norm(K, h, y, y_new, n_ctrl, rtol, atol): Hairer's combined 5th/3rd-order
-#     error norm over the first n_ctrl components (quadratures are not controlled).
+#     error norm over the first n_ctrl components (quadratures are not controlled);
+#     atol[i] is the absolute tolerance of component i.
 #   dense_fill(K, F, y, y_new, f_new, h, start, stop): dense-output coefficients of
 #     components start..stop-1.
 from .dop853_unrolled import dense_fill, error_norm, extra_stages, rk_step

@@ -83,7 +83,7 @@ def source() -> str:
         "    err5 = 0.0",
         "    err3 = 0.0",
         "    for i in range(n_ctrl):",
-        "        sc = atol + rtol * max(abs(y[i]), abs(y_new[i]))",
+        "        sc = atol[i] + rtol * max(abs(y[i]), abs(y_new[i]))",
         f"        e5 = ({_sum(_c.E5, 'K[{j}, i]')}) / sc",
         f"        e3 = ({_sum(_c.E3, 'K[{j}, i]')}) / sc",
         "        err5 += e5 * e5",

@@ -224,7 +224,9 @@ def integrate_periods(rhs, switches, on_event, on_period_start, monitor, sample,
                       method, stiff):
     """Integrate n_periods periods from t0; y is advanced in place.
 
-    ``work`` comes from :func:`work_array`. ``method``: METHOD_DOP853 (explicit) or
+    ``atol`` is an array: the absolute tolerance of each of the first n_ctrl states
+    (states in other units than the rest, e.g. a model's internal variables in SI, get
+    their own). ``work`` comes from :func:`work_array`. ``method``: METHOD_DOP853 (explicit) or
     METHOD_RADAU (implicit, for stiff systems; ``stiff`` from radau.stiff_work, a
     one-element array for DOP853). Returns (status, t, h): the status code
     (numerics.status), the time reached and the step size proposed for the next call.

@@ -104,7 +104,8 @@ def _offsets(n, n_d):
 
 @generic
 def radau_step(rhs, t, y, f0, h, sys, n_d, rtol, atol, sw, y_new, f_new, F):
-    """One Radau IIA step of size h from (t, y), f0 = rhs(t, y).
+    """One Radau IIA step of size h from (t, y), f0 = rhs(t, y); atol[i] is the absolute
+    tolerance of component i.
 
     Fills y_new, f_new = rhs(t + h, y_new) and the dense coefficients F[0:7] of every
     component. Returns (error norm, right-hand-side evaluations); a failed Newton
@@ -198,7 +199,7 @@ def radau_step(rhs, t, y, f0, h, sys, n_d, rtol, atol, sw, y_new, f_new, F):
         lu_solve(sw, o_luc, 2 * n_d, sw, o_pivc, sw, o_vc)
         acc = 0.0
         for i in range(n_d):
-            sc = atol + rtol * abs(y[i])
+            sc = atol[i] + rtol * abs(y[i])
             acc += ((sw[o_vr + i] / sc) ** 2 + (sw[o_vc + i] / sc) ** 2
                     + (sw[o_vc + n_d + i] / sc) ** 2)
         dw_norm = math.sqrt(acc / (3 * n_d))
@@ -271,6 +272,6 @@ def radau_step(rhs, t, y, f0, h, sys, n_d, rtol, atol, sw, y_new, f_new, F):
 def _scaled_norm(v, off, y, y_new, n_d, rtol, atol):
     acc = 0.0
     for i in range(n_d):
-        sc = atol + rtol * max(abs(y[i]), abs(y_new[i]))
+        sc = atol[i] + rtol * max(abs(y[i]), abs(y_new[i]))
         acc += (v[off + i] / sc) ** 2
     return math.sqrt(acc / n_d)
