@@ -10,20 +10,9 @@ import pytest
 
 import vedapy
 from vedapy.config.errors import ConfigError
+from vedapy.examples.forces import A0, HR6, K_HERTZ as K
+from vedapy.examples.forces import dmt as dmt_by_hand     # manual eq. 8 written out
 from vedapy.interactions.dmt import dmt_force, DMTParams
-
-A0 = 0.164e-9
-HR6 = 7.1e-20 * 20e-9 / 6.0
-ESTAR = 1.0 / ((1 - 0.3**2) / 130e9 + (1 - 0.3**2) / 1.2e9)
-K = 4.0 / 3.0 * ESTAR * math.sqrt(20e-9)
-
-
-def dmt_by_hand(gap, rate):
-    """Manual eq. 8 written out: the DMT law of am-approach-basic/1's sample."""
-    if gap > A0:
-        return -HR6 / (gap * gap)
-    d = A0 - gap
-    return -HR6 / (A0 * A0) + K * d * math.sqrt(d)
 
 
 def _point(sample, z="25 nm", cycles=100):

@@ -153,11 +153,7 @@ def radau_step(rhs, t, y, f0, h, sys, n_d, rtol, atol, sw, y_new, f_new, F):
         ok = lu_factor(sw, o_lur, n_d, sw, o_pivr)
         ok = lu_factor(sw, o_luc, m2, sw, o_pivc) and ok
         if not ok:
-            sw[SW_JAC_VALID] = 0.0
-            for i in range(n):
-                y_new[i] = y[i]
-                f_new[i] = f0[i]
-            return NEWTON_FAILED, evals
+            return _failed(sw, y, f0, y_new, f_new), evals
         sw[SW_LU_H] = h
     # ---- simplified Newton on the transformed stage system ----------------------------
     tol = max(10.0 * EPS / rtol, min(0.03, math.sqrt(rtol)))
@@ -220,11 +216,7 @@ def radau_step(rhs, t, y, f0, h, sys, n_d, rtol, atol, sw, y_new, f_new, F):
             break
         norm_old = dw_norm
     if not converged:
-        sw[SW_JAC_VALID] = 0.0
-        for i in range(n):
-            y_new[i] = y[i]
-            f_new[i] = f0[i]
-        return NEWTON_FAILED, evals
+        return _failed(sw, y, f0, y_new, f_new), evals
     # ---- quadratures from the converged stages; the new point ---------------------------
     for r in range(3):
         for i in range(n_d, n):
@@ -266,6 +258,16 @@ def radau_step(rhs, t, y, f0, h, sys, n_d, rtol, atol, sw, y_new, f_new, F):
         for r in range(3, 7):
             F[r, i] = 0.0
     return err, evals
+
+
+@kernel
+def _failed(sw, y, f0, y_new, f_new):
+    """A step that cannot be taken: a fresh Jacobian next time, the state unchanged."""
+    sw[SW_JAC_VALID] = 0.0
+    for i in range(y.shape[0]):
+        y_new[i] = y[i]
+        f_new[i] = f0[i]
+    return NEWTON_FAILED
 
 
 @kernel
