@@ -10,7 +10,8 @@ from scipy.special import iv
 
 import vedapy
 from vedapy.interactions.dissipative import SolvationDampingParams, SqueezeFilmParams
-from vedapy.interactions.kernels import KERNEL_IDS, kernel_force, kernel_initial_branch
+from vedapy.interactions.kernels import (KERNEL_IDS, kernel_force, kernel_initial_branch,
+                                         kernel_next_branch)
 from vedapy.interactions.molecular import WLCParams, wlc_tension
 from vedapy.constants import K_B
 
@@ -110,3 +111,49 @@ def test_wlc_binds_and_ruptures_once_per_cycle_and_takes_its_work():
     ds = vedapy.run(_point("9 nm", sample))
     assert float(ds.impacts) == 1.0
     assert float(ds.dissipated_energy) == pytest.approx(w, rel=2e-4)
+
+
+SEH_SAMPLE = {"model": "dmt-seh", "tip_radius": "10 nm", "youngs_modulus": "1 GPa",
+              "hamaker": "3.4e-20 J", "intermolecular_distance": "0.2 nm",
+              "surface_energy_change": "0.02 J/m^2", "transition_length": "0.1 nm"}
+
+
+def _seh_params():
+    from vedapy.interactions.surface_energy_hysteresis import DMTSurfaceEnergyHysteresisParams
+    return DMTSurfaceEnergyHysteresisParams(**{k: v for k, v in SEH_SAMPLE.items() if k != "model"})
+
+
+def test_surface_energy_hysteresis_force_is_continuous_at_any_reversal():
+    """Reversals at arbitrary gaps (also a second one before the transition has decayed,
+    as in bimodal AFM): the force is the same just before and just after each."""
+    prm = _seh_params()
+    p = prm.pack()
+    kid = KERNEL_IDS["dmt-seh"]
+    b = kernel_initial_branch(kid, 2 * NM, -0.1, AUX, p)           # approaching
+    for gap in (0.1 * NM, 0.12 * NM, 0.5 * NM, 0.45 * NM, 0.15 * NM):
+        b = 0 if gap > prm.a0() else 1
+        before = kernel_force(kid, b, gap, 0.0, AUX, p)
+        assert kernel_next_branch(kid, b, gap, 0.0, AUX, p) == b   # a reversal keeps the branch
+        assert kernel_force(kid, b, gap, 0.0, AUX, p) == pytest.approx(before, rel=1e-12, abs=1e-24)
+    # far from the last reversal the force is the plain law of the current direction:
+    # five reversals from an approach end in a retraction, F_ret = F_app - 4 pi R gamma a0^2/d^2
+    far = kernel_force(kid, 0, 5 * NM, 0.0, AUX, p)
+    retract = (-prm.hr6() / (5 * NM) ** 2
+               - 4 * math.pi * prm.tip_radius * prm.surface_energy_change * (prm.a0() / (5 * NM)) ** 2)
+    assert far == pytest.approx(retract, rel=1e-6)
+
+
+def test_surface_energy_hysteresis_dissipates_its_stated_energy_per_cycle():
+    """Tapping 1.3 nm into the sample: E_ts per cycle equals
+    4 pi R gamma [(a0 - d_min) - lambda (1 - e^-(a0-d_min)/lambda) + a0 (1 - a0/d_max)]
+    with the run's own d_min and d_max (measured 8e-6)."""
+    from vedapy.interactions.surface_energy_hysteresis import seh_work
+    ds = vedapy.run({
+        "tool": "single-point",
+        "cantilever": {"k": "40 N/m", "Q": 100, "f": "350 kHz"},
+        "excitation": {"source": "acoustic", "frequency": "350 kHz", "free_amplitude": "10 nm"},
+        "point": {"z": "8 nm", "cycles": 20},
+        "sample": SEH_SAMPLE, "simulation": {"transient_cycles": 1500, "rtol": 1e-10}})
+    want = seh_work(_seh_params(), float(ds.min_gap), float(ds.gap.max()))
+    assert float(ds.dissipated_energy) == pytest.approx(want, rel=1e-4)
+    assert ds.attrs["integrator_events"] == pytest.approx(4 * 1520, rel=0.01)  # 2 contact, 2 reversals

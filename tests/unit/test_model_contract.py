@@ -247,6 +247,9 @@ def test_initial_branch_consistent_and_forces_finite(config, gap, rate):
 
 @pytest.mark.parametrize("config", CONFIGS, ids=_config_id)
 def test_next_branch_changes_branch_and_lands_inside(config):
+    if REGISTRIES[config[0]].get(config[1]).memory:
+        pytest.skip("a model with memory: its branch updates depend on the history "
+                    "(tested with its own physics in tests/physics)")
     branches = explore(config)
     for b, exits in branches.items():
         for event, beyond, nb_ in exits:

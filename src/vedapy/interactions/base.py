@@ -24,7 +24,10 @@ A tip-sample model is
         with several exits from a branch return the minimum of their functions.
         Smooth models return 1.0.
     next_branch(branch, gap, rate, aux, p) -> int
-        The branch entered at an event (gap and rate are the values at the event).
+        The branch entered at an event (gap and rate are the values at the event). A
+        model with memory (registered with ``memory=True``, e.g. surface energy
+        hysteresis) may also update slots of its packed parameters here (and set them
+        in ``initial_branch``): they are the run's own copy.
     initial_branch(gap, rate, aux, p) -> int
         The branch of a state away from any boundary (start of a run).
 
@@ -100,6 +103,7 @@ class InteractionModel:
     summary: str
     reference: str
     example: Optional[dict] = None   # parameters for models without usable defaults
+    memory: bool = False             # next_branch also updates memory slots of the parameters
 
     def example_params(self):
         """An instance: the defaults, or the documented example for models that need

@@ -37,6 +37,7 @@ from .dissipative import squeeze_film_entry, solvation_damping_entry
 from .molecular import wlc_entry
 from .custom import custom_table_entry
 from .viscoelastic.linear_sls import linear_sls_aux_entry, linear_sls_entry
+from .surface_energy_hysteresis import dmt_seh_entry
 from .base import OP_FORCE, OP_INITIAL_BRANCH, OP_NEXT_BRANCH, OP_SWITCH
 from ..numerics.fnptr import AUX_SIGNATURE, ENTRY_SIGNATURE, call_entry
 from ..numerics.jit import kernel
@@ -61,6 +62,7 @@ KERNEL_IDS = {
     "wlc": 15,
     "custom-table": 16,
     "linear-sls": 17,
+    "dmt-seh": 18,
     # 50-99: non-contact and liquid models (lennard_jones, morse, electrostatic,
     # solvation, magnetic)
     "lennard-jones": 50,
@@ -92,6 +94,7 @@ ENTRIES = {
     15: wlc_entry,
     16: custom_table_entry,
     17: linear_sls_entry,
+    18: dmt_seh_entry,
     50: lennard_jones_entry,
     51: morse_entry,
     52: electrostatic_xu_entry,
