@@ -219,7 +219,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     y0[n:2 * n] = np.asarray(v0) / (lam * om)
     y0[2 * n:aoff:2] = 1.0              # cos(0), sin(0) of each drive phase
     atol_scale = np.ones(qs)
-    for comp, c in zip(comps, range(len(comps))):
+    for c, comp in enumerate(comps):
         b = S.IP_COMP + c * S.COMP_STRIDE
         k = int(ip[b + S.C_AOFF])
         y0[k:k + len(comp.aux_initial)] = comp.aux_initial
