@@ -40,10 +40,8 @@ class ZProgram:
 class EngineSetup:
     """Everything the compiled loop needs, plus the scales to read its output."""
 
-    fp: np.ndarray
-    ip: np.ndarray
-    pp: np.ndarray
-    branches: np.ndarray
+    fp: np.ndarray               # engine parameters, then every component's packed parameters
+    ip: np.ndarray               # integer parameters, with each component's current branch
     y0: np.ndarray
     length_scale: float          # Lambda [m]
     time_scale: float            # Omega [rad/s]
@@ -51,6 +49,16 @@ class EngineSetup:
     harmonic_frequencies: np.ndarray   # [Hz] of each Fourier quadrature pair
     component_names: list = field(default_factory=list)
     _atol_scale: np.ndarray = None
+
+    @property
+    def branches(self) -> np.ndarray:
+        """The components' current branches (a view into ip)."""
+        return self.ip[S.IP_COMP + S.C_BRANCH::S.COMP_STRIDE]
+
+    @property
+    def sys(self) -> tuple:
+        """The system tuple the compiled functions take."""
+        return (self.fp, self.ip)
 
     @property
     def quad_start(self) -> int:
@@ -199,7 +207,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     for h, fh in enumerate(harm):
         mult = fh / fd1
         ip[S.IP_HARM + h] = int(round(mult)) if abs(mult - round(mult)) < 1e-12 and mult >= 1 else 0
-    offset = 0
+    offset = fp.size                    # components' parameters follow the engine's in fp
     a = aoff
     for c, comp in enumerate(comps):
         b = S.IP_COMP + c * S.COMP_STRIDE
@@ -210,8 +218,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         ip[b + S.C_NAUX] = len(comp.aux_initial)
         offset += comp.params.size
         a += len(comp.aux_initial)
-    pp = np.concatenate([c.params for c in comps]) if comps else np.zeros(1)
-    pp = np.ascontiguousarray(pp, dtype=np.float64)
+    fp = np.ascontiguousarray(np.concatenate([fp] + [c.params for c in comps]), dtype=np.float64)
 
     q0, v0 = steady_state_initial_conditions(forcing, 0.0)
     y0 = np.zeros(qs + nq)
@@ -235,9 +242,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
             if lockin_order == 4:
                 y0[loff + 2 * j * lockin_order + 2] = resp[j].real / lam
                 y0[loff + (2 * j + 1) * lockin_order + 2] = -resp[j].imag / lam
-    branches = np.zeros(max(len(comps), 1), dtype=np.int64)
-    setup = EngineSetup(fp, ip, pp, branches, y0, lam, om, n, harm, [c.name for c in comps],
-                        atol_scale)
+    setup = EngineSetup(fp, ip, y0, lam, om, n, harm, [c.name for c in comps], atol_scale)
     setup.branches[:] = initial_branches(setup, 0.0, y0)
     return setup
 
@@ -252,5 +257,5 @@ def initial_branches(setup: EngineSetup, t: float, y: np.ndarray) -> np.ndarray:
         ao, na = int(setup.ip[b + S.C_AOFF]), int(setup.ip[b + S.C_NAUX])
         out[c] = model_initial_branch(int(setup.ip[b + S.C_ENTRY]), gap, rate,
                                       np.ascontiguousarray(y[ao:ao + na]),
-                                       setup.pp[int(setup.ip[b + S.C_POFF]):])
+                                       setup.fp[int(setup.ip[b + S.C_POFF]):])
     return out

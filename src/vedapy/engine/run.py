@@ -55,7 +55,7 @@ class Integrator:
         self.method = METHODS[method]
         self.stiff = (stiff_work(setup.n_state, setup.quad_start) if self.method == METHOD_RADAU
                       else np.zeros(1))
-        self.sys = (setup.fp, setup.ip, setup.branches, setup.pp)
+        self.sys = setup.sys
         self.ev_tol = 1e-12 * 1e-9   # ignore penetrations below 1e-12 nm
         self.periods_done = 0
 

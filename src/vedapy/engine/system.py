@@ -21,7 +21,8 @@ deflection).
 
 Tip-sample force: the sum over components c of model_force(entry_c, branch_c, d, d_dot,
 aux, p_c) (interactions.kernels: a call through the address of the component's compiled
-kernel entry), each with its own branch held in ``br``.
+kernel entry), each with its own branch held in ip; its parameters p_c follow the
+engine's own in fp.
 """
 from __future__ import annotations
 
@@ -70,8 +71,11 @@ IP_HARM = 8        # per Fourier frequency: integer multiple of the first drive,
 IP_MAX_HARM = 24
 IP_NAUX = IP_HARM + IP_MAX_HARM   # internal states of all models (after the drive phases)
 IP_COMP = IP_NAUX + 1
-COMP_STRIDE = 5    # per component: kernel entry address, param offset, aux offset, n aux,
-C_ENTRY, C_POFF, C_AOFF, C_NAUX, C_AUXENTRY = 0, 1, 2, 3, 4   # derivative entry (0: none)
+COMP_STRIDE = 6    # per component: kernel entry address, parameter offset in fp, aux offset,
+C_ENTRY, C_POFF, C_AOFF, C_NAUX, C_AUXENTRY, C_BRANCH = 0, 1, 2, 3, 4, 5
+# n aux, derivative entry (0: none), and the component's current branch. The system is
+# the tuple (fp, ip): two arrays, because numba passes every array argument as a
+# 7-word struct on each call (the right-hand side is called 12 times per step).
 
 # ---- quadratures (offsets from QS) -------------------------------------------------
 Q_FORCE = 0        # int F dtau                        [N]
@@ -227,19 +231,19 @@ def gap_and_rate(t, ys, fp, ip):
 
 
 @kernel(inline=True)
-def tip_sample_force(gap, rate, y, fp, ip, br, pp):
+def tip_sample_force(gap, rate, y, fp, ip):
     """Sum of the components' forces [N] in their current branches."""
     f = 0.0
     for c in range(ip[IP_NCOMP]):
         b = IP_COMP + c * COMP_STRIDE
         po = ip[b + C_POFF]
         ao = ip[b + C_AOFF]
-        f += model_force(ip[b + C_ENTRY], br[c], gap, rate, y[ao:ao + ip[b + C_NAUX]], pp[po:])
+        f += model_force(ip[b + C_ENTRY], ip[b + C_BRANCH], gap, rate, y[ao:ao + ip[b + C_NAUX]], fp[po:])
     return f
 
 
 @kernel
-def models_aux_rhs(gap, rate, y, dydt, fp, ip, br, pp):
+def models_aux_rhs(gap, rate, y, dydt, fp, ip):
     """Derivatives of the models' internal states (their entries give them per second;
     tau = Omega t)."""
     per_tau = 1.0 / fp[FP_OMEGA]
@@ -249,7 +253,7 @@ def models_aux_rhs(gap, rate, y, dydt, fp, ip, br, pp):
         if na == 0:
             continue
         ao = ip[b + C_AOFF]
-        call_aux_entry(ip[b + C_AUXENTRY], br[c], gap, rate, y[ao:ao + na], pp[ip[b + C_POFF]:],
+        call_aux_entry(ip[b + C_AUXENTRY], ip[b + C_BRANCH], gap, rate, y[ao:ao + na], fp[ip[b + C_POFF]:],
                        dydt[ao:ao + na])
         for i in range(ao, ao + na):
             dydt[i] *= per_tau
@@ -310,7 +314,7 @@ def lockin_rhs(y, dydt, u, c1, s1, c2, s2, fp, ip):
 
 @kernel
 def afm_rhs(t, y, sys, dydt):
-    fp, ip, br, pp = sys
+    fp, ip = sys
     n = ip[IP_NMODES]
     c1, s1, c2, s2 = drive_trig(t, y, fp, ip)
     gap, rate, yb_rate = gap_and_rate_trig(t, y, fp, ip, c1, s1, c2, s2)
@@ -322,9 +326,9 @@ def afm_rhs(t, y, sys, dydt):
         w2 = fp[drive_offset(n) + drive_stride(n)]
         dydt[k + 2] = -w2 * s2
         dydt[k + 3] = w2 * c2
-    fts = tip_sample_force(gap, rate, y, fp, ip, br, pp)
+    fts = tip_sample_force(gap, rate, y, fp, ip)
     if ip[IP_NAUX] > 0:
-        models_aux_rhs(gap, rate, y, dydt, fp, ip, br, pp)
+        models_aux_rhs(gap, rate, y, dydt, fp, ip)
     z, vz = z_position(t, fp)
     d0 = drive_offset(n)
     ds = drive_stride(n)
@@ -355,7 +359,7 @@ def afm_rhs(t, y, sys, dydt):
     dydt[qs + Q_FORCE] = fts
     dydt[qs + Q_ETS] = fts * rate
     dydt[qs + Q_VIRIAL] = fts * lam * sum_q
-    dydt[qs + Q_CONTACT] = 1.0 if (ip[IP_NCOMP] > 0 and br[0] >= 1) else 0.0
+    dydt[qs + Q_CONTACT] = 1.0 if (ip[IP_NCOMP] > 0 and ip[IP_COMP + C_BRANCH] >= 1) else 0.0
     if ip[IP_NLOCKIN] > 0:
         lockin_rhs(y, dydt, u, c1, s1, c2, s2, fp, ip)
     dydt[qs + Q_EBS] = fts * vscale * yb_rate
@@ -369,7 +373,7 @@ def afm_rhs(t, y, sys, dydt):
 @kernel
 def afm_on_period_end(t, y, sys):
     """Reset the drive-phase states to their exact values (no drift over long runs)."""
-    fp, ip, br, pp = sys
+    fp, ip = sys
     n = ip[IP_NMODES]
     k = trig_offset(ip)
     for j in range(ip[IP_NDRIVES]):
@@ -383,20 +387,21 @@ def afm_switches(t, ys, sys, g):
     """Switching functions of the force components, then of the Z program (g[n_comp]),
     and the gap rate as the watch (g[n_comp + 1]): its zeros are the turning points
     (minimum gap, peak force)."""
-    fp, ip, br, pp = sys
+    fp, ip = sys
     gap, rate, _ = gap_and_rate(t, ys, fp, ip)
     nc = ip[IP_NCOMP]
     for c in range(nc):
         b = IP_COMP + c * COMP_STRIDE
         ao = ip[b + C_AOFF]
-        g[c] = model_switch(ip[b + C_ENTRY], br[c], gap, rate, ys[ao:ao + ip[b + C_NAUX]], pp[ip[b + C_POFF]:])
+        g[c] = model_switch(ip[b + C_ENTRY], ip[b + C_BRANCH], gap, rate, ys[ao:ao + ip[b + C_NAUX]],
+                            fp[ip[b + C_POFF]:])
     g[nc] = protocol_switch(t, observed_signal(ys, fp, ip), fp)
     g[nc + 1] = rate
 
 
 @kernel
 def afm_on_event(t, y, sys, c, mon):
-    fp, ip, br, pp = sys
+    fp, ip = sys
     if c == ip[IP_NCOMP]:
         # the Z program: reversal (instant or into the turnaround), end of the turnaround
         if fp[FP_ZPHASE] == 0.0:
@@ -410,9 +415,10 @@ def afm_on_event(t, y, sys, c, mon):
     gap, rate, _ = gap_and_rate(t, y, fp, ip)
     b = IP_COMP + c * COMP_STRIDE
     ao = ip[b + C_AOFF]
-    old = br[c]
-    br[c] = model_next_branch(ip[b + C_ENTRY], old, gap, rate, y[ao:ao + ip[b + C_NAUX]], pp[ip[b + C_POFF]:])
-    if c == 0 and old < 1 and br[c] >= 1:
+    old = ip[b + C_BRANCH]
+    new = model_next_branch(ip[b + C_ENTRY], old, gap, rate, y[ao:ao + ip[b + C_NAUX]], fp[ip[b + C_POFF]:])
+    ip[b + C_BRANCH] = new
+    if c == 0 and old < 1 and new >= 1:
         mon[MON_IMPACTS] += 1.0
         if mon[MON_IMPACT_T] != mon[MON_IMPACT_T]:   # NaN: first impact of this period
             mon[MON_IMPACT_T] = t
@@ -422,7 +428,7 @@ def afm_on_event(t, y, sys, c, mon):
 @kernel
 def afm_on_period_start(t, ys, sys, mon):
     """Reset the monitors; record the stroboscopic Poincare section."""
-    fp, ip, br, pp = sys
+    fp, ip = sys
     mon[MON_FMAX] = -1e300
     mon[MON_FMIN] = 1e300
     mon[MON_GAPMIN] = 1e300
@@ -443,9 +449,9 @@ def afm_on_period_start(t, ys, sys, mon):
 
 @kernel
 def afm_monitor(t, ys, sys, mon):
-    fp, ip, br, pp = sys
+    fp, ip = sys
     gap, rate, _ = gap_and_rate(t, ys, fp, ip)
-    f = tip_sample_force(gap, rate, ys, fp, ip, br, pp)
+    f = tip_sample_force(gap, rate, ys, fp, ip)
     if f > mon[MON_FMAX]:
         mon[MON_FMAX] = f
     if f < mon[MON_FMIN]:
@@ -454,7 +460,7 @@ def afm_monitor(t, ys, sys, mon):
         mon[MON_GAPMIN] = gap
     if gap > mon[MON_GAPMAX]:
         mon[MON_GAPMAX] = gap
-    if ip[IP_NCOMP] > 0 and br[0] >= 1:
+    if ip[IP_NCOMP] > 0 and ip[IP_COMP + C_BRANCH] >= 1:
         ind = fp[FP_CONTACT_GAP] - gap
         if ind > mon[MON_INDENT]:
             mon[MON_INDENT] = ind
@@ -474,17 +480,17 @@ def history_width(n_modes: int) -> int:
 
 @kernel
 def afm_sample(t, y, sys, row):
-    fp, ip, br, pp = sys
+    fp, ip = sys
     n = ip[IP_NMODES]
     gap, rate, _ = gap_and_rate(t, y, fp, ip)
     row[H_TIME] = t
     row[H_GAP] = gap
     row[H_RATE] = rate
-    row[H_FORCE] = tip_sample_force(gap, rate, y, fp, ip, br, pp)
+    row[H_FORCE] = tip_sample_force(gap, rate, y, fp, ip)
     u = 0.0
     for i in range(n):
         u += fp[FP_MODES + i * MODE_STRIDE + M_WEIGHT] * y[i]
         row[H_MODES + i] = fp[FP_LAMBDA] * y[i]
     row[H_SIGNAL] = fp[FP_LAMBDA] * u
-    row[H_BRANCH] = br[0] if ip[IP_NCOMP] > 0 else 0
+    row[H_BRANCH] = ip[IP_COMP + C_BRANCH] if ip[IP_NCOMP] > 0 else 0
     row[H_Z] = fp[FP_LAMBDA] * z_position(t, fp)[0]
