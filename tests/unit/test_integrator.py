@@ -10,11 +10,12 @@ import numba as nb
 import numpy as np
 import pytest
 
-from vedapy.numerics.integrate import METHOD_DOP853, METHOD_RADAU, integrate_periods, work_array
+from vedapy.numerics.integrate import (integrate_periods_explicit, integrate_periods_implicit,
+                                       work_array)
 from vedapy.numerics.radau import stiff_work
 from vedapy.numerics.status import CHATTER, OK
 
-METHODS = {"dop853": METHOD_DOP853, "radau": METHOD_RADAU}
+LOOPS = {"dop853": integrate_periods_explicit, "radau": integrate_periods_implicit}
 
 
 def _stiff_memory(method, n, n_d):
@@ -87,11 +88,11 @@ def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853"):
     hist_index[1:] = -1
     hist = np.zeros((1, 8, 2))
     stats = np.zeros(4, dtype=np.int64)
-    status, t, h = integrate_periods(osc_rhs, osc_switches, osc_on_event, osc_period_start, osc_monitor,
+    status, t, h = LOOPS[method](osc_rhs, osc_switches, osc_on_event, osc_period_start, osc_monitor,
                                      osc_sample, osc_period_end, y, 0.0, 2 * math.pi, n_periods, (fp, br, log),
                                      2, 2, 1, 2, rtol, np.full(2, rtol * 1e-3), 0.1, 10**7, 0.0,
                                      quad, mon, mon_out, hist_index, 8, hist, stats,
-                                     work_array(4, 1), METHODS[method], _stiff_memory(method, 4, 2))
+                                     work_array(4, 1), _stiff_memory(method, 4, 2))
     return status, y, quad, mon_out, log[1:int(log[0]) + 1], hist, stats
 
 
@@ -168,12 +169,12 @@ def test_chattering_stops_with_status():
         g[1] = ys[1]
     y = np.array([1.0, 0.0, 0.0, 0.0])
     stats = np.zeros(4, dtype=np.int64)
-    status, t, h = integrate_periods(
+    status, t, h = integrate_periods_explicit(
         osc_rhs, bad_switches, osc_on_event, osc_period_start, osc_monitor, osc_sample, osc_period_end, y, 0.0,
         2 * math.pi, 1, (np.array([0.0, 0.5]), np.zeros(1, dtype=np.int64), np.zeros(64)),
         2, 2, 1, 2, 1e-9, np.full(2, 1e-12), 0.1, 10**6, 0.0, np.zeros((1, 2)), np.zeros(2),
         np.zeros((1, 2)), -np.ones(1, dtype=np.int64), 8, np.zeros((1, 8, 2)), stats,
-        work_array(4, 1), METHOD_DOP853, np.zeros(1))
+        work_array(4, 1), np.zeros(1))
     assert status == CHATTER
 
 
@@ -246,12 +247,12 @@ def test_radau_on_a_stiff_relaxation_matches_the_closed_form(rtol):
     n_periods = 2
     stats = np.zeros(4, dtype=np.int64)
     quad = np.zeros((n_periods, 1))
-    status, t, h = integrate_periods(
+    status, t, h = integrate_periods_implicit(
         _relax_rhs, _relax_switches, _nothing_event, _nothing_start, _nothing_monitor,
         _nothing_sample, _nothing_end, y, 0.0, 2 * math.pi, n_periods,
         (np.array([lam]),), 3, 3, 1, 3, rtol, np.full(3, rtol * 1e-3), 1e-9, 10**6, 0.0,
         quad, np.zeros(1), np.zeros((n_periods, 1)), -np.ones(n_periods, dtype=np.int64), 1,
-        np.zeros((1, 1, 1)), stats, work_array(4, 1), METHOD_RADAU, stiff_work(4, 3))
+        np.zeros((1, 1, 1)), stats, work_array(4, 1), stiff_work(4, 3))
     assert status == OK
     tol = 10 * rtol                 # (measured: 3e-8 and 5e-12)
     assert abs(y[0] - 1.0) < tol and abs(y[2] - A) < tol        # t = 4 pi

@@ -8,7 +8,7 @@ import numpy as np
 from ..numerics.integrate import (METHOD_DOP853, METHOD_RADAU, ST_EVENTS, ST_REJECTED, ST_RHS,
                                   ST_STEPS, work_array)
 from ..numerics.radau import stiff_work
-from .loop import afm_integrate_periods
+from .loop import afm_integrate_explicit, afm_integrate_implicit
 from ..numerics.status import check
 from . import system as S
 from .build import EngineSetup
@@ -71,12 +71,13 @@ class Integrator:
         hist_index[:nh] = np.arange(nh)
         width = S.history_width(s.n_modes)
         hist = np.zeros((max(nh, 1), samples_per_period, width))
-        status, t, h = afm_integrate_periods(
+        loop = afm_integrate_implicit if self.method == METHOD_RADAU else afm_integrate_explicit
+        status, t, h = loop(
             self.y, self.t, self.period, n_periods, self.sys,
             s.quad_start, s.n_switch_states, s.n_components + 1, s.quad_start,
             self.rtol, self.atol_states, self.h, self.max_steps, self.ev_tol,
             quad, self.mon, mon, hist_index, samples_per_period, hist, self.stats, self.work,
-            self.method, self.stiff)
+            self.stiff)
         self.t, self.h = t, h
         check(status, f"at t = {t / s.time_scale:.6g} s, after {self.periods_done} drive periods")
         self.periods_done += n_periods

@@ -64,7 +64,7 @@ ST_RHS, ST_STEPS, ST_REJECTED, ST_EVENTS = 0, 1, 2, 3
 
 
 def work_array(n_state: int, n_comp: int) -> np.ndarray:
-    """Scratch memory for integrate_periods, allocated by the caller (the compiled loop
+    """Scratch memory for the integrate loops, allocated by the caller (the compiled loop
     runs without numba's reference counting and so does not allocate)."""
     return np.zeros((W_GSAMP + n_comp + 1, max(n_state, N_SAMPLES + 1, n_comp + 1)))
 
@@ -216,252 +216,264 @@ def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g):
     return best
 
 
-@generic
-def integrate_periods(rhs, switches, on_event, on_period_start, monitor, sample, on_period_end,
-                      y, t0, period, n_periods, sys,
-                      n_ctrl, n_sw, n_comp, quad_start, rtol, atol, h0, max_steps, ev_tol,
-                      quad_out, mon, mon_out, hist_index, hist_n, hist_out, stats, work,
-                      method, stiff):
-    """Integrate n_periods periods from t0; y is advanced in place.
+def _build_loop(implicit: bool):
+    """The integrate loop for one method: DOP853 (explicit) or Radau IIA (implicit, for
+    stiff systems). Built twice from this one definition, with the method a constant of
+    each, so that numba prunes the other method's branches: the explicit loop never
+    compiles the implicit stepper."""
+    IMPLICIT = implicit
 
-    ``atol`` is an array: the absolute tolerance of each of the first n_ctrl states
-    (states in other units than the rest, e.g. a model's internal variables in SI, get
-    their own). ``work`` comes from :func:`work_array`. ``method``: METHOD_DOP853 (explicit) or
-    METHOD_RADAU (implicit, for stiff systems; ``stiff`` from radau.stiff_work, a
-    one-element array for DOP853). Returns (status, t, h): the status code
-    (numerics.status), the time reached and the step size proposed for the next call.
-    """
-    n = y.shape[0]
-    K = work[W_K:W_K + N_STAGES_EXTENDED]
-    F = work[W_F:W_F + 7]
-    f0 = work[W_F0]
-    y_new = work[W_YNEW]
-    f_new = work[W_FNEW]
-    tmp = work[W_TMP]
-    yfull = work[W_YFULL]
-    ys = work[W_YS, :n_sw]
-    g = work[W_G, :n_comp + 1]
-    gs = work[W_GSAMP:W_GSAMP + n_comp + 1, :N_SAMPLES + 1]   # gs[c, j]: g[c] at theta j/4
-    nw = n_comp                                              # row of the watch
-    t = t0
-    h = h0
-    rhs(t, y, sys, f0)
-    stats[ST_RHS] += 1
-    zero_events = 0
-    retried_crossing = False
-    n_rej_here = 0
-    hmin = 1e-14 * period
-    g_start_valid = False
-    expo = RADAU_ERROR_EXPONENT if method == METHOD_RADAU else -1.0 / 8.0
-    for k in range(n_periods):
-        t_start = t0 + k * period
-        t_end = t0 + (k + 1) * period
-        for i in range(n_sw):
-            ys[i] = y[i]
-        on_period_start(t, ys, sys, mon)
-        st = monitor(t, ys, sys, mon)
-        if st != OK:
-            return st, t, h
-        slot = hist_index[k]
-        next_hist = 0
-        while t < t_end - 1e-13 * period:
-            if stats[ST_STEPS] + stats[ST_REJECTED] >= max_steps:
-                return MAX_STEPS, t, h
-            if t + h >= t_end - 1e-9 * period:
-                h = t_end - t
-            if method == METHOD_RADAU:
-                err, n_ev = radau_step(rhs, t, y, f0, h, sys, n_ctrl, rtol, atol, stiff,
-                                       y_new, f_new, F)
-                stats[ST_RHS] += n_ev
-            else:
-                rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp, n_ctrl)
-                stats[ST_RHS] += 12
-                err = error_norm(K, h, y, y_new, n_ctrl, rtol, atol)
-            if not err <= 1.0:
-                stats[ST_REJECTED] += 1
-                if not np.isfinite(err):
-                    h *= MIN_FACTOR
-                    if h < hmin:
-                        return NON_FINITE, t, h
-                    continue
-                n_rej_here += 1
-                if n_rej_here > MAX_REJECTIONS_IN_A_ROW:
-                    return STEP_TOO_SMALL, t, h
-                h_err = h * max(MIN_FACTOR, SAFETY * err ** expo)
-                # a trial that left its branch integrated across the kink of the force's
-                # continuation: retry aimed just past the predicted crossing
-                th_c = _hermite_crossing(switches, y, f0, y_new, f_new, t, h, sys, n_sw, n_comp, ys, g)
-                if th_c < 1.0 and not retried_crossing:
-                    retried_crossing = True
-                    h = max(th_c * h * 1.001, hmin * 10)
-                else:
-                    h = min(h_err, th_c * h * 1.001) if th_c < 1.0 else h_err
-                if h < hmin:
-                    return STEP_TOO_SMALL, t, h
-                continue
-            stats[ST_STEPS] += 1
-            retried_crossing = False
-            factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** expo)
-            if n_rej_here > 0:
-                factor = min(factor, 1.0)  # no growth right after a rejection (Hairer)
-            n_rej_here = 0
+    @generic
+    def loop(rhs, switches, on_event, on_period_start, monitor, sample, on_period_end,
+             y, t0, period, n_periods, sys,
+             n_ctrl, n_sw, n_comp, quad_start, rtol, atol, h0, max_steps, ev_tol,
+             quad_out, mon, mon_out, hist_index, hist_n, hist_out, stats, work, stiff):
+        """Integrate n_periods periods from t0; y is advanced in place.
 
-            # ---- screen the step at its endpoints ---------------------------------------
-            if not g_start_valid:
-                for i in range(n_sw):
-                    ys[i] = y[i]
-                switches(t, ys, sys, g)
-                for c in range(n_comp + 1):
-                    gs[c, 0] = g[c]
-            for i in range(n_sw):
-                ys[i] = y_new[i]
-            switches(t + h, ys, sys, g)
-            for c in range(n_comp + 1):
-                gs[c, N_SAMPLES] = g[c]
-            need_dense = (slot >= 0 and next_hist < hist_n and
-                          t_start + next_hist * (period / hist_n) < t + h)
-            need_dense = need_dense or (gs[nw, 0] > 0.0) != (gs[nw, N_SAMPLES] > 0.0)
-            for c in range(n_comp):
-                g0 = gs[c, 0]
-                g1 = gs[c, N_SAMPLES]
-                if min(g0, g1) <= 0.25 * abs(g1 - g0) or min(g0, g1) <= ev_tol:
-                    need_dense = True
-            # (no interior screening: a dip of a gap-based switching function inside the
-            # step needs a turning point, which the watch's sign change at the endpoints
-            # already reports; steps resolve the fastest mode, so two turning points never
-            # fall within one step)
-
-            theta_ev = 2.0
-            c_ev = np.int64(-1)    # (a literal -1 would compile a second on_event)
-            if need_dense:
-                if method != METHOD_RADAU:      # (Radau's step already filled F)
-                    dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_ctrl, n_sw)
-                    stats[ST_RHS] += 3
-                for j in range(1, N_SAMPLES):
-                    th = j / N_SAMPLES
-                    dense_eval_prefix(F, y, th, n_sw, ys)
-                    switches(t + th * h, ys, sys, g)
-                    for c in range(n_comp + 1):
-                        gs[c, j] = g[c]
-                for c in range(n_comp):
-                    th = _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs[c])
-                    if th < theta_ev:
-                        theta_ev = th
-                        c_ev = c
-            theta_end = theta_ev if c_ev >= 0 else 1.0
-            if need_dense and (c_ev >= 0 or slot >= 0) and method != METHOD_RADAU:
-                dense_fill(K, F, y, y_new, f_new, h, n_sw, n)   # full state wanted
-
-            # ---- monitor: dense samples and watch zeros before the end of the step -------
-            if need_dense:
-                for j in range(N_SAMPLES):
-                    th_a = j / N_SAMPLES
-                    th_b = (j + 1.0) / N_SAMPLES
-                    if th_a >= theta_end:
-                        break
-                    wa = gs[nw, j]
-                    wb = gs[nw, j + 1]
-                    if (wa > 0.0 and wb < 0.0) or (wa < 0.0 and wb > 0.0):
-                        thw = _illinois(switches, F, y, t, h, sys, nw, n_sw, ys, g, th_a, wa, th_b, wb, 1e-14)
-                        if thw < theta_end:
-                            dense_eval_prefix(F, y, thw, n_sw, ys)
-                            st = monitor(t + thw * h, ys, sys, mon)
-                            if st != OK:
-                                return st, t + thw * h, h
-                    if th_b < theta_end:
-                        dense_eval_prefix(F, y, th_b, n_sw, ys)
-                        st = monitor(t + th_b * h, ys, sys, mon)
-                        if st != OK:
-                            return st, t + th_b * h, h
-                # time-history samples
-                if slot >= 0:
-                    while next_hist < hist_n:
-                        ts = t_start + next_hist * (period / hist_n)
-                        th = (ts - t) / h
-                        if th >= theta_end or (c_ev < 0 and th >= 1.0):
-                            break
-                        dense_eval(F, y, max(th, 0.0), yfull)
-                        sample(ts, yfull, sys, hist_out[slot, next_hist])
-                        next_hist += 1
-
-            if c_ev >= 0:
-                # ---- event: move to the located crossing, switch branch, restart ----------
-                stats[ST_EVENTS] += 1
-                if method == METHOD_RADAU:
-                    stiff_invalidate(stiff)     # the branch (and so the Jacobian) changes
-                if theta_ev * h <= 1e-12 * period:
-                    zero_events += 1
-                    if zero_events > MAX_ZERO_LENGTH_EVENTS:
-                        return CHATTER, t, h
-                else:
-                    zero_events = 0
-                dense_eval(F, y, theta_ev, yfull)
-                t = t + theta_ev * h
-                for i in range(n):
-                    y[i] = yfull[i]
-                for i in range(n_sw):
-                    ys[i] = y[i]
-                st = monitor(t, ys, sys, mon)
-                if st != OK:
-                    return st, t, h
-                on_event(t, y, sys, c_ev, mon)
-                st = monitor(t, ys, sys, mon)
-                if st != OK:
-                    return st, t, h
-                rhs(t, y, sys, f0)
-                stats[ST_RHS] += 1
-                g_start_valid = False
-                if theta_ev > 0.0:
-                    h = h * min(factor, 1.0)
-                h = max(h, hmin * 10)
-            else:
-                zero_events = 0
-                t = t + h
-                for i in range(n):
-                    y[i] = y_new[i]
-                    f0[i] = f_new[i]
-                for i in range(n_sw):
-                    ys[i] = y[i]
-                st = monitor(t, ys, sys, mon)
-                if st != OK:
-                    return st, t, h
-                h_used = h
-                h = h * factor
-                # aim the next step just past a predicted crossing (slope of g over the
-                # last quarter step, or the whole step): a step that overshoots deep into
-                # the kink of the branch's continuation would only be rejected
-                for c in range(n_comp):
-                    ge = gs[c, N_SAMPLES]
-                    if need_dense:
-                        slope = (ge - gs[c, N_SAMPLES - 1]) * N_SAMPLES / h_used
-                    else:
-                        slope = (ge - gs[c, 0]) / h_used
-                    if ge > ev_tol and slope < 0.0:
-                        t_hit = ge / -slope
-                        if h > 1.05 * t_hit:
-                            # never below 1/8 of the controller's step: a switching
-                            # function that creeps towards zero must not make steps
-                            # shrink without bound (Zeno)
-                            h = max(1.05 * t_hit, 0.125 * h, hmin * 10)
-                for c in range(n_comp + 1):
-                    gs[c, 0] = gs[c, N_SAMPLES]     # the next step starts here
-                g_start_valid = True
-            for i in range(n_ctrl):
-                if not np.isfinite(y[i]):
-                    return NON_FINITE, t, h
-        # ---- period complete ----------------------------------------------------------
-        t = t_end
-        on_period_end(t, y, sys)
+        ``atol`` is an array: the absolute tolerance of each of the first n_ctrl states
+        (states in other units than the rest, e.g. a model's internal variables in SI, get
+        their own). ``work`` comes from :func:`work_array`; ``stiff`` from
+        radau.stiff_work for the implicit loop, a one-element array for the explicit
+        one. Returns (status, t, h): the status code
+        (numerics.status), the time reached and the step size proposed for the next call.
+        """
+        n = y.shape[0]
+        K = work[W_K:W_K + N_STAGES_EXTENDED]
+        F = work[W_F:W_F + 7]
+        f0 = work[W_F0]
+        y_new = work[W_YNEW]
+        f_new = work[W_FNEW]
+        tmp = work[W_TMP]
+        yfull = work[W_YFULL]
+        ys = work[W_YS, :n_sw]
+        g = work[W_G, :n_comp + 1]
+        gs = work[W_GSAMP:W_GSAMP + n_comp + 1, :N_SAMPLES + 1]   # gs[c, j]: g[c] at theta j/4
+        nw = n_comp                                              # row of the watch
+        t = t0
+        h = h0
         rhs(t, y, sys, f0)
         stats[ST_RHS] += 1
+        zero_events = 0
+        retried_crossing = False
+        n_rej_here = 0
+        hmin = 1e-14 * period
         g_start_valid = False
-        if slot >= 0:
-            while next_hist < hist_n:  # (only if a sample fell exactly on the end)
-                sample(t, y, sys, hist_out[slot, next_hist])
-                next_hist += 1
-        for i in range(quad_start, n):
-            quad_out[k, i - quad_start] = y[i]
-            y[i] = 0.0
-        for i in range(mon.shape[0]):
-            mon_out[k, i] = mon[i]
-    return OK, t, h
+        expo = RADAU_ERROR_EXPONENT if IMPLICIT else -1.0 / 8.0
+        for k in range(n_periods):
+            t_start = t0 + k * period
+            t_end = t0 + (k + 1) * period
+            for i in range(n_sw):
+                ys[i] = y[i]
+            on_period_start(t, ys, sys, mon)
+            st = monitor(t, ys, sys, mon)
+            if st != OK:
+                return st, t, h
+            slot = hist_index[k]
+            next_hist = 0
+            while t < t_end - 1e-13 * period:
+                if stats[ST_STEPS] + stats[ST_REJECTED] >= max_steps:
+                    return MAX_STEPS, t, h
+                if t + h >= t_end - 1e-9 * period:
+                    h = t_end - t
+                if IMPLICIT:
+                    err, n_ev = radau_step(rhs, t, y, f0, h, sys, n_ctrl, rtol, atol, stiff,
+                                           y_new, f_new, F)
+                    stats[ST_RHS] += n_ev
+                else:
+                    rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp, n_ctrl)
+                    stats[ST_RHS] += 12
+                    err = error_norm(K, h, y, y_new, n_ctrl, rtol, atol)
+                if not err <= 1.0:
+                    stats[ST_REJECTED] += 1
+                    if not np.isfinite(err):
+                        h *= MIN_FACTOR
+                        if h < hmin:
+                            return NON_FINITE, t, h
+                        continue
+                    n_rej_here += 1
+                    if n_rej_here > MAX_REJECTIONS_IN_A_ROW:
+                        return STEP_TOO_SMALL, t, h
+                    h_err = h * max(MIN_FACTOR, SAFETY * err ** expo)
+                    # a trial that left its branch integrated across the kink of the force's
+                    # continuation: retry aimed just past the predicted crossing
+                    th_c = _hermite_crossing(switches, y, f0, y_new, f_new, t, h, sys, n_sw, n_comp, ys, g)
+                    if th_c < 1.0 and not retried_crossing:
+                        retried_crossing = True
+                        h = max(th_c * h * 1.001, hmin * 10)
+                    else:
+                        h = min(h_err, th_c * h * 1.001) if th_c < 1.0 else h_err
+                    if h < hmin:
+                        return STEP_TOO_SMALL, t, h
+                    continue
+                stats[ST_STEPS] += 1
+                retried_crossing = False
+                factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** expo)
+                if n_rej_here > 0:
+                    factor = min(factor, 1.0)  # no growth right after a rejection (Hairer)
+                n_rej_here = 0
+
+                # ---- screen the step at its endpoints ---------------------------------------
+                if not g_start_valid:
+                    for i in range(n_sw):
+                        ys[i] = y[i]
+                    switches(t, ys, sys, g)
+                    for c in range(n_comp + 1):
+                        gs[c, 0] = g[c]
+                for i in range(n_sw):
+                    ys[i] = y_new[i]
+                switches(t + h, ys, sys, g)
+                for c in range(n_comp + 1):
+                    gs[c, N_SAMPLES] = g[c]
+                need_dense = (slot >= 0 and next_hist < hist_n and
+                              t_start + next_hist * (period / hist_n) < t + h)
+                need_dense = need_dense or (gs[nw, 0] > 0.0) != (gs[nw, N_SAMPLES] > 0.0)
+                for c in range(n_comp):
+                    g0 = gs[c, 0]
+                    g1 = gs[c, N_SAMPLES]
+                    if min(g0, g1) <= 0.25 * abs(g1 - g0) or min(g0, g1) <= ev_tol:
+                        need_dense = True
+                # (no interior screening: a dip of a gap-based switching function inside the
+                # step needs a turning point, which the watch's sign change at the endpoints
+                # already reports; steps resolve the fastest mode, so two turning points never
+                # fall within one step)
+
+                theta_ev = 2.0
+                c_ev = np.int64(-1)    # (a literal -1 would compile a second on_event)
+                if need_dense:
+                    if not IMPLICIT:      # (Radau's step already filled F)
+                        dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_ctrl, n_sw)
+                        stats[ST_RHS] += 3
+                    for j in range(1, N_SAMPLES):
+                        th = j / N_SAMPLES
+                        dense_eval_prefix(F, y, th, n_sw, ys)
+                        switches(t + th * h, ys, sys, g)
+                        for c in range(n_comp + 1):
+                            gs[c, j] = g[c]
+                    for c in range(n_comp):
+                        th = _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs[c])
+                        if th < theta_ev:
+                            theta_ev = th
+                            c_ev = c
+                theta_end = theta_ev if c_ev >= 0 else 1.0
+                if need_dense and (c_ev >= 0 or slot >= 0) and not IMPLICIT:
+                    dense_fill(K, F, y, y_new, f_new, h, n_sw, n)   # full state wanted
+
+                # ---- monitor: dense samples and watch zeros before the end of the step -------
+                if need_dense:
+                    for j in range(N_SAMPLES):
+                        th_a = j / N_SAMPLES
+                        th_b = (j + 1.0) / N_SAMPLES
+                        if th_a >= theta_end:
+                            break
+                        wa = gs[nw, j]
+                        wb = gs[nw, j + 1]
+                        if (wa > 0.0 and wb < 0.0) or (wa < 0.0 and wb > 0.0):
+                            thw = _illinois(switches, F, y, t, h, sys, nw, n_sw, ys, g, th_a, wa, th_b, wb, 1e-14)
+                            if thw < theta_end:
+                                dense_eval_prefix(F, y, thw, n_sw, ys)
+                                st = monitor(t + thw * h, ys, sys, mon)
+                                if st != OK:
+                                    return st, t + thw * h, h
+                        if th_b < theta_end:
+                            dense_eval_prefix(F, y, th_b, n_sw, ys)
+                            st = monitor(t + th_b * h, ys, sys, mon)
+                            if st != OK:
+                                return st, t + th_b * h, h
+                    # time-history samples
+                    if slot >= 0:
+                        while next_hist < hist_n:
+                            ts = t_start + next_hist * (period / hist_n)
+                            th = (ts - t) / h
+                            if th >= theta_end or (c_ev < 0 and th >= 1.0):
+                                break
+                            dense_eval(F, y, max(th, 0.0), yfull)
+                            sample(ts, yfull, sys, hist_out[slot, next_hist])
+                            next_hist += 1
+
+                if c_ev >= 0:
+                    # ---- event: move to the located crossing, switch branch, restart ----------
+                    stats[ST_EVENTS] += 1
+                    if IMPLICIT:
+                        stiff_invalidate(stiff)     # the branch (and so the Jacobian) changes
+                    if theta_ev * h <= 1e-12 * period:
+                        zero_events += 1
+                        if zero_events > MAX_ZERO_LENGTH_EVENTS:
+                            return CHATTER, t, h
+                    else:
+                        zero_events = 0
+                    dense_eval(F, y, theta_ev, yfull)
+                    t = t + theta_ev * h
+                    for i in range(n):
+                        y[i] = yfull[i]
+                    for i in range(n_sw):
+                        ys[i] = y[i]
+                    st = monitor(t, ys, sys, mon)
+                    if st != OK:
+                        return st, t, h
+                    on_event(t, y, sys, c_ev, mon)
+                    st = monitor(t, ys, sys, mon)
+                    if st != OK:
+                        return st, t, h
+                    rhs(t, y, sys, f0)
+                    stats[ST_RHS] += 1
+                    g_start_valid = False
+                    if theta_ev > 0.0:
+                        h = h * min(factor, 1.0)
+                    h = max(h, hmin * 10)
+                else:
+                    zero_events = 0
+                    t = t + h
+                    for i in range(n):
+                        y[i] = y_new[i]
+                        f0[i] = f_new[i]
+                    for i in range(n_sw):
+                        ys[i] = y[i]
+                    st = monitor(t, ys, sys, mon)
+                    if st != OK:
+                        return st, t, h
+                    h_used = h
+                    h = h * factor
+                    # aim the next step just past a predicted crossing (slope of g over the
+                    # last quarter step, or the whole step): a step that overshoots deep into
+                    # the kink of the branch's continuation would only be rejected
+                    for c in range(n_comp):
+                        ge = gs[c, N_SAMPLES]
+                        if need_dense:
+                            slope = (ge - gs[c, N_SAMPLES - 1]) * N_SAMPLES / h_used
+                        else:
+                            slope = (ge - gs[c, 0]) / h_used
+                        if ge > ev_tol and slope < 0.0:
+                            t_hit = ge / -slope
+                            if h > 1.05 * t_hit:
+                                # never below 1/8 of the controller's step: a switching
+                                # function that creeps towards zero must not make steps
+                                # shrink without bound (Zeno)
+                                h = max(1.05 * t_hit, 0.125 * h, hmin * 10)
+                    for c in range(n_comp + 1):
+                        gs[c, 0] = gs[c, N_SAMPLES]     # the next step starts here
+                    g_start_valid = True
+                for i in range(n_ctrl):
+                    if not np.isfinite(y[i]):
+                        return NON_FINITE, t, h
+            # ---- period complete ----------------------------------------------------------
+            t = t_end
+            on_period_end(t, y, sys)
+            rhs(t, y, sys, f0)
+            stats[ST_RHS] += 1
+            g_start_valid = False
+            if slot >= 0:
+                while next_hist < hist_n:  # (only if a sample fell exactly on the end)
+                    sample(t, y, sys, hist_out[slot, next_hist])
+                    next_hist += 1
+            for i in range(quad_start, n):
+                quad_out[k, i - quad_start] = y[i]
+                y[i] = 0.0
+            for i in range(mon.shape[0]):
+                mon_out[k, i] = mon[i]
+        return OK, t, h
+
+    return loop
+
+
+integrate_periods_explicit = _build_loop(False)
+integrate_periods_implicit = _build_loop(True)
