@@ -222,3 +222,19 @@ def test_bad_input_names_the_key(key, value, needle):
 def test_force_undefined_on_the_path():
     with pytest.raises(ConfigError, match="motion.gap_end"):
         run({"model": "lennard-jones"}, gap_end="-1 nm")
+
+
+def test_stateful_models_are_refused_with_a_clear_message():
+    """Models with internal states or memory need time integration, which the viewer
+    does not do: a clear error instead of a silently wrong curve."""
+    import vedapy
+    from vedapy.config.errors import ConfigError
+    cfg = dict(vedapy.examples.load("force-viewer/1"))
+    for sample, word in (
+            ({"model": "linear", "viscoelastic": {"model": "maxwell", "damping": "1e-6 N s/m"}},
+             "internal states"),
+            ({"model": "dmt-seh"}, "remembers its history")):
+        c = dict(cfg, sample=sample)
+        with pytest.raises(ConfigError) as exc:
+            vedapy.run(c)
+        assert word in str(exc.value) and "single-point" in str(exc.value)

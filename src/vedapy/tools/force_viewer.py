@@ -90,6 +90,19 @@ class MotionConfig(Strict):
 
 
 def _check(cfg: ParsedConfig) -> None:
+    from ..interactions import ADDITIVE_FORCES, MODELS
+    # the viewer evaluates forces statically along the path: models whose force depends
+    # on internal states (integrated in time) or on remembered events cannot be shown yet
+    sample = cfg.sample
+    parts = [(sample.model, MODELS.get(sample.model), sample.params)]
+    parts += [(name, ADDITIVE_FORCES.get(name), p) for name, p in sample.additive]
+    for name, entry, params in parts:
+        stateful = getattr(params, "n_aux", lambda: 0)() > 0
+        if stateful or entry.memory:
+            raise ConfigError(
+                f"sample: {name!r} {'has internal states' if stateful else 'remembers its history'}"
+                "; the force viewer evaluates forces along a prescribed path and does not "
+                "integrate them yet: use the single-point or force-distance tool")
     m = cfg.motion
     if m.gap_end == m.gap_start:
         raise ConfigError(f"motion.gap_end = motion.gap_start = {nm(m.gap_start)}: the gap "
