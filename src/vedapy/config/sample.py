@@ -13,6 +13,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from ..interactions import ADDITIVE_FORCES, MODELS
+from ..interactions.base import n_internal_states
 from ..registry import did_you_mean
 from .errors import ConfigError, from_validation_error
 
@@ -31,7 +32,7 @@ class Component:
 
 
 def _component(name: str, params, packed) -> Component:
-    n_aux = params.n_aux() if hasattr(params, "n_aux") else 0
+    n_aux = n_internal_states(params)
     return Component(name, int(params.kernel_id()), np.asarray(packed),
                      tuple(params.aux_initial()) if n_aux else (),
                      tuple(params.aux_scales()) if n_aux else ())

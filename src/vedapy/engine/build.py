@@ -48,7 +48,7 @@ class EngineSetup:
     n_modes: int
     harmonic_frequencies: np.ndarray   # [Hz] of each Fourier quadrature pair
     component_names: list = field(default_factory=list)
-    _atol_scale: np.ndarray = None
+    atol_scale: np.ndarray = None      # per controlled state: 1, or a model state's typical size [SI]
 
     @property
     def branches(self) -> np.ndarray:
@@ -73,12 +73,6 @@ class EngineSetup:
         """Leading states the switching functions read: q, v, the drive phases and the
         models' internal states."""
         return 2 * self.n_modes + 2 * int(self.ip[S.IP_NDRIVES]) + int(self.ip[S.IP_NAUX])
-
-    @property
-    def atol_scale(self) -> np.ndarray:
-        """Factor on the absolute tolerance of each controlled state: 1 for the
-        nondimensional ones, the typical size [SI] of a model's internal state."""
-        return self._atol_scale
 
     def lockin(self, y: np.ndarray) -> list[tuple[float, float]]:
         """(amplitude [m], phase [deg]) of every lock-in channel for the state y."""

@@ -65,7 +65,7 @@ from numba import carray
 from ..numerics.jit import generic
 from ..registry import Registry
 
-__all__ = ["InteractionModel", "MODELS", "ADDITIVE_FORCES", "effective_modulus",
+__all__ = ["InteractionModel", "MODELS", "ADDITIVE_FORCES", "effective_modulus", "n_internal_states",
            "OP_FORCE", "OP_SWITCH", "OP_NEXT_BRANCH", "OP_INITIAL_BRANCH", "entry_dispatch",
            "aux_dispatch"]
 
@@ -127,6 +127,11 @@ ADDITIVE_FORCES: Registry[InteractionModel] = Registry("additive force")
 """Forces added on top of the contact model, each a table under ``[sample]``
 (e.g. ``capillary``); their ``pack(contact_gap)`` receives the contact model's
 contact gap."""
+
+
+def n_internal_states(params) -> int:
+    """Internal (auxiliary) states of a model's parameter object; 0 for most models."""
+    return params.n_aux() if hasattr(params, "n_aux") else 0
 
 
 def effective_modulus(e_tip: float, nu_tip: float, e_sample: float, nu_sample: float) -> float:

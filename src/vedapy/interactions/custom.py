@@ -38,7 +38,7 @@ from pydantic import Field, field_validator
 from ..config.fields import Quantity, QuantityList, Strict, quantity
 from ..numerics.fnptr import ENTRY_SIGNATURE
 from ..numerics.jit import kernel
-from ..units import to_si
+from ..units import format_length_nm, to_si
 from .base import MODELS, InteractionModel, entry_dispatch, pack
 
 __all__ = ["CustomParams", "CustomTableParams", "load_force_function"]
@@ -171,7 +171,7 @@ def _probe(name: str, evaluate) -> None:
         for r in PROBE_RATES:
             v = evaluate(d, r)
             if not math.isfinite(v):
-                raise ValueError(f"{name} returns {v} at gap = {d * 1e9:.4g} nm, gap rate = {r:g} m/s; "
+                raise ValueError(f"{name} returns {v} at gap = {format_length_nm(d)}, gap rate = {r:g} m/s; "
                                  "a force law must be finite at every gap the tip can reach")
 
 

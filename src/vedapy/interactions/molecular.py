@@ -29,9 +29,10 @@ W_KT_LP, W_L0, W_LR, W_SURFACE = 0, 1, 2, 3
 UNBOUND, STRETCHED, CONTACT = 0, 1, 2
 
 
-def wlc_tension(x: float) -> float:
+@kernel(inline=True)
+def wlc_tension(x):
     """Dimensionless WLC tension F L_p / (k_B T) at relative extension x = s / L0 < 1."""
-    return 1.0 / (4.0 * (1.0 - x) ** 2) - 0.25 + x
+    return 1.0 / (4.0 * (1.0 - x) * (1.0 - x)) - 0.25 + x
 
 
 class WLCParams(Strict):
@@ -82,7 +83,7 @@ def wlc_force(branch, gap, rate, aux, p):
     x_cap = 0.5 * (1.0 + p[W_LR] / p[W_L0])
     if x > x_cap:
         x = x_cap
-    return -p[W_KT_LP] * (1.0 / (4.0 * (1.0 - x) * (1.0 - x)) - 0.25 + x)
+    return -p[W_KT_LP] * wlc_tension(x)
 
 
 @kernel(inline=True)

@@ -36,10 +36,12 @@ from ..config.fields import Quantity, quantity
 from ..numerics.jit import kernel
 from .base import MODELS, InteractionModel, entry_dispatch, pack
 from .common import ElasticContact, SphericalTip, VanDerWaalsAdhesion
-from .laws import hertz_sphere_coefficient, power_15, vdw_continued, vdw_saturated
+from .dmt import dmt_force
+from .laws import hertz_sphere_coefficient
 
 __all__ = ["DMTSurfaceEnergyHysteresisParams", "seh_work"]
 
+# the first three slots are DMT's packed parameters (dmt.py), so F_app is dmt_force
 A0, HR6, K_HERTZ, DGAMMA, LAMBDA, MODE, D0, OFFSET = range(8)
 APPROACH, RETRACT = 0.0, 1.0
 
@@ -59,17 +61,20 @@ class DMTSurfaceEnergyHysteresisParams(SphericalTip, ElasticContact, VanDerWaals
         from .kernels import KERNEL_IDS
         return KERNEL_IDS["dmt-seh"]
 
+    def hysteresis_force(self) -> float:
+        """4 pi R gamma [N]: how much more attractive the retract force is in contact."""
+        return 4.0 * math.pi * self.tip_radius * self.surface_energy_change
+
     def pack(self):
         # memory (last three): approaching, no reversal yet
         return pack(self.a0(), self.hr6(), hertz_sphere_coefficient(self.e_star(), self.tip_radius),
-                    4.0 * math.pi * self.tip_radius * self.surface_energy_change,
-                    self.transition_length, APPROACH, 0.0, 0.0)
+                    self.hysteresis_force(), self.transition_length, APPROACH, 0.0, 0.0)
 
 
 def seh_work(params: DMTSurfaceEnergyHysteresisParams, d_min: float, d_max: float) -> float:
     """Energy [J] dissipated by one cycle from d_max down to d_min < a0 and back."""
     a0, lam = params.a0(), params.transition_length
-    c = 4.0 * math.pi * params.tip_radius * params.surface_energy_change
+    c = params.hysteresis_force()
     depth = a0 - d_min
     return c * (depth - lam * (1.0 - math.exp(-depth / lam)) + a0 * (1.0 - a0 / d_max))
 
@@ -81,21 +86,20 @@ MODELS.add("dmt-seh", InteractionModel(
 
 
 @kernel(inline=True)
-def _law(branch, mode, gap, p):
-    """F_app or F_ret (mode) at gap, in the branch's form (contact or not)."""
+def _law(branch, mode, gap, aux, p):
+    """F_app (DMT) or F_ret (mode) at gap, in the branch's form (contact or not)."""
+    f = dmt_force(branch, gap, 0.0, aux, p)
+    if mode != RETRACT:
+        return f
     a0 = p[A0]
-    if branch == 0:
-        f = vdw_continued(p[HR6], gap, a0)
-        extra = p[DGAMMA] * a0 * a0 / (gap * gap) if gap > 0.5 * a0 else 4.0 * p[DGAMMA]
-    else:
-        f = vdw_saturated(p[HR6], a0, a0) + p[K_HERTZ] * power_15(a0 - gap)
-        extra = p[DGAMMA]
-    return f - extra if mode == RETRACT else f
+    if branch == 0:   # (held below a0/2 like DMT's continuation)
+        return f - (p[DGAMMA] * a0 * a0 / (gap * gap) if gap > 0.5 * a0 else 4.0 * p[DGAMMA])
+    return f - p[DGAMMA]
 
 
 @kernel(inline=True)
 def dmt_seh_force(branch, gap, rate, aux, p):
-    return _law(branch, p[MODE], gap, p) + p[OFFSET] * math.exp(-abs(gap - p[D0]) / p[LAMBDA])
+    return _law(branch, p[MODE], gap, aux, p) + p[OFFSET] * math.exp(-abs(gap - p[D0]) / p[LAMBDA])
 
 
 @kernel(inline=True)
@@ -117,7 +121,7 @@ def dmt_seh_next_branch(branch, gap, rate, aux, p):
     new_mode = RETRACT if p[MODE] == APPROACH else APPROACH
     p[MODE] = new_mode
     p[D0] = gap
-    p[OFFSET] = f_star - _law(branch, new_mode, gap, p)
+    p[OFFSET] = f_star - _law(branch, new_mode, gap, aux, p)
     return branch
 
 

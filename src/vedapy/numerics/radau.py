@@ -60,22 +60,9 @@ NEWTON_FAILED = 10.5             # error norm reported for a failed Newton itera
 SW_JAC_VALID, SW_LU_H, SW_HEADER = 0, 1, 8
 
 
-def _layout(n: int, n_d: int):
-    """Offsets of the blocks of the work array."""
-    sizes = [("jac", n_d * n_d), ("lur", n_d * n_d), ("pivr", n_d),
-             ("luc", 4 * n_d * n_d), ("pivc", 2 * n_d), ("z", 3 * n), ("w", 3 * n_d),
-             ("fs", 3 * n), ("ys", n), ("fp", n), ("vr", n_d), ("vc", 2 * n_d), ("ve", n_d)]
-    off, out = SW_HEADER, {}
-    for name, size in sizes:
-        out[name] = off
-        off += size
-    return out, off
-
-
 def stiff_work(n: int, n_d: int) -> np.ndarray:
     """Work array of radau_step for n states of which the first n_d are dynamic."""
-    _, size = _layout(n, n_d)
-    return np.zeros(size)
+    return np.zeros(_offsets(n, n_d)[-1] + n_d)     # the last block (error vector) is n_d
 
 
 @kernel
@@ -86,6 +73,9 @@ def stiff_invalidate(sw):
 
 @kernel(inline=True)
 def _offsets(n, n_d):
+    """Offsets of the work array's blocks: Jacobian, real LU and pivots, complex LU (as a
+    real 2n system) and pivots, Z, W, stage derivatives, stage state, a derivative,
+    and three vectors (real, complex, error)."""
     o_jac = SW_HEADER
     o_lur = o_jac + n_d * n_d
     o_pivr = o_lur + n_d * n_d

@@ -91,13 +91,14 @@ class MotionConfig(Strict):
 
 def _check(cfg: ParsedConfig) -> None:
     from ..interactions import ADDITIVE_FORCES, MODELS
+    from ..interactions.base import n_internal_states
     # the viewer evaluates forces statically along the path: models whose force depends
     # on internal states (integrated in time) or on remembered events cannot be shown yet
     sample = cfg.sample
     parts = [(sample.model, MODELS.get(sample.model), sample.params)]
     parts += [(name, ADDITIVE_FORCES.get(name), p) for name, p in sample.additive]
     for name, entry, params in parts:
-        stateful = getattr(params, "n_aux", lambda: 0)() > 0
+        stateful = n_internal_states(params) > 0
         if stateful or entry.memory:
             raise ConfigError(
                 f"sample: {name!r} {'has internal states' if stateful else 'remembers its history'}"
