@@ -1,52 +1,13 @@
-"""Viscoelastic samples with internal states (three-element / Maxwell on linear contact,
-manual IV B 1, eq. 29-30): the kernels against the closed-form complex stiffness, the
-engine's integration of the internal state, its limits and its contact rule."""
+"""Relaxing samples on linear contact (three-element / Maxwell, manual IV B 1, eq. 29-30)
+in the engine: the fast-relaxation limit, the contact rule and the energy balance
+(the kernel itself against closed forms: test_viscoelastic_mdr.py)."""
 from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 import vedapy
-from vedapy.interactions.viscoelastic.linear_sls import (
-    linear_sls_aux_rhs, linear_sls_force, linear_sls_switch, pack_linear_sls)
-
-F = 350e3
-W = 2 * math.pi * F
-
-
-def _loop_energy(k1, k2, eta, amp, delta0=20e-9, periods=60):
-    """Energy per cycle of a prescribed indentation delta0 + amp sin(w t) in permanent
-    contact, from the kernels: d2 integrated with solve_ivp, W = oint F d(delta). (A
-    Maxwell sample creeps until the preload is gone, so for k2 = 0 this is the bonded
-    linear response: the contact condition is checked only for k2 > 0.)"""
-    p = pack_linear_sls(k1, k2, eta)
-    aux, daux = np.zeros(1), np.zeros(1)
-
-    def rhs(t, s):
-        delta = delta0 + amp * math.sin(W * t)
-        aux[0] = s[0]
-        linear_sls_aux_rhs(1, -delta, -amp * W * math.cos(W * t), aux, p, daux)
-        f = linear_sls_force(1, -delta, 0.0, aux, p)
-        assert k2 == 0 or linear_sls_switch(1, -delta, 0.0, aux, p) > 0   # stays in contact
-        return [daux[0], f * amp * W * math.cos(W * t)]           # d2', F delta'
-
-    tp = 1.0 / F
-    d2_0 = k1 * delta0 / (k1 + k2) if k2 > 0 else delta0 * 0.5
-    sol = solve_ivp(rhs, (0, periods * tp), [d2_0, 0.0], rtol=1e-11, atol=[1e-22, 1e-30],
-                    t_eval=[(periods - 1) * tp, periods * tp], method="Radau")
-    return sol.y[1, 1] - sol.y[1, 0]
-
-
-@pytest.mark.parametrize("k1, k2, eta", [(20.0, 10.0, 5e-6), (20.0, 10.0, 5e-5), (20.0, 0.0, 2e-5)])
-def test_kernels_give_the_closed_form_loss_per_cycle(k1, k2, eta):
-    """W = pi A^2 k1^2 w eta / ((k1 + k2)^2 + w^2 eta^2) (the complex stiffness
-    k1 (k2 + i w eta)/(k1 + k2 + i w eta)); k2 = 0 is the Maxwell sample."""
-    amp = 1e-9
-    want = math.pi * amp**2 * k1**2 * W * eta / ((k1 + k2) ** 2 + W**2 * eta**2)
-    assert _loop_energy(k1, k2, eta, amp) == pytest.approx(want, rel=1e-6)
 
 
 def _tap(viscoelastic=None, stiffness="20 N/m", method="dop853"):
@@ -93,4 +54,4 @@ def test_bad_viscoelastic_options():
     with pytest.raises(ConfigError) as exc:
         vedapy.parse({"tool": "single-point", "sample": {
             "model": "hertz", "viscoelastic": {"model": "maxwell", "damping": "1e-6 N s/m"}}})
-    assert "linear contact" in str(exc.value)
+    assert "takes viscosity (in Pa s)" in str(exc.value) and "got damping" in str(exc.value)

@@ -224,17 +224,29 @@ def test_force_undefined_on_the_path():
         run({"model": "lennard-jones"}, gap_end="-1 nm")
 
 
-def test_stateful_models_are_refused_with_a_clear_message():
-    """Models with internal states or memory need time integration, which the viewer
-    does not do: a clear error instead of a silently wrong curve."""
+def test_history_models_need_a_timed_program():
+    """Models with internal states or memory depend on time: the quasi-static sweep is
+    refused with a message naming the timed programs."""
     import vedapy
     from vedapy.config.errors import ConfigError
     cfg = dict(vedapy.examples.load("force-viewer/1"))
-    for sample, word in (
-            ({"model": "linear", "viscoelastic": {"model": "maxwell", "damping": "1e-6 N s/m"}},
-             "internal states"),
-            ({"model": "dmt-seh"}, "remembers its history")):
-        c = dict(cfg, sample=sample)
-        with pytest.raises(ConfigError) as exc:
-            vedapy.run(c)
-        assert word in str(exc.value) and "single-point" in str(exc.value)
+    for sample in ({"model": "linear", "viscoelastic": {"model": "maxwell", "damping": "1e-6 N s/m"}},
+                   {"model": "dmt-seh"}):
+        with pytest.raises(ConfigError, match="choose a timed program: triangle, sine"):
+            vedapy.run(dict(cfg, sample=sample))
+
+
+def test_memory_model_along_a_timed_path():
+    """Surface energy hysteresis (memory, no internal states) integrated along a
+    triangle: the dissipated energy is the model's closed form (up to its transition
+    tail beyond a0: measured 3.7e-4)."""
+    import vedapy
+    from vedapy.interactions.surface_energy_hysteresis import seh_work
+    cfg = dict(vedapy.examples.load("force-viewer/1"))
+    cfg["motion"] = dict(cfg["motion"], program="triangle", gap_start="3 nm", gap_end="-0.5 nm",
+                         duration="1 us")
+    cfg["sample"] = dict(cfg["sample"], model="dmt-seh")
+    ds = vedapy.run(cfg)
+    want = seh_work(vedapy.parse(cfg).sample.params, -0.5e-9, 3e-9)
+    assert float(ds.dissipated_energy) == pytest.approx(want, rel=1e-3)
+    assert ds.sizes["event"] >= 3        # contact, reversal, release

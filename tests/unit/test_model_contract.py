@@ -42,13 +42,15 @@ def _entry_id(e):
 
 
 def _viscoelastic_variant(cls):
-    """Params with Kelvin-Voigt on, with whichever parameter the model takes."""
+    """Params with Kelvin-Voigt on, with whichever parameter the model takes, or None
+    (a model whose viscoelastic option has only relaxing samples, e.g. hertz-cone: those
+    have internal states and memory, tests/physics/test_viscoelastic_mdr.py)."""
     for key, value in KV_VALUES.items():
         try:
             return cls(viscoelastic={"model": "kelvin-voigt", key: value})
         except ValidationError:
             continue
-    raise AssertionError(f"{cls.__name__}: no Kelvin-Voigt variant validates")
+    return None
 
 
 def _configurations():
@@ -57,7 +59,7 @@ def _configurations():
         cls = REGISTRIES[kind].get(name).params
         if kind == "model":
             out.append((kind, name, "default", None))
-            if "viscoelastic" in cls.model_fields:
+            if "viscoelastic" in cls.model_fields and _viscoelastic_variant(cls) is not None:
                 out.append((kind, name, "kelvin-voigt", None))
         else:
             for a0 in CONTACT_GAPS:

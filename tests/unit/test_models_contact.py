@@ -491,11 +491,29 @@ def test_linear_kv_force_and_branches():
 
 
 def test_viscoelastic_option_errors():
-    with pytest.raises(ValidationError, match="'prony' is not implemented yet"):
-        params("hertz", viscoelastic={"model": "prony", "viscosity": 1})
-    for name in ("maxwell", "three-element"):      # built for linear contact so far
-        with pytest.raises(ValidationError, match="built for linear contact so far"):
-            params("hertz", viscoelastic={"model": name, "damping": "1e-6 N s/m"})
+    # the relaxing models name the parameterisations they accept on each contact
+    with pytest.raises(ValidationError, match="prony on model 'hertz' takes moduli"):
+        params("hertz", viscoelastic={"model": "prony", "stiffnesses": [1],
+                                      "relaxation_times": ["1 us"]})
+    with pytest.raises(ValidationError, match="modulus_2 .in GPa. \\+ viscosity .in Pa s. or "
+                                              "relaxed_modulus .in GPa. \\+ relaxation_time"):
+        params("hertz", viscoelastic={"model": "three-element", "damping": "1e-6 N s/m"})
+    with pytest.raises(ValidationError, match="maxwell on model 'linear' takes damping"):
+        params("linear", viscoelastic={"model": "maxwell", "viscosity": 10})
+    with pytest.raises(ValidationError, match="2 moduli but 1 relaxation_times"):
+        params("dmt", viscoelastic={"model": "prony", "moduli": [1, 2], "relaxation_times": [1e-6]})
+    with pytest.raises(ValidationError, match=r"relaxation_times\[1\] = -1e-06 s is out of range: allowed > 0 s"):
+        params("hertz", viscoelastic={"model": "prony", "moduli": [1, 2],
+                                      "relaxation_times": ["1 us", "-1 us"]})
+    with pytest.raises(ValidationError, match=r"moduli\[0\] = .* out of range: allowed > 0 GPa"):
+        params("hertz", viscoelastic={"model": "prony", "moduli": [-1, 2],
+                                      "relaxation_times": ["1 us", "1 us"]})
+    with pytest.raises(ValidationError, match="relaxed_modulus must be below"):
+        params("hertz", youngs_modulus=1, viscoelastic={
+            "model": "three-element", "relaxed_modulus": "2 GPa", "relaxation_time": "1 us"})
+    with pytest.raises(ValidationError, match="either as youngs_modulus or as modulus_relaxed"):
+        params("hertz", youngs_modulus=1, viscoelastic={
+            "model": "prony", "moduli": [1], "relaxation_times": [1e-6], "modulus_relaxed": 1})
     with pytest.raises(ValidationError, match="did you mean 'kelvin-voigt'"):
         params("hertz", viscoelastic={"model": "kelvin-voight", "viscosity": 1})
     with pytest.raises(ValidationError, match="needs viscosity"):
@@ -504,7 +522,7 @@ def test_viscoelastic_option_errors():
         params("linear", viscoelastic={"model": "kelvin-voigt", "viscosity": 500})
     with pytest.raises(ValidationError, match="viscosity"):
         params("hertz", viscoelastic={"model": "kelvin-voigt", "viscosity": -1})
-    with pytest.raises(ValidationError, match="extra|viscoelastic"):
+    with pytest.raises(ValidationError, match="kelvin-voigt is not available on model 'hertz-cone'"):
         params("hertz-cone", viscoelastic={"model": "kelvin-voigt", "viscosity": 1})
     # bare numbers are in the GUI unit (Pa s, nm, GPa)
     prm = params("hertz", tip_radius=20, youngs_modulus=2, viscoelastic=kv(eta=500))

@@ -60,6 +60,12 @@ class SampleSpec:
     def tip_radius(self) -> float | None:
         return getattr(self.params, "tip_radius", None)
 
+    def max_indentation(self) -> float | None:
+        """Deepest indentation [m] the contact model can represent (a relaxing sample's
+        element mesh), or None."""
+        limit = getattr(self.params, "max_indentation", None)
+        return limit() if limit is not None else None
+
 
 def build_sample(raw: dict, prefix: str = "sample") -> SampleSpec:
     """Validate a ``[sample]`` table."""

@@ -146,6 +146,9 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         # sample still holds (a start far inside the free amplitude may indent by ~A0)
         r = (sample.tip_radius() if sample is not None else None) or 0.0
         max_indentation = 10.0 * max(r, lam)
+        model_limit = sample.max_indentation() if sample is not None else None
+        if model_limit is not None:
+            max_indentation = min(max_indentation, model_limit)
     fp[S.FP_MAX_INDENT] = max_indentation
     w = modes.angular_frequency
     k = modes.stiffness

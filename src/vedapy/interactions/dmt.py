@@ -9,7 +9,9 @@ The van der Waals adhesion (pull-off) force is F_ad = H R / (6 a0^2); either a0 
 F_ad may be given (manual III A 1, "Auto calculate intermolecular distance").
 With ``viscoelastic = { model = "kelvin-voigt", viscosity = ... }`` the Hertz part is
 the Kelvin-Voigt contact of manual IV B 2 with indentation a0 - d, plus the saturated
-van der Waals force (last equation of IV B 2; kernel ``hertz-kv``, rigid tip).
+van der Waals force (last equation of IV B 2; kernel ``hertz-kv``, rigid tip); with
+``maxwell``, ``three-element`` or ``prony`` the relaxing sample of viscoelastic/mdr.py
+with the same attraction added.
 
 Branches: 0 = no contact (d > a0), 1 = contact (d <= a0); Kelvin-Voigt: see
 ``viscoelastic.kelvin_voigt``.
@@ -22,7 +24,8 @@ from ..config.fields import quantity
 from .base import MODELS, InteractionModel, pack
 from .common import ElasticContact, SphericalTip, VanDerWaalsAdhesion
 from .laws import hertz_sphere_coefficient, power_15, vdw_continued, vdw_saturated
-from .viscoelastic import ViscoelasticOption, check_viscoelastic, pack_hertz_kv
+from .viscoelastic import RelaxingSample, ViscoelasticOption, check_viscoelastic, pack_hertz_kv
+from .viscoelastic.mdr import sphere_profile
 from ..numerics.jit import kernel
 from .base import entry_dispatch
 
@@ -32,26 +35,34 @@ __all__ = ["DMTParams", "dmt_force", "dmt_switch", "dmt_next_branch", "dmt_initi
 A0, HR6, K_HERTZ = 0, 1, 2
 
 
-class DMTParams(SphericalTip, ElasticContact, VanDerWaalsAdhesion):
+class DMTParams(RelaxingSample, SphericalTip, ElasticContact, VanDerWaalsAdhesion):
     """Parameters of the DMT model (manual eq. 8)."""
 
     viscoelastic: ViscoelasticOption = quantity(
-        None, "Kelvin-Voigt viscoelasticity of the Hertz part (manual IV B 2): "
-              "{ model = \"kelvin-voigt\", viscosity = \"500 Pa s\" }")
+        None, "viscoelasticity of the Hertz part (manual IV B): { model = \"kelvin-voigt\", "
+              "viscosity = \"500 Pa s\" }, maxwell, three-element or prony (see the user guide)")
 
     @model_validator(mode="after")
     def _check_viscoelastic(self):
         check_viscoelastic(self.viscoelastic, "dmt", "viscosity")
+        self.check_relaxing()
         return self
+
+    def tip_profile(self):
+        return (*sphere_profile(self.tip_radius), self.tip_radius)
 
     def contact_gap(self) -> float:
         return self.a0()
 
     def kernel_id(self) -> int:
         from .kernels import KERNEL_IDS
+        if self.relaxing():
+            return KERNEL_IDS["viscoelastic-mdr"]
         return KERNEL_IDS["hertz-kv" if self.viscoelastic is not None else "dmt"]
 
     def pack(self):
+        if self.relaxing():
+            return self.pack_relaxing(a0=self.a0(), hr6=self.hr6())
         if self.viscoelastic is not None:
             return pack_hertz_kv(self.e_star_rigid_tip(), self.poisson, self.shear_modulus(),
                                  self.tip_radius, self.viscoelastic.viscosity,

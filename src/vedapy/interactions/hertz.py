@@ -6,7 +6,9 @@ Manual IV A 3, eq. 4-5:
     F(d) = 0                              d > 0
     F(d) = 4/3 E* sqrt(R) (-d)^(3/2)      d <= 0
 With ``viscoelastic = { model = "kelvin-voigt", viscosity = ... }`` the Kelvin-Voigt
-contact of manual IV B 2 (kernel ``hertz-kv``; rigid tip, E* = E / (1 - nu^2), as VEDA).
+contact of manual IV B 2 (kernel ``hertz-kv``; rigid tip, E* = E / (1 - nu^2), as VEDA);
+with ``maxwell``, ``three-element`` or ``prony`` a relaxing sample for any contact
+history (manual IV B 4-6; kernel ``viscoelastic-mdr``, see viscoelastic/mdr.py).
 
 Branches: 0 = no contact (d > 0), 1 = contact (d <= 0); Kelvin-Voigt: see
 ``viscoelastic.kelvin_voigt``.
@@ -19,7 +21,8 @@ from ..config.fields import quantity
 from .base import MODELS, InteractionModel, pack
 from .common import ElasticContact, SphericalTip
 from .laws import hertz_sphere_coefficient, power_15
-from .viscoelastic import ViscoelasticOption, check_viscoelastic, pack_hertz_kv
+from .viscoelastic import RelaxingSample, ViscoelasticOption, check_viscoelastic, pack_hertz_kv
+from .viscoelastic.mdr import sphere_profile
 from ..numerics.jit import kernel
 from .base import entry_dispatch
 
@@ -29,26 +32,34 @@ __all__ = ["HertzParams", "hertz_force", "hertz_switch", "hertz_next_branch",
 K_HERTZ = 0
 
 
-class HertzParams(SphericalTip, ElasticContact):
+class HertzParams(RelaxingSample, SphericalTip, ElasticContact):
     """Parameters of the Hertz model (manual eq. 4)."""
 
     viscoelastic: ViscoelasticOption = quantity(
-        None, "Kelvin-Voigt viscoelasticity (manual IV B 2): { model = \"kelvin-voigt\", "
-              "viscosity = \"500 Pa s\" }")
+        None, "viscoelastic sample (manual IV B): { model = \"kelvin-voigt\", viscosity = "
+              "\"500 Pa s\" }, maxwell, three-element or prony (see the user guide)")
 
     @model_validator(mode="after")
     def _check_viscoelastic(self):
         check_viscoelastic(self.viscoelastic, "hertz", "viscosity")
+        self.check_relaxing()
         return self
+
+    def tip_profile(self):
+        return (*sphere_profile(self.tip_radius), self.tip_radius)
 
     def contact_gap(self) -> float:
         return 0.0
 
     def kernel_id(self) -> int:
         from .kernels import KERNEL_IDS
+        if self.relaxing():
+            return KERNEL_IDS["viscoelastic-mdr"]
         return KERNEL_IDS["hertz-kv" if self.viscoelastic is not None else "hertz"]
 
     def pack(self):
+        if self.relaxing():
+            return self.pack_relaxing()
         if self.viscoelastic is not None:
             return pack_hertz_kv(self.e_star_rigid_tip(), self.poisson, self.shear_modulus(),
                                  self.tip_radius, self.viscoelastic.viscosity)

@@ -7,14 +7,23 @@ Manual IV A 4, eq. 7, theta the half opening angle (cone axis to surface; VEDA's
     F(d) = 0                              d > 0
     F(d) = 2 E* tan(theta) / pi (-d)^2    d <= 0
 
+With ``viscoelastic = { model = "maxwell" | "three-element" | "prony", ... }`` a relaxing
+sample for any contact history (manual IV B 3-6, eq. 39; kernel ``viscoelastic-mdr``, rigid
+tip, see viscoelastic/mdr.py).
+
 Branches: 0 = no contact (d > 0), 1 = contact (d <= 0).
 """
 from __future__ import annotations
 
 
+from pydantic import model_validator
+
+from ..config.fields import quantity
 from .base import MODELS, InteractionModel, pack
 from .common import ConicalTip, ElasticContact
 from .laws import power_2, sneddon_cone_coefficient
+from .viscoelastic import RelaxingSample, ViscoelasticOption, check_viscoelastic
+from .viscoelastic.mdr import cone_profile
 from ..numerics.jit import kernel
 from .base import entry_dispatch
 
@@ -24,17 +33,35 @@ __all__ = ["HertzConeParams", "hertz_cone_force", "hertz_cone_switch",
 K_CONE = 0
 
 
-class HertzConeParams(ConicalTip, ElasticContact):
+CONE_MESH_DEPTH = 20e-9     # [m] default depth of a relaxing sample's mesh under a cone
+
+
+class HertzConeParams(RelaxingSample, ConicalTip, ElasticContact):
     """Parameters of the conical-tip Hertz model (manual eq. 7)."""
+
+    viscoelastic: ViscoelasticOption = quantity(
+        None, "relaxing sample (manual IV B 3-6): maxwell, three-element or prony "
+              "(see the user guide)")
+
+    @model_validator(mode="after")
+    def _check_viscoelastic(self):
+        check_viscoelastic(self.viscoelastic, "hertz-cone", "viscosity", kelvin_voigt=False)
+        self.check_relaxing()
+        return self
+
+    def tip_profile(self):
+        return (*cone_profile(self.tip_half_angle), CONE_MESH_DEPTH)
 
     def contact_gap(self) -> float:
         return 0.0
 
     def kernel_id(self) -> int:
         from .kernels import KERNEL_IDS
-        return KERNEL_IDS["hertz-cone"]
+        return KERNEL_IDS["viscoelastic-mdr" if self.relaxing() else "hertz-cone"]
 
     def pack(self):
+        if self.relaxing():
+            return self.pack_relaxing()
         return pack(sneddon_cone_coefficient(self.e_star(), self.tip_half_angle))
 
 

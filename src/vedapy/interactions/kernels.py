@@ -36,10 +36,10 @@ from .magnetic import magnetic_dipole_entry
 from .dissipative import squeeze_film_entry, solvation_damping_entry
 from .molecular import wlc_entry
 from .custom import custom_table_entry
-from .viscoelastic.linear_sls import linear_sls_aux_entry, linear_sls_entry
+from .viscoelastic.mdr import mdr_aux_entry, mdr_entry
 from .surface_energy_hysteresis import dmt_seh_entry
 from .base import OP_FORCE, OP_INITIAL_BRANCH, OP_NEXT_BRANCH, OP_SWITCH
-from ..numerics.fnptr import AUX_SIGNATURE, ENTRY_SIGNATURE, call_entry
+from ..numerics.fnptr import AUX_SIGNATURE, ENTRY_SIGNATURE, call_aux_entry, call_entry
 from ..numerics.jit import kernel
 
 KERNEL_IDS = {
@@ -61,7 +61,7 @@ KERNEL_IDS = {
     "solvation-damping": 14,
     "wlc": 15,
     "custom-table": 16,
-    "linear-sls": 17,
+    "viscoelastic-mdr": 17,
     "dmt-seh": 18,
     # 50-99: non-contact and liquid models (lennard_jones, morse, electrostatic,
     # solvation, magnetic)
@@ -93,7 +93,7 @@ ENTRIES = {
     14: solvation_damping_entry,
     15: wlc_entry,
     16: custom_table_entry,
-    17: linear_sls_entry,
+    17: mdr_entry,
     18: dmt_seh_entry,
     50: lennard_jones_entry,
     51: morse_entry,
@@ -129,9 +129,16 @@ def model_initial_branch(address, gap, rate, aux, p):
     return int(call_entry(address, OP_INITIAL_BRANCH, 0, gap, rate, aux, p))
 
 
+@kernel(inline=True)
+def model_aux_rhs(address, branch, gap, rate, aux, p, out):
+    """Time derivatives [1/s] of a model's internal states into ``out`` (its derivative
+    entry at ``address``)."""
+    call_aux_entry(address, branch, gap, rate, aux, p, out)
+
+
 # derivative entries of the kernels with internal states (base.py)
 AUX_ENTRIES = {
-    17: linear_sls_aux_entry,
+    17: mdr_aux_entry,
 }
 
 _COMPILED: dict[int, object] = {}
@@ -184,6 +191,11 @@ def kernel_switch(kid: int, branch: int, gap: float, rate: float, aux, p) -> flo
 def kernel_next_branch(kid: int, branch: int, gap: float, rate: float, aux, p) -> int:
     """Branch kernel ``kid`` enters at an event leaving ``branch`` (Python convenience)."""
     return model_next_branch(entry_address(kid), branch, gap, rate, aux, p)
+
+
+def kernel_aux_rhs(kid: int, branch: int, gap: float, rate: float, aux, p, out) -> None:
+    """Derivatives of kernel ``kid``'s internal states into ``out`` (Python convenience)."""
+    model_aux_rhs(aux_entry_address(kid), branch, gap, rate, aux, p, out)
 
 
 def kernel_initial_branch(kid: int, gap: float, rate: float, aux, p) -> int:

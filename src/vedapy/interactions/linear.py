@@ -7,8 +7,9 @@ Manual IV A 1, eq. 2:
     F(d) = -k_ts d      d <= 0
 With ``viscoelastic = { model = "kelvin-voigt", damping = ... }`` the corrected
 Kelvin-Voigt contact of manual IV B 1, eq. 27 (kernel ``linear-kv``); with
-``three-element`` or ``maxwell`` the relaxing sample of eq. 29-30 (kernel
-``linear-sls``, one internal state).
+``three-element``, ``maxwell`` or ``prony`` a relaxing sample (eq. 29-30 and their
+generalisation; kernel ``viscoelastic-mdr`` with a single element: the surface relaxes
+behind the retracting tip, the force is never attractive).
 
 Branches: 0 = no contact (d > 0), 1 = contact (d <= 0); Kelvin-Voigt: see
 ``viscoelastic.kelvin_voigt``.
@@ -19,7 +20,7 @@ from pydantic import model_validator
 
 from ..config.fields import Quantity, Strict, quantity
 from .base import MODELS, InteractionModel, pack
-from .viscoelastic import ViscoelasticOption, check_viscoelastic, pack_linear_kv, pack_linear_sls
+from .viscoelastic import RelaxingSample, ViscoelasticOption, check_viscoelastic, pack_linear_kv
 from ..numerics.jit import kernel
 from .base import entry_dispatch
 
@@ -29,50 +30,38 @@ __all__ = ["LinearParams", "linear_force", "linear_switch", "linear_next_branch"
 K_TS = 0
 
 
-class LinearParams(Strict):
+class LinearParams(RelaxingSample, Strict):
     """Parameters of the linear contact model (manual eq. 2)."""
 
     stiffness: Quantity("N/m", gt=0) = quantity("10 N/m", "sample (contact) stiffness k_ts")
     viscoelastic: ViscoelasticOption = quantity(
         None, "viscoelastic sample (manual IV B 1): { model = \"kelvin-voigt\", damping = "
               "\"1e-6 N s/m\" }, { model = \"three-element\", stiffness2 = \"5 N/m\", "
-              "damping = ... } or { model = \"maxwell\", damping = ... }")
+              "damping = ... }, { model = \"maxwell\", damping = ... } or { model = "
+              "\"prony\", stiffnesses = [...], relaxation_times = [...] }")
 
     @model_validator(mode="after")
     def _check_viscoelastic(self):
         check_viscoelastic(self.viscoelastic, "linear", "damping")
+        self.check_relaxing()
         return self
 
     def contact_gap(self) -> float:
         return 0.0
 
-    def _relaxing(self) -> bool:
-        return self.viscoelastic is not None and self.viscoelastic.model != "kelvin-voigt"
-
     def kernel_id(self) -> int:
         from .kernels import KERNEL_IDS
         if self.viscoelastic is None:
             return KERNEL_IDS["linear"]
-        return KERNEL_IDS["linear-sls" if self._relaxing() else "linear-kv"]
+        return KERNEL_IDS["viscoelastic-mdr" if self.relaxing() else "linear-kv"]
 
     def pack(self):
         ve = self.viscoelastic
         if ve is None:
             return pack(self.stiffness)
-        if ve.model == "kelvin-voigt":
-            return pack_linear_kv(self.stiffness, ve.damping)
-        return pack_linear_sls(self.stiffness, getattr(ve, "stiffness2", 0.0), ve.damping)
-
-    # internal state of the three-element / Maxwell sample: the compression d2 [m] of
-    # its Kelvin-Voigt pair (viscoelastic.linear_sls)
-    def n_aux(self) -> int:
-        return 1 if self._relaxing() else 0
-
-    def aux_initial(self):
-        return [0.0] * self.n_aux()
-
-    def aux_scales(self):
-        return [1e-9] * self.n_aux()      # nanometres
+        if self.relaxing():
+            return self.pack_relaxing()
+        return pack_linear_kv(self.stiffness, ve.damping)
 
 
 MODELS.add("linear", InteractionModel(

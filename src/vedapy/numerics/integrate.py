@@ -175,8 +175,10 @@ def _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs):
             return 2.0
         lo, hi = (jmin - 1.0) / N_SAMPLES, (jmin + 1.0) / N_SAMPLES
     thm, gmin = _golden_min(switches, F, y, t, h, sys, c, n_sw, ys, g, lo, hi)
-    if gmin < -ev_tol:
-        ga = _g_at(switches, F, y, lo, t, h, sys, c, n_sw, ys, g) if lo > 0.0 else 0.0
+    # a dip must go below zero and below where the search starts: a restart a rounding
+    # error outside (inside by convention) that only rises is no dip
+    ga = _g_at(switches, F, y, lo, t, h, sys, c, n_sw, ys, g) if lo > 0.0 else gs[0]
+    if gmin < -ev_tol and gmin < ga - ev_tol:
         return _illinois(switches, F, y, t, h, sys, c, n_sw, ys, g, lo, max(ga, 0.0), thm, gmin, tol)
     return 2.0
 

@@ -22,7 +22,9 @@ MESSAGES = {
               "switching boundary; check the force model's switching functions"),
     TIP_THROUGH_SAMPLE: ("the tip passed through the sample (indentation beyond 10 times the "
                          "larger of tip radius and free amplitude: the sample's repulsion cannot "
-                         "stop the tip); use a stiffer sample or check the model parameters"),
+                         "stop the tip, or beyond a relaxing sample's element mesh, "
+                         "sample.viscoelastic.max_indentation); use a stiffer sample, raise "
+                         "max_indentation or check the model parameters"),
     CANCELLED: "cancelled by the user",
 }
 

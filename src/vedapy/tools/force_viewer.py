@@ -21,6 +21,12 @@ is applied there and the scan resumes from the event. A negative switch value at
 restart point (a rate jump at the triangle's apex, or rounding after an event) is an
 immediate exit only if the branch is still left 1e-12 (in u) later.
 
+Models whose force depends on their history in time (internal states such as a relaxing
+sample's creep, or memory) need a timed program: each component is integrated along
+the path by interactions.prescribed (events located just past each crossing, the work
+and virial carried as exact integrals), and k_int is -dF/dd at each sample's state
+(branch, internal states and memory held).
+
 Within a branch k_int = -dF/dd at the sample's (fixed) rate is a central difference of
 the same branch with a step of 1e-6 max(|d|, 1 nm) (one-sided, three points, where the
 central step would leave the branch). For the time programs, the dissipated energy
@@ -89,25 +95,28 @@ class MotionConfig(Strict):
         1.0, "rounded-triangle: half-width of the turnaround, % of the duration")
 
 
-def _check(cfg: ParsedConfig) -> None:
+def _stateful(cfg: ParsedConfig) -> list[bool]:
+    """Per force component (contact model first, then the additive forces, the order of
+    SampleSpec.components): whether its force depends on internal states integrated in
+    time or on remembered events."""
     from ..interactions import ADDITIVE_FORCES, MODELS
     from ..interactions.base import n_internal_states
-    # the viewer evaluates forces statically along the path: models whose force depends
-    # on internal states (integrated in time) or on remembered events cannot be shown yet
     sample = cfg.sample
-    parts = [(sample.model, MODELS.get(sample.model), sample.params)]
-    parts += [(name, ADDITIVE_FORCES.get(name), p) for name, p in sample.additive]
-    for name, entry, params in parts:
-        stateful = n_internal_states(params) > 0
-        if stateful or entry.memory:
-            raise ConfigError(
-                f"sample: {name!r} {'has internal states' if stateful else 'remembers its history'}"
-                "; the force viewer evaluates forces along a prescribed path and does not "
-                "integrate them yet: use the single-point or force-distance tool")
+    parts = [(MODELS.get(sample.model), sample.params)]
+    parts += [(ADDITIVE_FORCES.get(name), p) for name, p in sample.additive]
+    return [n_internal_states(params) > 0 or entry.memory for entry, params in parts]
+
+
+def _check(cfg: ParsedConfig) -> None:
     m = cfg.motion
     if m.gap_end == m.gap_start:
         raise ConfigError(f"motion.gap_end = motion.gap_start = {nm(m.gap_start)}: the gap "
                           "range is empty (VEDA: 'Initial and final Z separations are the same')")
+    if any(_stateful(cfg)) and m.program == "quasi-static":
+        raise ConfigError(
+            f"motion.program = 'quasi-static': the force of sample {cfg.sample.model!r} depends "
+            "on its history in time (internal states or memory); choose a timed program: "
+            "triangle, sine or rounded-triangle")
 
 
 # ---- the prescribed path ---------------------------------------------------------
@@ -361,29 +370,32 @@ def _undefined(cfg, where: str):
                       "choose motion.gap_start and motion.gap_end where it is")
 
 
-def run_force_viewer(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Dataset:
-    """Force and interaction stiffness along the prescribed gap program (SI Dataset).
+@dataclass
+class ViewerResult:
+    """What both routes compute: samples at u (force, -dF/dd, branches per component),
+    the exact extremes, the timed programs' energy integrals, and the branch switches
+    as (u, component, before, after, gap, total force before, total force after)."""
 
-    Layout: the quasi-static sweep has dimension ``gap``; the timed programs dimension
-    ``time`` with ``gap`` a coordinate on it. Both carry ``direction`` ('approach' /
-    'retract'), variables ``force``, ``interaction_stiffness``, ``gap_rate`` and
-    ``branch`` (dim ``component`` too), the exact ``peak_force_attractive`` /
-    ``peak_force_repulsive`` and the branch switches on dimension ``event``
-    (``event_gap``, ``event_component``, ``event_branch_before``/``_after``, the total
-    force's one-sided limits ``event_force_before``/``_after`` and, timed, ``event_time``);
-    timed programs add ``dissipated_energy`` and ``virial`` (scalars, J).
-    """
-    progress = progress or Progress()
-    m = cfg.motion
-    path = GapProgram(m)
-    comps = cfg.sample.components()
-    progress.start(len(comps) + 2, cfg.tool)
+    u: np.ndarray
+    gaps: np.ndarray
+    rates: np.ndarray
+    branches: np.ndarray
+    force: np.ndarray
+    stiffness: np.ndarray
+    fmin: float
+    fmax: float
+    dissipated: float | None
+    virial: float | None
+    events: list
+
+
+def _static(cfg, path, comps, points, progress) -> ViewerResult:
+    """Memory-less components: branches walked on the analytic path, forces evaluated."""
     walks = []
     for comp in comps:
         walks.append(walk_branches(comp, path))
         progress.update()
-
-    u = np.linspace(0.0, 1.0, m.points)
+    u = np.linspace(0.0, 1.0, points)
     kp = path.piece_index(u)
     gaps, rates = np.empty_like(u), np.empty_like(u)
     for k in np.unique(kp):
@@ -399,51 +411,120 @@ def run_force_viewer(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
     bad = ~(np.isfinite(force) & np.isfinite(dfdd))
     if bad.any():
         _undefined(cfg, f"gap {nm(gaps[np.argmax(bad)])}")
-    progress.update()
+    pieces = _smooth_pieces(path, walks)
+    fmin, fmax = _extremes(comps, path, pieces)
+    diss = vir = None
+    if path.timed:
+        diss, vir = _path_integrals(comps, path, pieces)
+    ev = sorted((e[0], c, e[1], e[2]) for c, w in enumerate(walks) for e in w[1:])
+    events = []
+    for ue, c, before, after in ev:
+        lim = [float(_total_force(comps, [int(_branch_at(w, ue, side)) for w in walks], path,
+                                  ue, int(path.piece_index(ue, side)))[0]) for side in ("left", "right")]
+        events.append((ue, c, before, after, float(path.gap(ue, int(path.piece_index(ue)))), *lim))
+    return ViewerResult(u, gaps, rates, branches, force, -dfdd, fmin, fmax, diss, vir, events)
 
+
+INTEGRATED_SAMPLES = 20001     # internal samples of an integrated path (extremes)
+
+
+def _integrated(cfg, path, comps, points, progress) -> ViewerResult:
+    """Components with internal states or memory, integrated along the timed path
+    (interactions.prescribed); the others go the same way (one mechanism per run)."""
+    from ..interactions.prescribed import PathPiece, integrate_prescribed
+    T = path.duration
+    pieces = [PathPiece(pc.ua * T, pc.ub * T,
+                        (lambda t, k=k: float(path.gap(t / T, k))),
+                        (lambda t, k=k: float(path.rate(t / T, k)))) for k, pc in enumerate(path.pieces)]
+    mid = 0.5 * (path.gap_start + path.gap_end)
+
+    def gap_now(t):
+        k = int(path.piece_index(t / T, "left"))
+        return pieces[k].gap(t)
+    weights = (lambda t: pieces[int(path.piece_index(t / T, "left"))].rate(t),
+               lambda t: gap_now(t) - mid)
+    u = np.linspace(0.0, 1.0, points)
+    dense = np.union1d(u, np.linspace(0.0, 1.0, INTEGRATED_SAMPLES))
+    runs = []
+    for comp in comps:
+        runs.append(integrate_prescribed(comp, pieces, None, dense * T, weights=weights))
+        progress.update()
+    at = np.searchsorted(dense, u)
+    total = sum(r.force for r in runs)
+    if not np.all(np.isfinite(total)):
+        _undefined(cfg, f"gap {nm(runs[0].gap[np.argmax(~np.isfinite(total))])}")
+    events = []
+    for c, r in enumerate(runs):
+        others = total - r.force
+        for te, before, after, f_before, f_after in r.events:
+            rest = float(np.interp(te, dense * T, others))
+            events.append((te / T, c, before, after, float(gap_now(te)), rest + f_before, rest + f_after))
+    events.sort()
+    work = sum(r.integrals[0] for r in runs)
+    virial = sum(r.integrals[1] for r in runs)
+    return ViewerResult(u, runs[0].gap[at], runs[0].rate[at],
+                        np.stack([r.branch[at] for r in runs], axis=1), total[at],
+                        sum(r.stiffness[at] for r in runs), float(total.min()), float(total.max()),
+                        -work, -virial / T, events)
+
+
+def run_force_viewer(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Dataset:
+    """Force and interaction stiffness along the prescribed gap program (SI Dataset).
+
+    Layout: the quasi-static sweep has dimension ``gap``; the timed programs dimension
+    ``time`` with ``gap`` a coordinate on it. Both carry ``direction`` ('approach' /
+    'retract'), variables ``force``, ``interaction_stiffness``, ``gap_rate`` and
+    ``branch`` (dim ``component`` too), the exact ``peak_force_attractive`` /
+    ``peak_force_repulsive`` and the branch switches on dimension ``event``
+    (``event_gap``, ``event_component``, ``event_branch_before``/``_after``, the total
+    force's one-sided limits ``event_force_before``/``_after`` and, timed, ``event_time``);
+    timed programs add ``dissipated_energy`` and ``virial`` (scalars, J). Components with
+    internal states or memory are integrated along the path (their extremes then come
+    from 20001 samples of it).
+    """
+    progress = progress or Progress()
+    m = cfg.motion
+    path = GapProgram(m)
+    comps = cfg.sample.components()
+    progress.start(len(comps) + 1, cfg.tool)
+    route = _integrated if any(_stateful(cfg)) else _static
+    res = route(cfg, path, comps, m.points, progress)
     dim = "time" if path.timed else "gap"
-    coords = {"gap": variable("gap", dim, gaps),
-              "direction": xr.Variable(dim, path.direction(u).astype(str),
+    coords = {"gap": variable("gap", dim, res.gaps),
+              "direction": xr.Variable(dim, path.direction(res.u).astype(str),
                                        {"long_name": "half of the program: approach (gap decreasing) or retract",
                                         "units": "1"}),
               "component": xr.Variable("component", [c.name for c in comps],
                                        {"long_name": "force component (contact model, additive forces)",
                                         "units": "1"})}
     if path.timed:
-        coords["time"] = variable("time", dim, u * path.duration,
+        coords["time"] = variable("time", dim, res.u * path.duration,
                                   long_name="time since the start of the program")
     data = {
-        "force": variable("force", dim, force),
-        "interaction_stiffness": variable("interaction_stiffness", dim, -dfdd),
-        "gap_rate": variable("gap_rate", dim, rates),
-        "branch": xr.Variable((dim, "component"), branches.astype(np.int32),
+        "force": variable("force", dim, res.force),
+        "interaction_stiffness": variable("interaction_stiffness", dim, res.stiffness),
+        "gap_rate": variable("gap_rate", dim, res.rates),
+        "branch": xr.Variable((dim, "component"), res.branches.astype(np.int32),
                               {"units": "1", "long_name": "branch (discrete state) of each force component"}),
     }
-    pieces = _smooth_pieces(path, walks)
-    fmin, fmax = _extremes(comps, path, pieces)
-    if not (math.isfinite(fmin) and math.isfinite(fmax)):
+    if not (math.isfinite(res.fmin) and math.isfinite(res.fmax)):
         _undefined(cfg, "a gap between two samples")
-    data["peak_force_attractive"] = variable("peak_force_attractive", (), fmin,
+    data["peak_force_attractive"] = variable("peak_force_attractive", (), res.fmin,
                                              long_name="minimum force along the path")
-    data["peak_force_repulsive"] = variable("peak_force_repulsive", (), fmax,
+    data["peak_force_repulsive"] = variable("peak_force_repulsive", (), res.fmax,
                                             long_name="maximum force along the path")
     if path.timed:
-        diss, vir = _path_integrals(comps, path, pieces)
         data["dissipated_energy"] = variable(
-            "dissipated_energy", (), diss, long_name="tip-sample energy dissipated over the "
-            "approach-retract program, -closed integral F dd")
-        data["virial"] = variable("virial", (), vir, long_name="tip-sample virial "
+            "dissipated_energy", (), res.dissipated, long_name="tip-sample energy dissipated over "
+            "the approach-retract program, -closed integral F dd")
+        data["virial"] = variable("virial", (), res.virial, long_name="tip-sample virial "
                                   "-(1/T) int F (d - (gap_start + gap_end)/2) dt")
-    ev = [(e[0], c, e[1], e[2]) for c, w in enumerate(walks) for e in w[1:]]
-    ev.sort()
-    ev_gap = [float(path.gap(e[0], int(path.piece_index(e[0])))) for e in ev]
-    for side, name in (("left", "before"), ("right", "after")):
-        lim = [float(_total_force(comps, [int(_branch_at(w, e[0], side)) for w in walks], path,
-                                  e[0], int(path.piece_index(e[0], side)))[0]) for e in ev]
+    ev = res.events
+    for j, name in ((5, "before"), (6, "after")):
         data[f"event_force_{name}"] = xr.Variable(
-            "event", np.array(lim, dtype=float),
+            "event", np.array([e[j] for e in ev], dtype=float),
             {"units": "N", "long_name": f"total force {name} the switch (one-sided limit)"})
-    data["event_gap"] = xr.Variable("event", np.array(ev_gap, dtype=float),
+    data["event_gap"] = xr.Variable("event", np.array([e[4] for e in ev], dtype=float),
                                     {"units": "m", "long_name": "gap at a branch switch"})
     data["event_component"] = xr.Variable("event", np.array([comps[e[1]].name for e in ev], dtype=str),
                                           {"units": "1", "long_name": "force component that switched"})

@@ -1,0 +1,448 @@
+"""Viscoelastic contact for any contact history: the method of dimensionality reduction.
+
+The sample is a generalised Maxwell solid (manual IV B 4-6): relaxation modulus
+
+    E(t) = E_inf + sum_k E_k exp(-t / tau_k)          (eq. 52; Maxwell and the
+                                                       three-element model are one term)
+
+and the tip an axisymmetric rigid profile (VEDA's assumption for viscoelasticity; with a
+constant Poisson ratio the contact modulus is E*(t) = E(t) / (1 - nu^2)). Popov's method
+of dimensionality reduction (MDR) maps the axisymmetric contact exactly onto a row of
+independent 1D elements at radius x >= 0 pressed by the rigid 1D profile
+
+    g(x) = x^2 / R                         sphere (paraboloid) of radius R
+    g(x) = (pi / 2) x cot(theta)           cone of half-angle theta
+
+each element a 1D generalised Maxwell unit of stiffness E* dx per length: a spring
+E*_inf in parallel with arms (spring E*_k in series with a dashpot of time tau_k). The
+contact force is F = 2 int q(x) dx over the elements in contact, q the element's line
+force. An element in contact has the surface displacement w = delta - g(x) (delta the
+indentation); its arm k obeys tau_k v_k' = w - v_k (v_k the dashpot displacement) and
+
+    q = E*_inf w + sum_k E*_k (w - v_k).
+
+An element out of contact carries no force (q = 0: its surface w = sum E*_k v_k / E*_0,
+E*_0 = E*_inf + sum E*_k, relaxes behind the tip). It enters contact when the tip meets
+its surface (delta - g = w) and leaves when its force falls to zero: the sample relaxes
+behind a retracting tip and no element ever pulls. Because every element keeps its own
+history, the force is exact for ANY history of the contact radius, including the
+non-monotonic ones of bimodal tapping where VEDA's Lee-Radok/Ting route does not apply
+(manual IV B 8, first bullet); it reduces to Lee-Radok's solution while the contact
+grows and to Ting's for one load-unload cycle (Popov, Heß & Willert, "Handbook of
+Contact Mechanics", ch. 6; tests/physics/test_viscoelastic_mdr.py checks both).
+
+Discretisation and states
+-------------------------
+``elements`` elements cover 0 <= x <= X, X the contact radius at ``max_indentation``,
+with boundaries X sinh(3 i / M) / sinh(3): uniform near the axis, then a constant ratio,
+so that small and large contacts are resolved alike (the force of elastic Hertz contact
+is within 0.11 % at 64 elements for any indentation above 1 % of the maximum; the
+discrete model converges to the continuum as 1 / M^2). Linear contact (manual IV B 1)
+is the same model with one element of zero profile and stiffnesses for moduli.
+
+The integrated internal states are few and smooth: A_k, the indentation low-passed with
+tau_k (tau_k A_k' = delta - A_k), and a clock t [s]. Between events every element's arm
+displacements are closed-form: in contact v_k = A_k - g + c_k exp(-(t - t_e)/tau_k);
+out of contact v = V exp(-Lambda (t - t_e)) z, with Lambda, V the eigen-decomposition of
+the free relaxation (real: the dashpot-weighted system is symmetric). So the force is
+
+    F = E*_inf (W delta - G) + sum_k E*_k [W (delta - A_k) - exp(-(t - t_e)/tau_k) S_k],
+
+W = sum dx_i, G = sum dx_i g_i, S_k = sum dx_i c_ik over the elements in contact, all
+kept in the model's memory. Every entry and exit of an element is an event (the
+switching function is the smallest of the elements' distances to their boundary, in
+metres); at each event all elements are re-referenced to the event time t_e and the
+one that crossed changes side. The branch is the number of elements in contact.
+
+With DMT attraction (``dmt`` with a viscoelastic option) the saturated van der Waals
+force -H R / (6 max(d, a0)^2) of manual IV B 2 is added and the indentation is
+delta = a0 - d; its kink at d = a0 is a further boundary of the switching function.
+
+Memory layout (the run's own copy of the packed parameters; see ``pack_mdr``)
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...numerics.jit import kernel
+from ..base import aux_dispatch, entry_dispatch
+from ..laws import vdw_continued
+
+__all__ = ["pack_mdr", "mdr_mesh", "sphere_profile", "cone_profile", "free_relaxation_modes",
+           "mdr_force", "mdr_switch", "mdr_next_branch", "mdr_initial_branch", "mdr_aux_rhs",
+           "MESH_GRADING"]
+
+MESH_GRADING = 3.0      # beta of the mesh X sinh(beta i / M) / sinh(beta)
+FLIP_TOL = 1e-20        # [m] elements this close to their boundary at an event change side too
+
+# header slots: sizes and constants, then memory (t_e .. OUT)
+H_K, H_M, H_EINF, H_E0, H_A0, H_HR6, H_TE, H_NC, H_NT, H_W, H_G, H_OUT = range(12)
+HEADER = 12
+
+
+@kernel(inline=True)
+def _offsets(k, m):
+    """Offsets of the arrays in p: arm moduli, times, free-relaxation rates, their weights
+    in the surface displacement, eigenvectors V and V^-1 (row-major), S_k (memory), scratch
+    (exp factors of the arms and of the modes, a vector), then per element: profile g,
+    width, in-contact flag, and K data (c_k in contact, z_j out of contact)."""
+    ek = HEADER
+    tau = ek + k
+    lam = tau + k
+    u = lam + k
+    v = u + k
+    vinv = v + k * k
+    s = vinv + k * k
+    ee = s + k
+    ez = ee + k
+    vt = ez + k
+    g = vt + k
+    dx = g + m
+    flag = dx + m
+    data = flag + m
+    return ek, tau, lam, u, v, vinv, s, ee, ez, vt, g, dx, flag, data
+
+
+def layout_size(k: int, m: int) -> int:
+    return _offsets(k, m)[-1] + m * k
+
+
+# ---- packing (Python) --------------------------------------------------------------
+
+def sphere_profile(radius: float):
+    """MDR profile g(x) = x^2 / R of a paraboloid, and x(delta) = sqrt(R delta)."""
+    return (lambda x: x * x / radius), (lambda delta: math.sqrt(radius * delta))
+
+
+def cone_profile(half_angle: float):
+    """MDR profile g(x) = pi/2 x cot(theta) of a cone, and x(delta) = 2 delta tan(theta) / pi."""
+    c = 0.5 * math.pi / math.tan(half_angle)
+    return (lambda x: c * x), (lambda delta: delta / c)
+
+
+def mdr_mesh(radius: float, elements: int):
+    """Element midpoints x_i and widths 2 dx_i [m] on 0 <= x <= radius (see module doc)."""
+    u = np.arange(elements + 1) / elements
+    b = radius * np.sinh(MESH_GRADING * u) / math.sinh(MESH_GRADING)
+    return 0.5 * (b[1:] + b[:-1]), 2.0 * np.diff(b)
+
+
+def free_relaxation_modes(e_inf: float, moduli, times):
+    """Rates lambda_j >= 0, eigenvectors V (columns) and V^-1 of the free relaxation of an
+    element out of contact: tau_k v_k' = w - v_k, w = sum E_k v_k / E_0 (q = 0). With
+    eta_k = E_k tau_k the matrix is eta^-1 (e e^T / E_0 - diag E), symmetric after the
+    scaling eta^(1/2): real rates, orthogonal modes."""
+    e = np.asarray(moduli, float)
+    tau = np.asarray(times, float)
+    e0 = e_inf + e.sum()
+    eta = e * tau
+    sym = np.outer(e, e) / e0 - np.diag(e)
+    scaled = sym / np.sqrt(np.outer(eta, eta))
+    mu, q = np.linalg.eigh(scaled)
+    v = q / np.sqrt(eta)[:, None]
+    vinv = q.T * np.sqrt(eta)[None, :]
+    return np.maximum(-mu, 0.0), v, vinv
+
+
+def pack_mdr(e_inf: float, moduli, times, profile_g=None, mesh_radius: float = 0.0,
+             elements: int = 1, a0: float = 0.0, hr6: float = 0.0) -> np.ndarray:
+    """Packed parameters (with the memory of a fresh, untouched sample).
+
+    Parameters
+    ----------
+    e_inf, moduli, times
+        E*_inf and E*_k [Pa] (contact moduli, E / (1 - nu^2)) and tau_k [s]; for linear
+        contact (``profile_g`` None) stiffnesses k_inf, k_k [N/m].
+    profile_g, mesh_radius, elements
+        The MDR profile g(x) [m], the mesh radius X [m] and the number of elements;
+        ``profile_g`` None: one element of zero profile and unit width (linear contact).
+    a0, hr6
+        Contact gap [m] and the van der Waals constant H R / 6 [N m] of the DMT-like
+        attraction (0: none).
+    """
+    e = np.asarray(moduli, float)
+    tau = np.asarray(times, float)
+    k = e.size
+    if profile_g is None:
+        g, dx = np.zeros(1), np.ones(1)
+    else:
+        x, dx = mdr_mesh(mesh_radius, elements)
+        g = np.array([profile_g(xi) for xi in x])
+    m = g.size
+    lam, v, vinv = free_relaxation_modes(e_inf, e, tau)
+    e0 = e_inf + e.sum()
+    p = np.zeros(layout_size(k, m))
+    p[H_K], p[H_M], p[H_EINF], p[H_E0], p[H_A0], p[H_HR6] = k, m, e_inf, e0, a0, hr6
+    p[H_OUT] = 1.0
+    ek, to, lo, uo, vo, io, _, _, _, _, go, do, _, _ = _offsets(k, m)
+    p[ek:ek + k] = e
+    p[to:to + k] = tau
+    p[lo:lo + k] = lam
+    p[uo:uo + k] = e @ v / e0           # w = sum_j u_j z_j (mode amplitudes z)
+    p[vo:vo + k * k] = v.ravel()
+    p[io:io + k * k] = vinv.ravel()
+    p[go:go + m] = g
+    p[do:do + m] = dx
+    return p
+
+
+# ---- kernels -----------------------------------------------------------------------
+
+@kernel(inline=True)
+def _vdw(gap, p):
+    """The DMT-like attraction: -HR/6d^2 outside a0 (continued inside it while the branch
+    is still outside), saturated -HR/6a0^2 inside."""
+    hr6 = p[H_HR6]
+    if hr6 == 0.0:
+        return 0.0
+    a0 = p[H_A0]
+    if p[H_OUT] == 1.0:
+        return vdw_continued(hr6, gap, a0)
+    return -hr6 / (a0 * a0)
+
+
+@kernel(inline=True)
+def mdr_force(branch, gap, rate, aux, p):
+    k = int(p[H_K])
+    f = _vdw(gap, p)
+    if p[H_NC] == 0.0:
+        return f
+    ek, tau, _, _, _, _, so, _, _, _, _, _, _, _ = _offsets(k, int(p[H_M]))
+    delta = p[H_A0] - gap
+    s = aux[k] - p[H_TE]
+    w = p[H_W]
+    f += p[H_EINF] * (w * delta - p[H_G])
+    for j in range(k):
+        f += p[ek + j] * (w * (delta - aux[j]) - math.exp(-s / p[tau + j]) * p[so + j])
+    return f
+
+
+@kernel(inline=True)
+def _exps(aux, p):
+    """exp(-s/tau_k) and exp(-lambda_j s) since the last event, into the scratch slots."""
+    k = int(p[H_K])
+    _, tau, lam, _, _, _, _, ee, ez, _, _, _, _, _ = _offsets(k, int(p[H_M]))
+    s = aux[k] - p[H_TE]
+    for j in range(k):
+        p[ee + j] = math.exp(-s / p[tau + j])
+        p[ez + j] = math.exp(-p[lam + j] * s)
+
+
+@kernel(inline=True)
+def _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do):
+    """Distance [m] of element i to its boundary (>= 0 on its side), with the scratch
+    exponentials current: in contact its force per unit width over E*_0; free, its
+    relaxing surface above the tip; the first untouched one, g - delta."""
+    gi = p[go + i]
+    base = do + i * k
+    if p[fo + i] == 1.0:
+        q = p[H_EINF] * (delta - gi)
+        for j in range(k):
+            q += p[ek + j] * (delta - aux[j] - p[ee + j] * p[base + j])
+        return q / p[H_E0]
+    if i < nt:
+        w = 0.0
+        for j in range(k):
+            w += p[uo + j] * p[ez + j] * p[base + j]
+        return w - (delta - gi)
+    return gi - delta
+
+
+@kernel(inline=True)
+def _distance_rate(i, delta, ddelta, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go, fo, do):
+    """Time derivative [m/s] of _distance (ddelta = d delta / dt): its sign tells at an
+    event whether the element really crosses (< 0) or only touches its boundary."""
+    base = do + i * k
+    if p[fo + i] == 1.0:
+        dq = p[H_EINF] * ddelta
+        for j in range(k):
+            t = p[tau + j]
+            dq += p[ek + j] * (ddelta - (delta - aux[j]) / t + p[ee + j] * p[base + j] / t)
+        return dq / p[H_E0]
+    if i < nt:
+        dw = 0.0
+        for j in range(k):
+            dw -= p[uo + j] * p[lam + j] * p[ez + j] * p[base + j]
+        return dw - ddelta
+    return -ddelta
+
+
+@kernel(inline=True)
+def _scan(gap, aux, p):
+    """(smallest distance to a boundary [m], whose: element index, or -1 for the van der
+    Waals kink), with the scratch exponentials current."""
+    k = int(p[H_K])
+    m = int(p[H_M])
+    ek, _, _, uo, _, _, _, ee, ez, _, go, _, fo, do = _offsets(k, m)
+    delta = p[H_A0] - gap
+    best = 1e300
+    who = -2
+    if p[H_HR6] != 0.0:
+        x = gap - p[H_A0]
+        best = x if p[H_OUT] == 1.0 else -x
+        who = -1
+    nt = int(p[H_NT])
+    for i in range(min(nt + 1, m)):
+        val = _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do)
+        if val < best:
+            best = val
+            who = i
+    return best, who
+
+
+@kernel(inline=True)
+def mdr_switch(branch, gap, rate, aux, p):
+    _exps(aux, p)
+    return _scan(gap, aux, p)[0]
+
+
+@kernel(inline=True)
+def _rebase(aux, p):
+    """Refer every element's closed form to the current time (t_e = now)."""
+    k = int(p[H_K])
+    m = int(p[H_M])
+    _, _, _, _, _, _, so, ee, ez, _, _, _, fo, do = _offsets(k, m)
+    for i in range(int(p[H_NT])):
+        base = do + i * k
+        fac = ee if p[fo + i] == 1.0 else ez
+        for j in range(k):
+            p[base + j] *= p[fac + j]
+    for j in range(k):
+        p[so + j] *= p[ee + j]
+    p[H_TE] = aux[k]
+
+
+@kernel(inline=True)
+def _attach(i, aux, p):
+    """Element i meets the tip (at t_e): its arms keep their displacements v = V z."""
+    k = int(p[H_K])
+    m = int(p[H_M])
+    _, _, _, _, vo, _, so, _, _, vt, go, dxo, fo, do = _offsets(k, m)
+    base = do + i * k
+    for r in range(k):
+        acc = 0.0
+        for j in range(k):
+            acc += p[vo + r * k + j] * p[base + j]
+        p[vt + r] = acc
+    gi = p[go + i]
+    dxi = p[dxo + i]
+    for r in range(k):
+        c = p[vt + r] - aux[r] + gi
+        p[base + r] = c
+        p[so + r] += dxi * c
+    p[fo + i] = 1.0
+    p[H_W] += dxi
+    p[H_G] += dxi * gi
+    p[H_NC] += 1.0
+    if i + 1 > p[H_NT]:
+        p[H_NT] = i + 1.0
+
+
+@kernel(inline=True)
+def _detach(i, aux, p):
+    """Element i leaves the tip (its force is zero): its arms go on relaxing freely."""
+    k = int(p[H_K])
+    m = int(p[H_M])
+    _, _, _, _, _, io, so, _, _, vt, go, dxo, fo, do = _offsets(k, m)
+    base = do + i * k
+    gi = p[go + i]
+    dxi = p[dxo + i]
+    for r in range(k):
+        c = p[base + r]
+        p[vt + r] = aux[r] - gi + c
+        p[so + r] -= dxi * c
+    for r in range(k):
+        acc = 0.0
+        for j in range(k):
+            acc += p[io + r * k + j] * p[vt + j]
+        p[base + r] = acc
+    p[fo + i] = 0.0
+    p[H_NC] -= 1.0
+    if p[H_NC] == 0.0:      # (no drift of the sums over many contacts)
+        p[H_W] = 0.0
+        p[H_G] = 0.0
+        for r in range(k):
+            p[so + r] = 0.0
+    else:
+        p[H_W] -= dxi
+        p[H_G] -= dxi * gi
+
+
+@kernel(inline=True)
+def mdr_next_branch(branch, gap, rate, aux, p):
+    # the event point lies just past the nearest boundary. Every element on the wrong
+    # side of its boundary (or within FLIP_TOL of it: a fluid-like sample releases all
+    # its elements at once) that is moving across it changes side; one that only touches
+    # its boundary (moving back: a tangential touch at a turning point) does not, which
+    # would otherwise chatter between contact and release
+    _exps(aux, p)
+    who = _scan(gap, aux, p)[1]
+    if who == -1:
+        _rebase(aux, p)
+        p[H_OUT] = 1.0 - p[H_OUT]
+        return int(p[H_NC])
+    _rebase(aux, p)
+    k = int(p[H_K])
+    m = int(p[H_M])
+    ek, tau, lam, uo, _, _, _, ee, ez, _, go, _, fo, do = _offsets(k, m)
+    for j in range(k):           # (now t = t_e)
+        p[ee + j] = 1.0
+        p[ez + j] = 1.0
+    delta = p[H_A0] - gap
+    nt = int(p[H_NT])
+    for i in range(min(nt + 1, m)):
+        if _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do) <= FLIP_TOL and \
+                _distance_rate(i, delta, -rate, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go, fo, do) <= 0.0:
+            if p[fo + i] == 1.0:
+                _detach(i, aux, p)
+            else:
+                _attach(i, aux, p)
+    return int(p[H_NC])
+
+
+@kernel(inline=True)
+def mdr_initial_branch(gap, rate, aux, p):
+    # a fresh sample: no element touched; those the tip already indents are pressed now
+    k = int(p[H_K])
+    m = int(p[H_M])
+    _, _, _, _, _, _, so, _, _, _, go, _, fo, do = _offsets(k, m)
+    p[H_TE] = aux[k]
+    p[H_NC] = 0.0
+    p[H_NT] = 0.0
+    p[H_W] = 0.0
+    p[H_G] = 0.0
+    p[H_OUT] = 1.0 if gap > p[H_A0] else 0.0
+    for j in range(k):
+        p[so + j] = 0.0
+    for i in range(m):
+        p[fo + i] = 0.0
+        for j in range(k):
+            p[do + i * k + j] = 0.0
+    delta = p[H_A0] - gap
+    for i in range(m):
+        if delta > p[go + i]:
+            _attach(i, aux, p)
+    return int(p[H_NC])
+
+
+@kernel(inline=True)
+def mdr_aux_rhs(branch, gap, rate, aux, p, daux):
+    k = int(p[H_K])
+    tau = _offsets(k, int(p[H_M]))[1]
+    delta = p[H_A0] - gap
+    for j in range(k):
+        daux[j] = (delta - aux[j]) / p[tau + j]
+    daux[k] = 1.0
+
+
+def mdr_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+    """The compiled entry of the model (base.py, kernels.py)."""
+    return entry_dispatch(mdr_force, mdr_switch, mdr_next_branch, mdr_initial_branch,
+                          op, branch, gap, rate, aux, n_aux, p, n_p)
+
+
+def mdr_aux_entry(branch, gap, rate, aux, n_aux, p, n_p, out):
+    """The compiled derivative entry of the model's internal states (base.py)."""
+    return aux_dispatch(mdr_aux_rhs, branch, gap, rate, aux, n_aux, p, n_p, out)
