@@ -98,3 +98,42 @@ def test_ex3_kelvin_voigt_shifts_phase_and_dissipates():
     assert np.all(ve.dissipated_energy.values > 1e-19)      # > 0.6 eV per cycle
     assert np.all(np.abs(el.dissipated_energy.values) < 1e-21)
     assert np.all(ve.peak_force_repulsive.values > el.peak_force_repulsive.values)
+
+
+EX3_RELAXING = {
+    "three-element": {"model": "three-element", "modulus_2": "1 GPa", "viscosity": "500 Pa s"},
+    "three-element-tau": {"model": "three-element", "relaxed_modulus": "0.5 GPa",
+                          "relaxation_time": "1 us"},
+    "prony": {"model": "prony", "moduli": ["0.5 GPa", "0.3 GPa", "0.2 GPa"],
+              "relaxation_times": ["0.1 us", "1 us", "10 us"]},
+    "maxwell": {"model": "maxwell", "viscosity": "1000 Pa s"},
+}
+
+
+@pytest.mark.parametrize("name", sorted(EX3_RELAXING))
+def test_ex3_with_every_relaxing_model(name):
+    """am-approach-basic/3 with each relaxing sample instead of Kelvin-Voigt (the window
+    of the Kelvin-Voigt test; the run starts inside the free amplitude, so the first
+    taps indent deeply: the mesh covers 40 nm). The solids (measured: 0.3-0.5 % in
+    amplitude, 0.6-1.8 deg, 11-18 eV per cycle) barely change the amplitude, shift the
+    phase and dissipate; the Maxwell fluid yields to the tip, which swings wider and
+    pushes less."""
+    sections = dict(approach={"z_start": "44 nm", "z_end": "40 nm"}, simulation={"points": 5})
+    el_cfg = vedapy.examples.load("am-approach-basic/3")
+    del el_cfg["sample"]["viscoelastic"]
+    for sec, values in sections.items():
+        el_cfg[sec].update(values)
+    el = vedapy.run(el_cfg)
+    cfg = vedapy.examples.load("am-approach-basic/3")
+    cfg["sample"]["viscoelastic"] = dict(EX3_RELAXING[name], max_indentation="40 nm")
+    for sec, values in sections.items():
+        cfg[sec].update(values)
+    ve = vedapy.run(cfg)
+    ratio = ve.amplitude.values / el.amplitude.values
+    if name == "maxwell":
+        assert np.all(ratio > 1.2)
+        assert np.all(ve.peak_force_repulsive.values < 0.5 * el.peak_force_repulsive.values)
+        return
+    assert np.max(np.abs(ratio - 1)) < 0.02
+    assert np.min(np.abs(ve.phase.values - el.phase.values)) > 0.3
+    assert np.all(ve.dissipated_energy.values > 5 * 1.602e-19)

@@ -169,8 +169,9 @@ def _steady_loop(comp, freq, preload=2e-9, amp=0.1e-9, periods=40):
         return -amp * w * math.cos(w * t)
     period = 1.0 / freq
     t = np.linspace((periods - 1) * period, periods * period, 2001)
+    # (Radau: the fastest arm relaxes 1e4 times faster than the slowest loading)
     path = integrate_prescribed(comp, gap, rate, np.concatenate([[0.0], t]), rtol=1e-11,
-                                max_step=period / 200)
+                                max_step=period / 200, method="Radau")
     f = path.force[1:]
     assert f.min() > 0.0                      # in contact throughout
     ph = w * t

@@ -75,7 +75,11 @@ __all__ = ["pack_mdr", "mdr_mesh", "sphere_profile", "cone_profile", "free_relax
            "MESH_GRADING"]
 
 MESH_GRADING = 3.0      # beta of the mesh X sinh(beta i / M) / sinh(beta)
-FLIP_TOL = 1e-20        # [m] elements this close to their boundary at an event change side too
+# elements this close to their boundary at an event change side too: 1e-9 of the
+# indentation (at least of 1 nm), about the resolution of the gap itself at the engine's
+# tolerances (a fluid-like sample lets go of, or meets, many elements at once)
+FLIP_REL, FLIP_MIN = 1e-9, 1e-9
+EARLY_REL = 1e-7        # at most this early (of the indentation) beside a touching element
 
 # header slots: sizes and constants, then memory (t_e .. OUT)
 H_K, H_M, H_EINF, H_E0, H_A0, H_HR6, H_TE, H_NC, H_NT, H_W, H_G, H_OUT = range(12)
@@ -373,8 +377,8 @@ def _detach(i, aux, p):
 @kernel(inline=True)
 def mdr_next_branch(branch, gap, rate, aux, p):
     # the event point lies just past the nearest boundary. Every element on the wrong
-    # side of its boundary (or within FLIP_TOL of it: a fluid-like sample releases all
-    # its elements at once) that is moving across it changes side; one that only touches
+    # side of its boundary (or within the tolerance of it: see FLIP_REL) that is moving
+    # across it changes side; one that only touches
     # its boundary (moving back: a tangential touch at a turning point) does not, which
     # would otherwise chatter between contact and release
     _exps(aux, p)
@@ -392,14 +396,46 @@ def mdr_next_branch(branch, gap, rate, aux, p):
         p[ez + j] = 1.0
     delta = p[H_A0] - gap
     nt = int(p[H_NT])
-    for i in range(min(nt + 1, m)):
-        if _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do) <= FLIP_TOL and \
-                _distance_rate(i, delta, -rate, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go, fo, do) <= 0.0:
-            if p[fo + i] == 1.0:
-                _detach(i, aux, p)
-            else:
-                _attach(i, aux, p)
+    scale = max(abs(delta), FLIP_MIN)
+    tol = FLIP_REL * scale
+    n_scan = min(nt + 1, m)
+    # elements only touching their boundary (outside, moving back) emerge by t_emerge;
+    # one that crosses before that would leave the engine no point to restart inside,
+    # so it changes side now too (if within EARLY_REL of its boundary)
+    t_emerge = 0.0
+    for i in range(n_scan):
+        dist = _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do)
+        speed = _distance_rate(i, delta, -rate, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go, fo, do)
+        if dist < 0.0 and speed > 0.0:
+            t_emerge = max(t_emerge, -dist / speed)
+    flipped = 0
+    soonest = -1
+    t_soonest = 1e300
+    for i in range(n_scan):
+        dist = _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do)
+        speed = _distance_rate(i, delta, -rate, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go, fo, do)
+        if speed < 0.0 and dist <= EARLY_REL * scale and max(dist, 0.0) < -speed * t_soonest:
+            t_soonest = max(dist, 0.0) / -speed
+            soonest = i
+        crossing = dist <= tol and speed <= 0.0
+        early = speed < 0.0 and dist <= EARLY_REL * scale and dist <= -speed * t_emerge
+        if crossing or early:
+            _flip(i, aux, p, fo)
+            flipped += 1
+    # nothing crossing here (the engine found no way to restart inside: a touch next to
+    # a crossing within rounding): the element near its boundary about to cross first
+    # changes side
+    if flipped == 0 and soonest >= 0:
+        _flip(soonest, aux, p, fo)
     return int(p[H_NC])
+
+
+@kernel(inline=True)
+def _flip(i, aux, p, fo):
+    if p[fo + i] == 1.0:
+        _detach(i, aux, p)
+    else:
+        _attach(i, aux, p)
 
 
 @kernel(inline=True)
