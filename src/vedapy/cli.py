@@ -60,6 +60,14 @@ def _cmd_run(args) -> int:
     if args.plot:
         _save_figure(_tool_figure(ds), args.plot)
         print(f"wrote {args.plot}")
+    if args.movie:
+        from .results.movie import surface_movie
+        if "surface_profile" not in ds:
+            print("vedapy run --movie: the result has no sample surface to animate (use "
+                  "sample.model = 'attard' on a timed program)", file=sys.stderr)
+            return 2
+        surface_movie(ds, args.movie)
+        print(f"wrote {args.movie}")
     return 0
 
 
@@ -165,6 +173,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("-o", "--output", type=Path, help="result file (.nc)")
     r.add_argument("--plot", type=Path, help="write the tool's default figure (.png)")
     r.add_argument("--csv", type=Path, help="also export CSV")
+    r.add_argument("--movie", type=Path, help="movie of the sample surface (.gif or .mp4; "
+                   "models that resolve the surface, e.g. attard)")
     r.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help='override a config value, e.g. --set sample.youngs_modulus="5 GPa"')
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")

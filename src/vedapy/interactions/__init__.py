@@ -8,3 +8,4 @@ from . import (capillary, chadwick, cone_bottom_effect, dmt_dlvo, hertz,  # noqa
                hertz_bottom_effect, hertz_cone, jkr, linear, linear_attractive)  # (register)
 from . import electrostatic, lennard_jones, magnetic, morse, solvation  # noqa: F401  (register)
 from . import custom, dissipative, molecular, surface_energy_hysteresis  # noqa: F401  (register)
+from . import attard  # noqa: F401  (registers)

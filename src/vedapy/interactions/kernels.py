@@ -38,6 +38,7 @@ from .molecular import wlc_entry
 from .custom import custom_table_entry
 from .viscoelastic.mdr import mdr_aux_entry, mdr_entry
 from .surface_energy_hysteresis import dmt_seh_entry
+from .attard.model import attard_aux_entry, attard_entry
 from .base import OP_FORCE, OP_INITIAL_BRANCH, OP_NEXT_BRANCH, OP_SWITCH
 from ..numerics.fnptr import AUX_SIGNATURE, ENTRY_SIGNATURE, call_aux_entry, call_entry
 from ..numerics.jit import kernel
@@ -63,6 +64,7 @@ KERNEL_IDS = {
     "custom-table": 16,
     "viscoelastic-mdr": 17,
     "dmt-seh": 18,
+    "attard": 19,
     # 50-99: non-contact and liquid models (lennard_jones, morse, electrostatic,
     # solvation, magnetic)
     "lennard-jones": 50,
@@ -95,6 +97,7 @@ ENTRIES = {
     16: custom_table_entry,
     17: mdr_entry,
     18: dmt_seh_entry,
+    19: attard_entry,
     50: lennard_jones_entry,
     51: morse_entry,
     52: electrostatic_xu_entry,
@@ -139,6 +142,7 @@ def model_aux_rhs(address, branch, gap, rate, aux, p, out):
 # derivative entries of the kernels with internal states (base.py)
 AUX_ENTRIES = {
     17: mdr_aux_entry,
+    19: attard_aux_entry,
 }
 
 _COMPILED: dict[int, object] = {}

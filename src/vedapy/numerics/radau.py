@@ -112,7 +112,8 @@ def radau_step(rhs, t, y, f0, h, sys, n_d, rtol, atol, sw, y_new, f_new, F):
         for i in range(n):
             ys[i] = y[i]
         for j in range(n_d):
-            d = 1.4901161193847656e-08 * max(1.0, abs(y[j]))
+            # increment on the state's own scale (atol/rtol: a model's SI states are tiny)
+            d = 1.4901161193847656e-08 * max(abs(y[j]), atol[j] / rtol)
             ys[j] = y[j] + d
             rhs(t, ys, sys, fp)
             evals += 1

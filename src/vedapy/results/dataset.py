@@ -6,7 +6,7 @@ import xarray as xr
 
 from ..engine import system as S
 
-__all__ = ["VARIABLES", "point_variables", "history_dataset", "variable"]
+__all__ = ["VARIABLES", "point_variables", "history_dataset", "variable", "surface_variables"]
 
 # name -> (units, long name)
 VARIABLES = {
@@ -56,6 +56,9 @@ VARIABLES = {
     "mode": ("1", "eigenmode number"),
     "pull_off_force": ("N", "pull-off force: most negative tip-sample force on retract"),
     "snap_in_z": ("m", "Z at which the tip snaps into contact on approach"),
+    "radius": ("m", "radial position on the sample surface"),
+    "surface_profile": ("m", "sample surface displacement u(r), positive towards the tip"),
+    "surface_displacement": ("m", "sample surface displacement under the tip apex u(0)"),
     "pull_off_z": ("m", "Z at which the tip leaves contact on retract"),
 }
 
@@ -64,6 +67,19 @@ def variable(name: str, dims, data, **attrs) -> xr.Variable:
     """An xarray Variable with the standard units and long name of `name`."""
     units, long_name = VARIABLES[name]
     return xr.Variable(dims, np.asarray(data, dtype=float), {"units": units, "long_name": long_name, **attrs})
+
+
+def surface_variables(params, aux, dim: str):
+    """For a model that resolves the sample surface (``params.surface_profile``, Attard):
+    (coords, data, attrs) with the surface u(r) at each sample (aux: the model's internal
+    states per sample), u under the apex, and the tip radius for movies; empty otherwise."""
+    if aux is None or not hasattr(params, "surface_profile"):
+        return {}, {}, {}
+    radius, prof = params.surface_profile(np.asarray(aux))
+    return ({"radius": variable("radius", "radius", radius)},
+            {"surface_profile": variable("surface_profile", (dim, "radius"), prof),
+             "surface_displacement": variable("surface_displacement", dim, prof[:, 0])},
+            {"tip_radius_m": float(params.tip_radius)})
 
 
 def point_variables(rows: list, setup, *, fourier, n_drives, free_amplitudes, drive_frequency,

@@ -166,18 +166,21 @@ def force_viewer_figure(ds):
 
 def force_distance_figure(ds):
     """Deflection and force vs Z, approach and retract in two colours (manual figs 59-60,
-    63); force vs gap and indentation vs Z beside them (figs 61-62)."""
+    63); force vs gap and indentation vs Z beside them (figs 61-62), or, for a model that
+    resolves the sample surface (Attard), its displacement under the apex (fig. 66)."""
     plt = _pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(10, 6.4))
     z = ds["z"].values * 1e9
     direction = np.asarray(ds["direction"].values).astype(str)
     colours = {"approach": "tab:blue", "retract": "tab:red"}
-    panels = (("z", "deflection"), ("z", "force"), ("gap", "force"), ("z", "indentation"))
+    last = "surface_displacement" if "surface_displacement" in ds else "indentation"
+    panels = (("z", "deflection"), ("z", "force"), ("gap", "force"), ("z", last))
     for ax, (xname, yname) in zip(axes.ravel(), panels):
         x, xlabel = (z, "Z distance [nm]") if xname == "z" else display(ds[xname])
         y, ylabel = display(ds[yname])
         ylabel = {"deflection": "observed deflection [nm]", "force": "tip-sample force [nN]",
-                  "indentation": "indentation [nm]"}.get(yname, ylabel)
+                  "indentation": "indentation [nm]",
+                  "surface_displacement": "sample surface under the apex u(0) [nm]"}.get(yname, ylabel)
         style = dict(ls="none", marker=".", ms=2) if xname == "gap" else dict(lw=1.1)
         for label in ("approach", "retract"):
             sel = direction == label

@@ -76,7 +76,7 @@ from ..config.sections import CantileverConfig, SimulationConfig
 from ..engine import system as S
 from ..engine.build import ZProgram, build_engine
 from ..engine.run import Integrator
-from ..results.dataset import variable
+from ..results.dataset import surface_variables, variable
 from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool
 from .common import transient_cycles
@@ -233,6 +233,9 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
         integ.period = period
     row = np.zeros(S.history_width(setup.n_modes))
     rows = [_sample(integ, row)]
+    # the contact model's internal states at every sample (a resolved surface: Attard)
+    ao, na = int(setup.ip[S.IP_COMP + S.C_AOFF]), int(setup.ip[S.IP_COMP + S.C_NAUX])
+    aux = [integ.y[ao:ao + na].copy()]
     if plan.triggered:
         setup.fp[S.FP_TRIGGERED] = 1.0
         if rows[0][S.H_SIGNAL] >= plan.trigger:
@@ -250,6 +253,7 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
         rec = integ.advance(1)
         mon.append(rec.mon[0].copy())
         rows.append(_sample(integ, row))
+        aux.append(integ.y[ao:ao + na].copy())
         progress.update(1)
         if plan.triggered:
             z = integ.z_now()
@@ -269,6 +273,9 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
     hist = np.array(rows)
     mon = np.array(mon)
     ds = _dataset(plan, setup, hist, mon, t_z)
+    coords, data, attrs = surface_variables(cfg.sample.params, np.array(aux) if na else None, "time")
+    ds = ds.assign_coords(coords).assign(data)
+    ds.attrs.update(attrs)
     reversal = {}
     if plan.program == "triangle":
         fp = setup.fp

@@ -57,7 +57,7 @@ from ..config.fields import Quantity, Strict, quantity
 from ..interactions.kernels import (entry_address, model_force, model_initial_branch,
                                     model_next_branch, model_switch)
 from ..numerics.status import CHATTER, SimulationError
-from ..results.dataset import variable
+from ..results.dataset import surface_variables, variable
 from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool
 
@@ -387,6 +387,7 @@ class ViewerResult:
     dissipated: float | None
     virial: float | None
     events: list
+    surface: np.ndarray | None = None     # (samples, n_aux) internal states of a surface model
 
 
 def _static(cfg, path, comps, points, progress) -> ViewerResult:
@@ -465,7 +466,7 @@ def _integrated(cfg, path, comps, points, progress) -> ViewerResult:
     return ViewerResult(u, runs[0].gap[at], runs[0].rate[at],
                         np.stack([r.branch[at] for r in runs], axis=1), total[at],
                         sum(r.stiffness[at] for r in runs), float(total.min()), float(total.max()),
-                        -work, -virial / T, events)
+                        -work, -virial / T, events, runs[0].aux[at])
 
 
 def run_force_viewer(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Dataset:
@@ -507,6 +508,10 @@ def run_force_viewer(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
         "branch": xr.Variable((dim, "component"), res.branches.astype(np.int32),
                               {"units": "1", "long_name": "branch (discrete state) of each force component"}),
     }
+    # a model that resolves the sample surface (Attard): u(r, t), and u at the centre
+    more_coords, more_data, attrs = surface_variables(cfg.sample.params, res.surface, dim)
+    coords.update(more_coords)
+    data.update(more_data)
     if not (math.isfinite(res.fmin) and math.isfinite(res.fmax)):
         _undefined(cfg, "a gap between two samples")
     data["peak_force_attractive"] = variable("peak_force_attractive", (), res.fmin,
@@ -543,7 +548,7 @@ def run_force_viewer(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
         "program": m.program, "gap_start_m": m.gap_start, "gap_end_m": m.gap_end,
         "duration_s": path.duration if path.timed else 0.0,
         "rounding": m.rounding if m.program == "rounded-triangle" else 0.0,
-        "stiffness_step_rel": DIFF_REL,
+        "stiffness_step_rel": DIFF_REL, **attrs,
     })
     return ds
 
