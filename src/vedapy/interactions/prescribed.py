@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
+import numba as nb
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -27,6 +28,18 @@ from .kernels import (aux_entry_address, entry_address, model_aux_rhs, model_for
                       model_initial_branch, model_next_branch, model_switch)
 
 __all__ = ["PathPiece", "PrescribedPath", "integrate_prescribed"]
+
+
+@nb.njit(cache=True)
+def _forces(entry, branch, gaps, rates, aux, p, force, stiffness):
+    """Force and -dF/dd (central difference, state held) at each sample (rows of aux)."""
+    for i in range(gaps.size):
+        a = aux[i]
+        d, r = gaps[i], rates[i]
+        force[i] = model_force(entry, branch, d, r, a, p)
+        h = STIFFNESS_STEP * max(abs(d), 1e-9)
+        stiffness[i] = -(model_force(entry, branch, d + h, r, a, p)
+                         - model_force(entry, branch, d - h, r, a, p)) / (2.0 * h)
 
 MAX_ZERO_LENGTH = 16
 STIFFNESS_STEP = 1e-6    # central-difference step of -dF/dd, relative to max(|d|, 1 nm)
@@ -64,7 +77,7 @@ class PrescribedPath:
 
 def integrate_prescribed(component, gap, rate=None, t_eval=None, *, rtol: float = 1e-10,
                          max_step: float | None = None, method: str = "DOP853",
-                         weights: Sequence[Callable[[float], float]] = ()) -> PrescribedPath:
+                         weights: Sequence[Callable[[float, float, float], float]] = ()) -> PrescribedPath:
     """Integrate ``component`` (a config.sample.Component) along a prescribed gap.
 
     Parameters
@@ -79,7 +92,8 @@ def integrate_prescribed(component, gap, rate=None, t_eval=None, *, rtol: float 
         scipy tolerances (atol = rtol x the states' typical sizes), the largest step
         (default: 1/2000 of the span) and "DOP853" or "Radau" (very fast relaxations).
     weights
-        Functions w_i(t); ``integrals[i]`` = int F w_i dt over the span.
+        Functions w_i(t, d, d') of the time and the path; ``integrals[i]`` = int F w_i dt
+        over the span.
     """
     t_eval = np.asarray(t_eval, dtype=float)
     t0, t1 = float(t_eval[0]), float(t_eval[-1])
@@ -136,7 +150,7 @@ def integrate_prescribed(component, gap, rate=None, t_eval=None, *, rtol: float 
                 if n_w:
                     f = model_force(entry, b, d, r, aux_of(s), p)
                     for j, w in enumerate(weights):
-                        ds[n_state + j] = f * w(tt)
+                        ds[n_state + j] = f * w(tt, d, r)
                 return ds
 
             # the restart counts as inside even a rounding error outside: the event is
@@ -159,17 +173,20 @@ def integrate_prescribed(component, gap, rate=None, t_eval=None, *, rtol: float 
                 while leave(t_stop, sol.sol(t_stop)) >= 0.0 and dt < 1e-6 * (t1 - t0):
                     t_stop += dt
                     dt *= 2.0
-            while k < n and (t_eval[k] <= t_stop or (last_piece and sol.status == 0 and k == n - 1)):
-                s = sol.sol(t_eval[k])
-                out_aux[k] = s[:n_aux]
-                out_b[k] = b
-                out_g[k], out_r[k] = d_of(t_eval[k]), r_of(t_eval[k])
-                a = aux_of(s)
-                out_f[k] = model_force(entry, b, out_g[k], out_r[k], a, p)
-                h = STIFFNESS_STEP * max(abs(out_g[k]), 1e-9)
-                out_k[k] = -(model_force(entry, b, out_g[k] + h, out_r[k], a, p)
-                             - model_force(entry, b, out_g[k] - h, out_r[k], a, p)) / (2.0 * h)
-                k += 1
+            k_end = k
+            while k_end < n and (t_eval[k_end] <= t_stop or
+                                 (last_piece and sol.status == 0 and k_end == n - 1)):
+                k_end += 1
+            if k_end > k:                    # the samples of this segment, in one batch
+                ts = t_eval[k:k_end]
+                states = np.atleast_2d(sol.sol(ts).T)
+                out_aux[k:k_end] = states[:, :n_aux]
+                out_b[k:k_end] = b
+                out_g[k:k_end] = [d_of(x) for x in ts]
+                out_r[k:k_end] = [r_of(x) for x in ts]
+                _forces(entry, b, out_g[k:k_end], out_r[k:k_end],
+                        np.ascontiguousarray(states[:, :n_aux]), p, out_f[k:k_end], out_k[k:k_end])
+                k = k_end
             y = sol.sol(t_stop)
             if sol.status == 0:
                 break

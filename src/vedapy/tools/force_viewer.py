@@ -426,7 +426,7 @@ def _static(cfg, path, comps, points, progress) -> ViewerResult:
     return ViewerResult(u, gaps, rates, branches, force, -dfdd, fmin, fmax, diss, vir, events)
 
 
-INTEGRATED_SAMPLES = 20001     # internal samples of an integrated path (extremes)
+INTEGRATED_SAMPLES = 5001      # internal samples of an integrated path (extremes)
 
 
 def _integrated(cfg, path, comps, points, progress) -> ViewerResult:
@@ -442,8 +442,7 @@ def _integrated(cfg, path, comps, points, progress) -> ViewerResult:
     def gap_now(t):
         k = int(path.piece_index(t / T, "left"))
         return pieces[k].gap(t)
-    weights = (lambda t: pieces[int(path.piece_index(t / T, "left"))].rate(t),
-               lambda t: gap_now(t) - mid)
+    weights = (lambda t, d, r: r, lambda t, d, r: d - mid)      # work int F d' dt, virial
     u = np.linspace(0.0, 1.0, points)
     dense = np.union1d(u, np.linspace(0.0, 1.0, INTEGRATED_SAMPLES))
     runs = []
@@ -481,7 +480,7 @@ def run_force_viewer(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
     force's one-sided limits ``event_force_before``/``_after`` and, timed, ``event_time``);
     timed programs add ``dissipated_energy`` and ``virial`` (scalars, J). Components with
     internal states or memory are integrated along the path (their extremes then come
-    from 20001 samples of it).
+    from 5001 samples of it).
     """
     progress = progress or Progress()
     m = cfg.motion
