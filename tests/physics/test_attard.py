@@ -168,3 +168,21 @@ def test_force_distance_example_3_matches_veda():
     assert u0.min() == pytest.approx(surf.min(), rel=0.03)
     assert u0.max() == pytest.approx(surf.max(), rel=0.03)
     assert np.isnan(float(ds.snap_in_z)) and float(ds.indentation.max()) == 0.0   # no contact branch
+
+
+def test_a_custom_pressure_law():
+    """sample.pressure = a Python function: the default law written out gives the
+    built-in model's force history (its slope by a central difference: within 1e-6 of the
+    peak); a law that is not finite is refused with a message naming the separation."""
+    gap, rate, t = _indent(duration=2e-4)
+    ve = {"model": "three-element", "relaxed_modulus": "0.26 GPa", "relaxation_time": "50 us"}
+    built_in = integrate_prescribed(_component(points=60, viscoelastic=ve), gap, rate, t).force
+    custom = integrate_prescribed(_component(points=60, viscoelastic=ve,
+                                             pressure="vedapy.examples.forces:lennard_jones_pressure"),
+                                  gap, rate, t).force
+    assert np.abs(custom - built_in).max() < 1e-6 * np.abs(built_in).max()
+
+    def undefined(h):
+        return math.sqrt(1e-9 - h)        # nan beyond 1 nm
+    with pytest.raises(ValidationError, match="returns nan at h = 1.0"):
+        AttardParams(pressure=undefined)

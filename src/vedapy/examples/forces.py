@@ -19,3 +19,12 @@ def dmt(gap, rate):
         return -HR6 / (gap * gap)
     d = A0 - gap
     return -HR6 / (A0 * A0) + K_HERTZ * d * math.sqrt(d)
+
+
+HAMAKER, R0 = 3.4e-20, 0.3e-9       # force-viewer/3's pressure law, written out
+
+
+def lennard_jones_pressure(h):
+    """Attard's default plate-plate pressure [Pa] at separation h [m] (the example for
+    ``sample.pressure`` of model attard): A / (6 pi h^3) [(r0 / h)^6 - 1]."""
+    return HAMAKER / (6.0 * math.pi * h**3) * ((R0 / h) ** 6 - 1.0)

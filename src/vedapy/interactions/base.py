@@ -31,8 +31,8 @@ A tip-sample model is
     initial_branch(gap, rate, aux, p) -> int
         The branch of a state away from any boundary (start of a run).
 
-  ``aux`` is the model's slice of auxiliary continuous states (empty for every model
-  of this package so far; viscoelastic internal-variable models will use it).
+  ``aux`` is the model's slice of auxiliary continuous states (empty for most models;
+  the relaxing viscoelastic samples and Attard's surface integrate theirs).
 
   * for a model with internal (auxiliary) continuous states, e.g. a viscoelastic
     sample's creep: ``<model>_aux_rhs(branch, gap, rate, aux, p, daux)`` writing their

@@ -104,17 +104,18 @@ class _Declared(Strict):
 
 # ---- a user's function ----------------------------------------------------------------
 
-def load_force_function(spec: Any):
-    """The callable named by ``"file.py:name"`` / ``"module:name"``, or `spec` itself."""
+def load_force_function(spec: Any, key: str = "force"):
+    """The callable named by ``"file.py:name"`` / ``"module:name"``, or `spec` itself
+    (``key``: the config key, for the messages)."""
     if callable(spec):
         return spec
     if not isinstance(spec, str) or ":" not in spec:
-        raise ValueError(f"force = {spec!r}: expected 'file.py:function' or 'module:function'")
+        raise ValueError(f"{key} = {spec!r}: expected 'file.py:function' or 'module:function'")
     where, name = spec.rsplit(":", 1)
     if where.endswith(".py"):
         path = Path(where).expanduser()
         if not path.is_file():
-            raise ValueError(f"force = {spec!r}: no file {path}")
+            raise ValueError(f"{key} = {spec!r}: no file {path}")
         mod_name = f"vedapy_user_force_{abs(hash(str(path.resolve())))}"
         module_spec = importlib.util.spec_from_file_location(mod_name, path)
         module = importlib.util.module_from_spec(module_spec)
@@ -124,7 +125,7 @@ def load_force_function(spec: Any):
         module = importlib.import_module(where)
     fn = getattr(module, name, None)
     if not callable(fn):
-        raise ValueError(f"force = {spec!r}: {where} has no function {name!r}")
+        raise ValueError(f"{key} = {spec!r}: {where} has no function {name!r}")
     return fn
 
 

@@ -160,9 +160,14 @@ def register_entry(compiled) -> int:
     return kid
 
 
+def register_aux_entry(kid: int, compiled) -> None:
+    """The derivative entry (a ``numba.cfunc`` of AUX_SIGNATURE) of runtime entry ``kid``."""
+    _COMPILED_AUX[kid] = compiled
+
+
 def aux_entry_address(kid: int) -> int:
     """Address of kernel ``kid``'s derivative entry, or 0 if it has no internal states."""
-    if kid not in AUX_ENTRIES:
+    if kid not in AUX_ENTRIES and kid not in _COMPILED_AUX:
         return 0
     fn = _COMPILED_AUX.get(kid)
     if fn is None:

@@ -47,13 +47,18 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydantic import Field, model_validator
+from typing import Any
+
+from numba import cfunc, njit
+from pydantic import Field, field_validator, model_validator
 
 from ...config.fields import Quantity, Strict, quantity
-from ...numerics.jit import kernel
+from ...numerics.fnptr import AUX_SIGNATURE, ENTRY_SIGNATURE
+from ...numerics.jit import generic, kernel
 from ...numerics.linalg import lu_factor, lu_solve
 from ..base import MODELS, InteractionModel, aux_dispatch, entry_dispatch
 from ..common import SphericalTip
+from ..custom import load_force_function
 from ..viscoelastic.options import ViscoelasticOption, check_viscoelastic, relaxation_spectrum
 from .kernel_matrix import kernel_matrix, radial_mesh
 
@@ -82,6 +87,10 @@ class AttardParams(SphericalTip):
         "0.3 nm", "separation r0 where the pressure law changes sign (VEDA's LJ_r0)")
     adhesion: bool = Field(True, description="keep the attractive -A/(6 pi h^3) term of the "
                            "pressure law (false: the repulsive term only)")
+    pressure: Any = Field(None, description="another pressure law p(h) [Pa] of the separation "
+                          "h [m] (positive = repulsive): 'file.py:function' or "
+                          "'module:function' (or, from Python, the function), compiled with "
+                          "numba; replaces the default law, hamaker and adhesion")
     points: int = Field(200, ge=19, le=1000, description="radial mesh points N")
     fourier_terms: int = Field(10, ge=0, le=200, description="cosine modes M of the reduced "
                                "solve (manual eq. 68-69); 0: the full N x N solve (eq. 67)")
@@ -92,6 +101,14 @@ class AttardParams(SphericalTip):
                 "undeformed surface")
     stop_distance: Quantity("nm", gt=0) = quantity(
         "4 nm", "... until the receding tip is this far from the deformed surface")
+
+    @field_validator("pressure", mode="before")
+    @classmethod
+    def _load(cls, v):
+        if v is None:
+            return v
+        custom_pressure_entries(load_force_function(v, "pressure"))   # compile, probe: errors now
+        return v if isinstance(v, str) else load_force_function(v, "pressure")
 
     @model_validator(mode="after")
     def _check(self):
@@ -119,8 +136,13 @@ class AttardParams(SphericalTip):
         return 0.0
 
     def kernel_id(self) -> int:
-        from ..kernels import KERNEL_IDS
-        return KERNEL_IDS["attard"]
+        from ..kernels import KERNEL_IDS, register_aux_entry, register_entry
+        if self.pressure is None:
+            return KERNEL_IDS["attard"]
+        entry, aux_entry = custom_pressure_entries(load_force_function(self.pressure, "pressure"))
+        kid = register_entry(entry)
+        register_aux_entry(kid, aux_entry)
+        return kid
 
     def n_modes(self) -> int:
         return self.fourier_terms or self.points
@@ -203,13 +225,22 @@ def layout_size(n: int, m: int) -> int:
 
 
 @kernel(inline=True)
-def _surface(gap, aux, p, with_slope):
+def lj_pressure(h, p):
+    """The default law p(h) = A/(6 pi h^3) [(r0/h)^6 - adh] and its slope [Pa, Pa/m]."""
+    a6, adh = p[H_A6], p[H_ADH]
+    h3 = h * h * h
+    rep = p[H_R06] / (h3 * h3)
+    return a6 / h3 * (rep - adh), a6 / (h3 * h) * (3.0 * adh - 9.0 * rep)
+
+
+@generic(inline=True)
+def surface_force(pressure, gap, aux, p, with_slope):
     """u = C a, the pressures p(h) and (with_slope) p'(h) into the scratch; returns the
-    force 2 pi int p r dr [N]."""
+    force 2 pi int p r dr [N]. ``pressure(h, p) -> (p, p')`` is the law."""
     n = int(p[H_N])
     m = int(p[H_M])
     ro, fo, go, co, _, _, uo, po, ppo, _, _, _ = _offsets(n, m)
-    a6, r06, adh = p[H_A6], p[H_R06], p[H_ADH]
+    hc = p[H_HMIN]
     f = 0.0
     for i in range(n):
         u = 0.0
@@ -217,13 +248,8 @@ def _surface(gap, aux, p, with_slope):
             u += p[co + i * m + k] * aux[k]
         p[uo + i] = u
         h = gap + p[go + i] - u
-        hc = p[H_HMIN]
-        x = h if h > hc else hc        # (the law at h_c, continued linearly below it)
-        h3 = x * x * x
-        rep = r06 / (h3 * h3)
-        pr = a6 / h3 * (rep - adh)
-        slope = a6 / (h3 * x) * (3.0 * adh - 9.0 * rep)
-        if h < hc:
+        pr, slope = pressure(h if h > hc else hc, p)
+        if h < hc:                      # (the law at h_c, continued linearly below it)
             pr += slope * (h - hc)
         p[po + i] = pr
         f += p[fo + i] * pr
@@ -234,7 +260,7 @@ def _surface(gap, aux, p, with_slope):
 
 @kernel(inline=True)
 def attard_force(branch, gap, rate, aux, p):
-    return _surface(gap, aux, p, False)
+    return surface_force(lj_pressure, gap, aux, p, False)
 
 
 @kernel(inline=True)
@@ -266,8 +292,9 @@ def attard_initial_branch(gap, rate, aux, p):
     return FAR if gap > p[H_START] else NEAR
 
 
-@kernel(inline=True)
-def attard_aux_rhs(branch, gap, rate, aux, p, daux):
+@generic(inline=True)
+def surface_rhs(pressure, branch, gap, rate, aux, p, daux):
+    """The rates of the mode amplitudes (module docstring) with the pressure law."""
     n = int(p[H_N])
     m = int(p[H_M])
     inv_tau = p[H_INVTAU]
@@ -275,7 +302,7 @@ def attard_aux_rhs(branch, gap, rate, aux, p, daux):
         for k in range(m):
             daux[k] = -inv_tau * aux[k]
         return
-    _surface(gap, aux, p, True)
+    surface_force(pressure, gap, aux, p, True)
     _, _, _, co, cto, gmo, _, po, ppo, ao, pivo, bo = _offsets(n, m)
     j0, jinf = p[H_J0], p[H_JINF]
     # A = C^T C - (1/E0) G P' C ;  b = -(d'/E0) G p' - (C^T C a + (1/E_inf) G p) / tau_c
@@ -303,6 +330,11 @@ def attard_aux_rhs(branch, gap, rate, aux, p, daux):
         daux[k] = p[bo + k]
 
 
+@kernel(inline=True)
+def attard_aux_rhs(branch, gap, rate, aux, p, daux):
+    surface_rhs(lj_pressure, branch, gap, rate, aux, p, daux)
+
+
 def attard_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
     """The compiled entry of the model (base.py, kernels.py)."""
     return entry_dispatch(attard_force, attard_switch, attard_next_branch, attard_initial_branch,
@@ -312,3 +344,55 @@ def attard_entry(op, branch, gap, rate, aux, n_aux, p, n_p):
 def attard_aux_entry(branch, gap, rate, aux, n_aux, p, n_p, out):
     """The compiled derivative entry of the model's internal states (base.py)."""
     return aux_dispatch(attard_aux_rhs, branch, gap, rate, aux, n_aux, p, n_p, out)
+
+
+# ---- a user's pressure law --------------------------------------------------------
+
+PROBE_SEPARATIONS = np.geomspace(0.1e-9, 20e-9, 120)   # [m] where a law must be finite
+SLOPE_STEP = 1e-6      # central-difference step of p'(h), relative to h
+_PRESSURE_ENTRIES: dict = {}
+
+
+def custom_pressure_entries(fn):
+    """The model's two entries with the pressure law ``fn(h) -> p`` [Pa] (compiled with
+    numba, probed for finite values; p' by a central difference), once per function."""
+    key = id(fn)
+    if key in _PRESSURE_ENTRIES:
+        return _PRESSURE_ENTRIES[key][1]
+    name = getattr(fn, "__name__", fn)
+    try:
+        law = fn if hasattr(fn, "py_func") else njit(error_model="numpy")(fn)
+        law(1e-9)
+    except Exception as exc:
+        raise ValueError(f"attard pressure {name!r} cannot be compiled by numba as "
+                         f"p(h) -> float: {exc}".splitlines()[0]) from None
+    for h in PROBE_SEPARATIONS:
+        v = float(law(h))
+        if not math.isfinite(v):
+            raise ValueError(f"attard pressure {name!r} returns {v} at h = {h * 1e9:.4g} nm; the "
+                             "law must be finite at every separation from 0.1 to 20 nm")
+
+    @njit(inline="always", error_model="numpy")
+    def pressure(h, p):
+        dh = SLOPE_STEP * h
+        return law(h), (law(h + dh) - law(h - dh)) / (2.0 * dh)
+
+    @njit(inline="always", error_model="numpy")
+    def force(branch, gap, rate, aux, p):
+        return surface_force(pressure, gap, aux, p, False)
+
+    @njit(inline="always", error_model="numpy")
+    def aux_rhs(branch, gap, rate, aux, p, daux):
+        surface_rhs(pressure, branch, gap, rate, aux, p, daux)
+
+    def entry(op, branch, gap, rate, aux, n_aux, p, n_p):
+        return entry_dispatch(force, attard_switch, attard_next_branch, attard_initial_branch,
+                              op, branch, gap, rate, aux, n_aux, p, n_p)
+
+    def aux_entry(branch, gap, rate, aux, n_aux, p, n_p, out):
+        return aux_dispatch(aux_rhs, branch, gap, rate, aux, n_aux, p, n_p, out)
+
+    compiled = (cfunc(ENTRY_SIGNATURE, error_model="numpy")(entry),
+                cfunc(AUX_SIGNATURE, error_model="numpy")(aux_entry))
+    _PRESSURE_ENTRIES[key] = (fn, compiled)      # keep fn alive: the key is its id
+    return compiled

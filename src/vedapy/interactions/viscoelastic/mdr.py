@@ -319,17 +319,23 @@ def _rebase(aux, p):
 
 
 @kernel(inline=True)
+def _matvec(p, mo, xo, yo, k):
+    """p[yo:yo+k] = M x, M the k x k matrix at p[mo:] (row-major), x at p[xo:]."""
+    for r in range(k):
+        acc = 0.0
+        for j in range(k):
+            acc += p[mo + r * k + j] * p[xo + j]
+        p[yo + r] = acc
+
+
+@kernel(inline=True)
 def _attach(i, aux, p):
     """Element i meets the tip (at t_e): its arms keep their displacements v = V z."""
     k = int(p[H_K])
     m = int(p[H_M])
     _, _, _, _, vo, _, so, _, _, vt, go, dxo, fo, do = _offsets(k, m)
     base = do + i * k
-    for r in range(k):
-        acc = 0.0
-        for j in range(k):
-            acc += p[vo + r * k + j] * p[base + j]
-        p[vt + r] = acc
+    _matvec(p, vo, base, vt, k)
     gi = p[go + i]
     dxi = p[dxo + i]
     for r in range(k):
@@ -357,11 +363,7 @@ def _detach(i, aux, p):
         c = p[base + r]
         p[vt + r] = aux[r] - gi + c
         p[so + r] -= dxi * c
-    for r in range(k):
-        acc = 0.0
-        for j in range(k):
-            acc += p[io + r * k + j] * p[vt + j]
-        p[base + r] = acc
+    _matvec(p, io, vt, base, k)
     p[fo + i] = 0.0
     p[H_NC] -= 1.0
     if p[H_NC] == 0.0:      # (no drift of the sums over many contacts)
