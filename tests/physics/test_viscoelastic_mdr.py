@@ -141,8 +141,9 @@ def test_reduces_to_lee_radok_then_ting_and_converges(case):
 
 def test_elastic_limits_equal_hertz_and_sneddon():
     """Relaxation far slower than the tap: the instantaneous modulus E0; far faster
-    (Radau for the stiff internal state): the relaxed one; both against Hertz / Sneddon
-    within the discretisation (0.2 % at 64 elements)."""
+    (zero viscosity; Radau for the stiff internal states): the relaxed one, for the
+    three-element model and a Prony series; against Hertz / Sneddon within the
+    discretisation (0.2 % at 64 elements)."""
     gap, rate, _ = _tap()
     t = np.linspace(0.0, 1e-6, 401)
     delta = np.clip(-np.array([gap(x) for x in t]), 0.0, None)
@@ -154,6 +155,13 @@ def test_elastic_limits_equal_hertz_and_sneddon():
             path = integrate_prescribed(comp, gap, rate, t, method=method)
             want = modulus * C * np.array([elastic(d) for d in delta])
             assert np.abs(path.force - want).max() < 2e-3 * want.max(), (model, tau)
+        # zero viscosity of every Prony arm: the relaxed modulus E_inf alone
+        comp = _component({"model": "prony", "moduli": ["0.5 GPa", "0.3 GPa"],
+                           "relaxation_times": ["1e-13 s", "3e-13 s"]}, model,
+                          youngs_modulus="0.2 GPa", **extra)
+        path = integrate_prescribed(comp, gap, rate, t, method="Radau")
+        want = 0.2e9 * C * np.array([elastic(d) for d in delta])
+        assert np.abs(path.force - want).max() < 2e-3 * want.max(), (model, "prony")
 
 
 def _steady_loop(comp, freq, preload=2e-9, amp=0.1e-9, periods=40):
