@@ -379,3 +379,25 @@ def test_bad_relaxing_input_names_the_parameter():
     with pytest.raises(ConfigError, match="damping"):
         _tap_engine({"model": "linear", "viscoelastic": {
             "model": "three-element", "stiffness2": "10 N/m", "damping": "-1 N s/m"}})
+
+
+@pytest.mark.parametrize("example", ["force-viewer/2", "force-viewer/3"])
+def test_compiled_path_equals_scipy(example):
+    """The force viewer's compiled integration (engine.path, on the engine's loop) against
+    the plain scipy one (interactions.prescribed) along the same program: the forces
+    agree to 1e-6 of the peak and the dissipated energy to 1e-6."""
+    from vedapy.interactions.prescribed import PathPiece
+    from vedapy.tools.force_viewer import GapProgram
+    cfg = vedapy.examples.load(example)
+    ds = vedapy.run(cfg)
+    parsed = vedapy.parse(cfg)
+    path = GapProgram(parsed.motion)
+    T = path.duration
+    pieces = [PathPiece(pc.ua * T, pc.ub * T, (lambda t, k=k: float(path.gap(t / T, k))),
+                        (lambda t, k=k: float(path.rate(t / T, k))))
+              for k, pc in enumerate(path.pieces)]
+    ref = integrate_prescribed(parsed.sample.components()[0], pieces, None, ds.time.values,
+                               weights=(lambda t, d, r: r,))
+    peak = np.abs(ref.force).max()
+    assert np.abs(ds.force.values - ref.force).max() < 1e-6 * peak
+    assert float(ds.dissipated_energy) == pytest.approx(-ref.integrals[0], rel=1e-6)

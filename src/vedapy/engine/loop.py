@@ -9,6 +9,7 @@ from __future__ import annotations
 
 
 from ..numerics.integrate import integrate_periods_explicit, integrate_periods_implicit
+from . import path as P
 from . import system as S
 from ..numerics.jit import kernel
 
@@ -34,5 +35,18 @@ def afm_integrate_implicit(y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp, 
     return integrate_periods_implicit(
         S.afm_rhs, S.afm_switches, S.afm_on_event, S.afm_on_period_start, S.afm_monitor,
         S.afm_sample, S.afm_on_period_end, y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp,
+        quad_start, rtol, atol, h0, max_steps, ev_tol, quad_out, mon, mon_out, hist_index,
+        hist_n, hist_out, stats, work, stiff)
+
+
+@kernel
+def path_integrate_explicit(y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp, quad_start,
+                            rtol, atol, h0, max_steps, ev_tol, quad_out, mon, mon_out,
+                            hist_index, hist_n, hist_out, stats, work, stiff):
+    """numerics.integrate's DOP853 loop for one force component along a prescribed gap
+    program (engine.path: the force viewer's history-dependent models)."""
+    return integrate_periods_explicit(
+        P.path_rhs, P.path_switches, P.path_on_event, P.path_on_period_start, P.path_monitor,
+        P.path_sample, P.path_on_period_end, y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp,
         quad_start, rtol, atol, h0, max_steps, ev_tol, quad_out, mon, mon_out, hist_index,
         hist_n, hist_out, stats, work, stiff)

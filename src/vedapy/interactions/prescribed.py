@@ -1,5 +1,7 @@
-"""A force component along a prescribed gap history d(t): internal states integrated,
-branches switched at located events (the force viewer's timed programs, model tests).
+"""A force component along any prescribed gap history d(t), with scipy: internal states
+integrated, branches switched at located events. The plain-scipy counterpart of the
+compiled engine.path (which runs the force viewer's programs): the model tests drive
+the kernels with it along arbitrary paths, and it checks engine.path.
 
 The cantilever is absent: the gap and its rate are given functions of time, smooth on
 each of one or more pieces. A model's internal states (viscoelastic creep, ...) are

@@ -23,7 +23,7 @@ immediate exit only if the branch is still left 1e-12 (in u) later.
 
 Models whose force depends on their history in time (internal states such as a relaxing
 sample's creep, or memory) need a timed program: each component is integrated along
-the path by interactions.prescribed (events located just past each crossing, the work
+the path on the engine's integrate loop (engine.path: the same event location, the work
 and virial carried as exact integrals), and k_int is -dF/dd at each sample's state
 (branch, internal states and memory held).
 
@@ -54,6 +54,7 @@ from scipy import integrate, optimize
 
 from ..config.errors import ConfigError
 from ..config.fields import Quantity, Strict, quantity
+from ..engine.path import R_AUX, R_BRANCH, R_FORCE, R_GAP, R_RATE, R_STIFF, integrate_path, path_gap_array, program_params
 from ..interactions.kernels import (entry_address, model_force, model_initial_branch,
                                     model_next_branch, model_switch)
 from ..numerics.status import CHATTER, SimulationError
@@ -132,7 +133,8 @@ class Piece:
 
 
 class GapProgram:
-    """The prescribed gap d(u), u = t / T in [0, 1], as smooth analytic pieces."""
+    """The prescribed gap d(u), u = t / T in [0, 1], as smooth analytic pieces (the timed
+    programs' formulas are engine.path.path_gap's)."""
 
     def __init__(self, motion: MotionConfig):
         gs, ge, prog = motion.gap_start, motion.gap_end, motion.program
@@ -141,36 +143,30 @@ class GapProgram:
         self.timed = prog != "quasi-static"
         self.duration = motion.duration if self.timed else None
         if not self.timed:
+            self.params = None
             pieces = [Piece(0.0, 1.0, lambda u: gs + dg * u, lambda u: dg + 0.0 * u)]
         else:
-            if prog == "triangle":
-                knots = [0.0, 0.5]
-                f, fp = (lambda u: gs + 2.0 * dg * u), (lambda u: 2.0 * dg + 0.0 * u)
-            elif prog == "sine":
-                knots = [0.0, 0.25, 0.5]   # split where the rate peaks: monotone pieces
-
-                def f(u):
-                    return gs + 0.5 * dg * (1.0 - np.cos(2.0 * np.pi * u))
-
-                def fp(u):
-                    return np.pi * dg * np.sin(2.0 * np.pi * u)
-            else:   # rounded-triangle
-                h = motion.rounding
-                u1 = 0.5 - h
-                knots = [0.0, u1, 0.5] if u1 > 0 else [0.0, 0.5]
-
-                def f(u):
-                    s = np.maximum(u - u1, 0.0)
-                    return gs + 2.0 * dg * (np.minimum(u, u1) + s - s * s / (2.0 * h))
-
-                def fp(u):
-                    return 2.0 * dg * np.where(u < u1, 1.0, 1.0 - (u - u1) / h)
-            first = [Piece(a, b, f, fp) for a, b in zip(knots[:-1], knots[1:])]
-            second = [Piece(1.0 - p.ub, 1.0 - p.ua, (lambda u, p=p: p.gap(1.0 - u)),
-                            (lambda u, p=p: -p.slope(1.0 - u))) for p in reversed(first)]
-            pieces = first + second
+            self.params = program_params(prog, gs, ge, motion.duration, motion.rounding)
+            # knots where the formula changes, and the sine's rate peaks (monotone pieces)
+            first = {"triangle": [0.0, 0.5], "sine": [0.0, 0.25, 0.5],
+                     "rounded-triangle": [0.0, 0.5 - motion.rounding, 0.5]}[prog]
+            knots = sorted({u for u in first if u >= 0.0} | {1.0 - u for u in first})
+            pieces = [Piece(a, b, self._gap, self._slope) for a, b in zip(knots[:-1], knots[1:])]
         self.pieces = pieces
         self.breaks = np.array([p.ua for p in pieces] + [1.0])
+
+    def _evaluate(self, u):
+        u = np.asarray(u, dtype=float)
+        flat = np.ascontiguousarray(np.atleast_1d(u).ravel())
+        gap, slope = np.empty_like(flat), np.empty_like(flat)
+        path_gap_array(flat, self.params, gap, slope)
+        return gap.reshape(u.shape), slope.reshape(u.shape)
+
+    def _gap(self, u):
+        return self._evaluate(u)[0]
+
+    def _slope(self, u):
+        return self._evaluate(u)[1]
 
     def piece_index(self, u, side: str = "right") -> np.ndarray:
         """Piece of each u: a break belongs to the piece that starts there (``side="left"``:
@@ -426,46 +422,38 @@ def _static(cfg, path, comps, points, progress) -> ViewerResult:
     return ViewerResult(u, gaps, rates, branches, force, -dfdd, fmin, fmax, diss, vir, events)
 
 
-INTEGRATED_SAMPLES = 5001      # internal samples of an integrated path (extremes)
-
-
 def _integrated(cfg, path, comps, points, progress) -> ViewerResult:
-    """Components with internal states or memory, integrated along the timed path
-    (interactions.prescribed); the others go the same way (one mechanism per run)."""
-    from ..interactions.prescribed import PathPiece, integrate_prescribed
+    """Components with internal states or memory, integrated along the timed path on the
+    engine's loop (engine.path); the others go the same way (one mechanism per run). The
+    extremes: of one component, its force at every accepted step, event and sample; of
+    several, the samples of their sum."""
     T = path.duration
-    pieces = [PathPiece(pc.ua * T, pc.ub * T,
-                        (lambda t, k=k: float(path.gap(t / T, k))),
-                        (lambda t, k=k: float(path.rate(t / T, k)))) for k, pc in enumerate(path.pieces)]
-    mid = 0.5 * (path.gap_start + path.gap_end)
-
-    def gap_now(t):
-        k = int(path.piece_index(t / T, "left"))
-        return pieces[k].gap(t)
-    weights = (lambda t, d, r: r, lambda t, d, r: d - mid)      # work int F d' dt, virial
-    u = np.linspace(0.0, 1.0, points)
-    dense = np.union1d(u, np.linspace(0.0, 1.0, INTEGRATED_SAMPLES))
     runs = []
     for comp in comps:
-        runs.append(integrate_prescribed(comp, pieces, None, dense * T, weights=weights))
+        runs.append(integrate_path(comp, path.params, points))
         progress.update()
-    at = np.searchsorted(dense, u)
-    total = sum(r.force for r in runs)
+    rows = [r["rows"] for r in runs]
+    total = sum(r[:, R_FORCE] for r in rows)
     if not np.all(np.isfinite(total)):
-        _undefined(cfg, f"gap {nm(runs[0].gap[np.argmax(~np.isfinite(total))])}")
+        _undefined(cfg, f"gap {nm(rows[0][np.argmax(~np.isfinite(total)), R_GAP])}")
+    t = runs[0]["t"]
     events = []
     for c, r in enumerate(runs):
-        others = total - r.force
-        for te, before, after, f_before, f_after in r.events:
-            rest = float(np.interp(te, dense * T, others))
-            events.append((te / T, c, before, after, float(gap_now(te)), rest + f_before, rest + f_after))
+        others = total - rows[c][:, R_FORCE]
+        for te, before, after, f_before, f_after in r["events"]:
+            rest = float(np.interp(te, t, others))
+            events.append((te / T, c, int(before), int(after), float(path._gap(te / T)),
+                           rest + f_before, rest + f_after))
     events.sort()
-    work = sum(r.integrals[0] for r in runs)
-    virial = sum(r.integrals[1] for r in runs)
-    return ViewerResult(u, runs[0].gap[at], runs[0].rate[at],
-                        np.stack([r.branch[at] for r in runs], axis=1), total[at],
-                        sum(r.stiffness[at] for r in runs), float(total.min()), float(total.max()),
-                        -work, -virial / T, events, runs[0].aux[at])
+    if len(runs) == 1:
+        fmin, fmax = runs[0]["fmin"], runs[0]["fmax"]
+    else:
+        fmin, fmax = float(total.min()), float(total.max())
+    return ViewerResult(t / T, rows[0][:, R_GAP], rows[0][:, R_RATE],
+                        np.stack([r[:, R_BRANCH].astype(np.int64) for r in rows], axis=1), total,
+                        sum(r[:, R_STIFF] for r in rows), fmin, fmax,
+                        -sum(r["work"] for r in runs), -sum(r["virial_integral"] for r in runs) / T,
+                        events, rows[0][:, R_AUX:])
 
 
 def run_force_viewer(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Dataset:
@@ -479,8 +467,7 @@ def run_force_viewer(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
     (``event_gap``, ``event_component``, ``event_branch_before``/``_after``, the total
     force's one-sided limits ``event_force_before``/``_after`` and, timed, ``event_time``);
     timed programs add ``dissipated_energy`` and ``virial`` (scalars, J). Components with
-    internal states or memory are integrated along the path (their extremes then come
-    from 5001 samples of it).
+    internal states or memory are integrated along the path on the engine's loop.
     """
     progress = progress or Progress()
     m = cfg.motion

@@ -52,7 +52,7 @@ from typing import Any
 from numba import cfunc, njit
 from pydantic import Field, field_validator, model_validator
 
-from ...config.fields import Quantity, Strict, quantity
+from ...config.fields import Quantity, quantity
 from ...numerics.fnptr import AUX_SIGNATURE, ENTRY_SIGNATURE
 from ...numerics.jit import generic, kernel
 from ...numerics.linalg import lu_factor, lu_solve
