@@ -259,3 +259,76 @@ def test_radau_on_a_stiff_relaxation_matches_the_closed_form(rtol):
     assert abs(quad[0, 0] - (A * math.pi + (1 - A) * B)) < tol
     assert abs(quad[1, 0] - A * math.pi) < tol
     assert stats[1] < 1000      # steps (measured 122 and 650; DOP853 at 1e-6: 2e6)
+
+
+@nb.njit
+def _sqrt_wall_rhs(t, y, sys, d):
+    # the oscillator against a wall at x = -c with a Hertz force k delta^1.5 and, while
+    # loaded (delta' > 0), a Kelvin-Voigt-like damping eta sqrt(delta) delta'
+    # (delta = -c - x): it grows like sqrt(t) from the contact onset, so the solution is
+    # not smooth there
+    fp, br, log = sys
+    d[0] = y[1]
+    f = -y[0]
+    if br[0] == 1:
+        delta = -fp[1] - y[0]
+        if delta > 0.0:
+            s = math.sqrt(delta)
+            f += fp[0] * delta * s - fp[2] * s * min(y[1], 0.0)
+    d[1] = f
+    d[2] = 0.0
+    d[3] = 1.0 if br[0] == 1 else 0.0
+
+
+def _run_sqrt_wall(rtol, n_periods=6):
+    y = np.array([1.0, 0.0, 0.0, 0.0])
+    log = np.zeros(64)
+    stats = np.zeros(4, dtype=np.int64)
+    status, t, h = integrate_periods_explicit(
+        _sqrt_wall_rhs, osc_switches, osc_on_event, osc_period_start, osc_monitor, osc_sample,
+        osc_period_end, y, 0.0, 2 * math.pi, n_periods,
+        (np.array([50.0, 0.5, 5.0]), np.zeros(1, dtype=np.int64), log),
+        2, 2, 1, 2, rtol, np.full(2, rtol * 1e-3), 0.1, 10**7, 0.0, np.zeros((n_periods, 2)),
+        np.zeros(2), np.zeros((n_periods, 2)), -np.ones(n_periods, dtype=np.int64), 8,
+        np.zeros((1, 8, 2)), stats, work_array(4, 1), np.zeros(1))
+    return status, y, log[1:int(log[0]) + 1], stats
+
+
+def test_non_smooth_contact_onset_converges_with_few_rejections():
+    """A force growing like sqrt(t) from the contact onset makes the error estimate
+    shrink like h^2.5, not h^8: after the second rejected trial the step follows the
+    observed order (a dozen rejections per onset with the 1/8 power alone: 33 per
+    contact in all on this system, 22 with the observed order), and the result still
+    converges with the tolerance."""
+    finals = {}
+    for rtol in (1e-7, 1e-9, 1e-11, 1e-13):
+        status, y, events, stats = _run_sqrt_wall(rtol)
+        # the wall stiffens the oscillator: seven bounces (in and out) in six periods
+        assert status == OK and events.size == 14
+        finals[rtol] = y[:2].copy()
+        if rtol == 1e-9:
+            rejected_per_contact = stats[2] / (events.size / 2)
+            assert rejected_per_contact < 28, rejected_per_contact
+    errs = [np.abs(finals[r] - finals[1e-13]).max() for r in (1e-7, 1e-9, 1e-11)]
+    assert errs[0] > errs[1] > errs[2] and errs[2] < 1e-8, errs
+
+
+@pytest.mark.parametrize("order", [1.5, 2.5, 4.0])
+def test_step_from_the_observed_order_meets_the_tolerance(order):
+    """Two rejected trials of an error that scales like h^order: the next step is the one
+    whose error is the controller's target (SAFETY) on that scaling, never larger than the
+    standard controller's proposal; an error that shrinks at least as fast as assumed
+    keeps the standard proposal."""
+    from vedapy.numerics.integrate import SAFETY, _observed_order_step
+
+    def err(h):
+        return 3e4 * h ** order
+
+    h1, h2 = 0.3, 0.1
+    standard = h2 * max(0.2, SAFETY * err(h2) ** (-1 / 8))
+    h3 = _observed_order_step(h2, err(h2), h1, err(h1), standard)
+    assert h3 <= standard
+    assert err(h3) == pytest.approx(SAFETY, rel=1e-9)
+    # an error ~ h^9 (steeper than DOP853's assumed 8): the standard proposal stands
+    steep = lambda h: 3e4 * h ** 9          # noqa: E731
+    assert _observed_order_step(h2, steep(h2), h1, steep(h1), standard) == standard

@@ -52,6 +52,7 @@ from .status import CHATTER, MAX_STEPS, NON_FINITE, OK, STEP_TOO_SMALL
 N_SAMPLES = 4          # interpolant samples per step at theta = j/4, j = 1..4
 SAFETY = 0.9
 MIN_FACTOR = 0.2
+MIN_FACTOR_OBSERVED = 1e-3   # smallest step cut from an observed error order
 MAX_FACTOR = 10.0
 MAX_ZERO_LENGTH_EVENTS = 50
 MAX_REJECTIONS_IN_A_ROW = 100   # a step that cannot be taken at all stops the run
@@ -218,6 +219,25 @@ def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g):
     return best
 
 
+@kernel
+def _observed_order_step(h, err, h_prev, err_prev, h_proposed):
+    """The step after a second rejection in a row at the same point, from the order the
+    error estimate showed between the two trials.
+
+    The controller's exponent assumes err ~ h^8 (DOP853; Radau's its own). Right after
+    an event where the force is not smooth in time (Kelvin-Voigt's -eta d' sqrt(delta)
+    grows like sqrt(t) from the contact onset) the error shrinks much more slowly, like
+    h^2.5, and the 1/8 power needed a dozen rejections to get there. Two rejected trials
+    measure the exponent: q = log(err_prev / err) / log(h_prev / h). Used only when it is
+    lower than the assumed one; clipped to >= 1 and to a factor >= 1e-3 of h.
+    """
+    if err_prev <= err or h_prev <= h:
+        return h_proposed
+    q = np.log(err_prev / err) / np.log(h_prev / h)
+    h_obs = h * max(MIN_FACTOR_OBSERVED, (SAFETY / err) ** (1.0 / max(q, 1.0)))
+    return min(h_proposed, h_obs)
+
+
 def _build_loop(implicit: bool):
     """The integrate loop for one method: DOP853 (explicit) or Radau IIA (implicit, for
     stiff systems). Built twice from this one definition, with the method a constant of
@@ -258,6 +278,8 @@ def _build_loop(implicit: bool):
         zero_events = 0
         retried_crossing = False
         n_rej_here = 0
+        h_rej = h          # the last rejected trial at this t and its error (0: none)
+        err_rej = 0.0
         hmin = 1e-14 * period
         g_start_valid = False
         expo = RADAU_ERROR_EXPONENT if IMPLICIT else -1.0 / 8.0
@@ -288,6 +310,7 @@ def _build_loop(implicit: bool):
                 if not err <= 1.0:
                     stats[ST_REJECTED] += 1
                     if not np.isfinite(err):
+                        err_rej = 0.0
                         h *= MIN_FACTOR
                         if h < hmin:
                             return NON_FINITE, t, h
@@ -299,6 +322,12 @@ def _build_loop(implicit: bool):
                     # a trial that left its branch integrated across the kink of the force's
                     # continuation: retry aimed just past the predicted crossing
                     th_c = _hermite_crossing(switches, y, f0, y_new, f_new, t, h, sys, n_sw, n_comp, ys, g)
+                    if th_c >= 1.0:
+                        h_err = _observed_order_step(h, err, h_rej, err_rej, h_err)
+                        h_rej = h
+                        err_rej = err
+                    else:
+                        err_rej = 0.0
                     if th_c < 1.0 and not retried_crossing:
                         retried_crossing = True
                         h = max(th_c * h * 1.001, hmin * 10)
@@ -309,6 +338,7 @@ def _build_loop(implicit: bool):
                     continue
                 stats[ST_STEPS] += 1
                 retried_crossing = False
+                err_rej = 0.0
                 factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** expo)
                 if n_rej_here > 0:
                     factor = min(factor, 1.0)  # no growth right after a rejection (Hairer)
