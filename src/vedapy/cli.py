@@ -78,17 +78,10 @@ def _tool_figure(ds):
 
 
 def _save_figure(fig, path):
-    import os
-    import tempfile
+    from .results.atomic import atomic_path
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".png", dir=path.parent or ".")
-    os.close(fd)
-    try:
+    with atomic_path(path, suffix=path.suffix or ".png") as tmp:
         fig.savefig(tmp, dpi=120)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def _cmd_examples(args) -> int:

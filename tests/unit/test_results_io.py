@@ -45,6 +45,26 @@ def test_failed_write_keeps_the_old_file(tmp_path):
     assert not list(tmp_path.glob("*.part"))
 
 
+def test_written_files_get_the_usual_permissions(tmp_path):
+    """Result, CSV and figure files are readable as any file the user creates (0666 less
+    the umask), not owner-only like the temporary file they are written to."""
+    import os
+    import stat
+    from vedapy.results.atomic import atomic_path
+    old = os.umask(0o022)
+    try:
+        with atomic_path(tmp_path / "f.png", suffix=".png") as tmp:
+            tmp.write_bytes(b"png")
+        assert stat.S_IMODE((tmp_path / "f.png").stat().st_mode) == 0o644
+        os.umask(0o077)
+        with atomic_path(tmp_path / "g.nc") as tmp:
+            tmp.write_bytes(b"nc")
+        assert stat.S_IMODE((tmp_path / "g.nc").stat().st_mode) == 0o600
+    finally:
+        os.umask(old)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.png", "g.nc"]
+
+
 def test_csv_export_of_scalars_and_histories(tmp_path):
     ds = vedapy.run(point_config())
     files = write_csv(ds, tmp_path / "p.csv")

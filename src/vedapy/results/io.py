@@ -1,22 +1,14 @@
 """Result files: NetCDF4 (h5netcdf) written atomically, with the config inside; CSV export."""
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import xarray as xr
 
 from .. import __version__
+from .atomic import atomic_path
 
 __all__ = ["write_netcdf", "read_result", "read_config_from_result", "write_csv"]
-
-
-def _atomic_target(path: Path):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    os.close(fd)
-    return Path(tmp)
 
 
 def write_netcdf(ds: xr.Dataset, path, config_toml: str, status: str = "complete") -> Path:
@@ -26,13 +18,8 @@ def write_netcdf(ds: xr.Dataset, path, config_toml: str, status: str = "complete
     path = Path(path)
     ds = ds.copy()
     ds.attrs.update({"config": config_toml, "vedapy_version": __version__, "status": status})
-    tmp = _atomic_target(path)
-    try:
+    with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=False)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return path
 
 
@@ -75,12 +62,7 @@ def write_csv(ds: xr.Dataset, path) -> list[Path]:
                           for n in df.index.names]
         tag = "_".join(dims) or "scalars"
         target = path if len(groups) == 1 else path.with_name(f"{path.stem}_{tag}{path.suffix}")
-        tmp = _atomic_target(target)
-        try:
+        with atomic_path(target) as tmp:
             df.to_csv(tmp)
-            os.replace(tmp, target)
-        finally:
-            if tmp.exists():
-                tmp.unlink()
         written.append(target)
     return written

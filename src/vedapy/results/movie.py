@@ -4,11 +4,11 @@ deformed surface u(r) and the paraboloidal tip at each sample of a result that h
 an MP4 (ffmpeg, if installed), written atomically."""
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from .atomic import atomic_path
 
 __all__ = ["surface_movie"]
 
@@ -72,13 +72,9 @@ def surface_movie(ds, path, *, frames: int = 150, fps: int = 20, tip_radius: flo
 
     anim = animation.FuncAnimation(fig, draw, frames=len(idx), blit=True)
     writer = animation.PillowWriter(fps=fps) if suffix == ".gif" else animation.FFMpegWriter(fps=fps)
-    fd, tmp = tempfile.mkstemp(suffix=suffix, dir=path.parent if str(path.parent) else ".")
-    os.close(fd)
     try:
-        anim.save(tmp, writer=writer)
-        os.replace(tmp, path)
+        with atomic_path(path, suffix=suffix) as tmp:
+            anim.save(tmp, writer=writer)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return path
