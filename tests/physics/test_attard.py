@@ -16,6 +16,7 @@ from vedapy.interactions.attard import AttardParams
 from vedapy.interactions.attard.kernel_matrix import kernel_matrix, radial_mesh
 from vedapy.interactions.prescribed import integrate_prescribed
 from tests.conftest import veda_curve
+from tests.physics.paths import half_sine
 
 R = 10e-9
 NU = 0.3
@@ -46,14 +47,7 @@ def _component(**sample):
 
 
 def _indent(depth=2e-9, start=6e-9, duration=1e-3):
-    amp = start + depth
-
-    def gap(t):
-        return start - amp * math.sin(math.pi * t / duration)
-
-    def rate(t):
-        return -amp * math.pi / duration * math.cos(math.pi * t / duration)
-    return gap, rate, np.linspace(0.0, duration, 401)
+    return (*half_sine(start, depth, duration), np.linspace(0.0, duration, 401))
 
 
 def test_elastic_limit_is_hertz():

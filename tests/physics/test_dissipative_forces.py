@@ -9,7 +9,7 @@ import pytest
 from scipy.special import iv
 
 import vedapy
-from vedapy.interactions.dissipative import SolvationDampingParams, SqueezeFilmParams
+from vedapy.interactions.dissipative import SqueezeFilmParams
 from vedapy.interactions.kernels import (KERNEL_IDS, kernel_force, kernel_initial_branch,
                                          kernel_next_branch)
 from vedapy.interactions.molecular import WLCParams, wlc_tension

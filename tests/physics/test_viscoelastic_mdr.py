@@ -16,6 +16,7 @@ from vedapy.config.errors import ConfigError
 from vedapy.config.sample import build_sample
 from vedapy.interactions.prescribed import integrate_prescribed
 from vedapy.numerics.status import SimulationError
+from tests.physics.paths import half_sine
 
 NU = 0.3
 C = 1.0 / (1.0 - NU**2)         # contact modulus factor (rigid tip)
@@ -34,14 +35,8 @@ def _component(viscoelastic, model="hertz", **sample):
 
 def _tap(duration=1e-6, depth=2e-9, start=0.05e-9):
     """A half-sine tap: gap = start - (depth + start) sin(pi t / T)."""
-    amp = depth + start
-
-    def gap(t):
-        return start - amp * math.sin(math.pi * t / duration)
-
-    def rate(t):
-        return -amp * math.pi / duration * math.cos(math.pi * t / duration)
-    t_contact = math.asin(start / amp) * duration / math.pi
+    gap, rate = half_sine(start, depth, duration)
+    t_contact = math.asin(start / (depth + start)) * duration / math.pi
     return gap, rate, t_contact
 
 
