@@ -243,6 +243,24 @@ def tip_sample_force(gap, rate, y, fp, ip):
 
 
 @kernel
+def gap_rate_called(t, ys, fp, ip):
+    """gap_and_rate as a function of its own, for the per-event and per-sample callbacks:
+    each caller that inlines the gap (drive, Z program) and the models' force dispatch
+    makes numba type and compile all of it again; the right-hand side, called 12 times
+    per step, keeps the inlined form."""
+    gap, rate, _ = gap_and_rate(t, ys, fp, ip)
+    return gap, rate
+
+
+@kernel
+def gap_rate_force_called(t, ys, fp, ip):
+    """Gap [m], gap rate [m/s] and tip-sample force [N], compiled once for the callbacks
+    (see gap_rate_called)."""
+    gap, rate, _ = gap_and_rate(t, ys, fp, ip)
+    return gap, rate, tip_sample_force(gap, rate, ys, fp, ip)
+
+
+@kernel
 def models_aux_rhs(gap, rate, y, dydt, fp, ip):
     """Derivatives of the models' internal states (their entries give them per second;
     tau = Omega t)."""
@@ -388,7 +406,7 @@ def afm_switches(t, ys, sys, g):
     and the gap rate as the watch (g[n_comp + 1]): its zeros are the turning points
     (minimum gap, peak force)."""
     fp, ip = sys
-    gap, rate, _ = gap_and_rate(t, ys, fp, ip)
+    gap, rate = gap_rate_called(t, ys, fp, ip)
     nc = ip[IP_NCOMP]
     for c in range(nc):
         b = IP_COMP + c * COMP_STRIDE
@@ -412,7 +430,7 @@ def afm_on_event(t, y, sys, c, mon):
         else:
             fp[FP_ZPHASE] = 2.0
         return
-    gap, rate, _ = gap_and_rate(t, y, fp, ip)
+    gap, rate = gap_rate_called(t, y, fp, ip)
     b = IP_COMP + c * COMP_STRIDE
     ao = ip[b + C_AOFF]
     old = ip[b + C_BRANCH]
@@ -435,7 +453,7 @@ def afm_on_period_start(t, ys, sys, mon):
     mon[MON_INDENT] = 0.0
     mon[MON_IMPACTS] = 0.0
     mon[MON_GAPMAX] = -1e300
-    gap0, rate0, _ = gap_and_rate(t, ys, fp, ip)
+    gap0, rate0 = gap_rate_called(t, ys, fp, ip)
     mon[MON_STROBE_GAP] = gap0
     mon[MON_STROBE_RATE] = rate0
     mon[MON_IMPACT_T] = math.nan
@@ -450,8 +468,7 @@ def afm_on_period_start(t, ys, sys, mon):
 @kernel
 def afm_monitor(t, ys, sys, mon):
     fp, ip = sys
-    gap, rate, _ = gap_and_rate(t, ys, fp, ip)
-    f = tip_sample_force(gap, rate, ys, fp, ip)
+    gap, rate, f = gap_rate_force_called(t, ys, fp, ip)
     if f > mon[MON_FMAX]:
         mon[MON_FMAX] = f
     if f < mon[MON_FMIN]:
@@ -482,11 +499,11 @@ def history_width(n_modes: int) -> int:
 def afm_sample(t, y, sys, row):
     fp, ip = sys
     n = ip[IP_NMODES]
-    gap, rate, _ = gap_and_rate(t, y, fp, ip)
+    gap, rate, f = gap_rate_force_called(t, y, fp, ip)
     row[H_TIME] = t
     row[H_GAP] = gap
     row[H_RATE] = rate
-    row[H_FORCE] = tip_sample_force(gap, rate, y, fp, ip)
+    row[H_FORCE] = f
     u = 0.0
     for i in range(n):
         u += fp[FP_MODES + i * MODE_STRIDE + M_WEIGHT] * y[i]
