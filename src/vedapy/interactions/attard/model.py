@@ -24,7 +24,10 @@ reduced to ``fourier_terms`` cosine modes u = C a, C_ik = cos(pi k r_i / r_N),
 k = 0..M-1 (VEDA's basis): C^T (I - W P'/E0) C a' = C^T rhs (eq. 68-69), an M x M solve per
 evaluation (products with the precomputed G = C^T W: O(N M^2)). ``fourier_terms = 0``
 solves the full N x N system for the u_i (eq. 67). The internal states (a or u) are
-integrated with the cantilever; the problem is stiff (use simulation.method = "radau").
+integrated with the cantilever. Solving for u' removes the stiffness of VEDA's
+differential-algebraic form: on force-distance/3 DOP853 needs 5,519 steps and Radau
+63,778 for the same result, so Radau (simulation.method = "radau") pays off only for
+creep times far shorter than the tip's motion.
 
 Far from the sample (VEDA's cutoff) the coupled solve is skipped: branch 0 ("far") is
 entered when the tip recedes (d' > 0) with the gap to the deformed surface d - u(0)
