@@ -22,7 +22,6 @@ from vedapy.interactions import ADDITIVE_FORCES, MODELS
 from vedapy.interactions.kernels import (FIRST_RUNTIME_ID, KERNEL_IDS, entry_address, model_force,
                                          model_initial_branch, model_next_branch, model_switch)
 
-AUX = np.zeros(0)
 NM = 1e-9
 GAP_RANGE = (-3 * NM, 6 * NM)          # states sampled: gaps [m] ...
 RATE_RANGE = (-0.05, 0.05)             # ... and gap rates [m/s] (tip speeds of dynamic AFM)
@@ -78,34 +77,40 @@ def _config_id(c):
 
 @functools.lru_cache(maxsize=None)
 def kernels_of(config):
-    """(entry address, packed parameters) of a configuration."""
+    """(entry address, packed parameters, internal states) of a configuration: a model
+    with internal states (Attard's surface, relaxing samples) gets its initial ones, as
+    the engine starts it (its kernels read them; an empty array would be read past its
+    end)."""
     kind, name, variant, a0 = config
     cls = REGISTRIES[kind].get(name).params
     prm = (_viscoelastic_variant(cls) if variant == "kelvin-voigt"
            else REGISTRIES[kind].get(name).example_params())
     p = prm.pack() if a0 is None else prm.pack(a0)
-    return entry_address(prm.kernel_id()), p
+    n_aux = prm.n_aux() if hasattr(prm, "n_aux") else 0
+    aux = np.asarray(prm.aux_initial(), dtype=float) if n_aux else np.zeros(0)
+    assert aux.shape == (n_aux,)
+    return entry_address(prm.kernel_id()), p, aux
 
 
 # the kernels are called through their compiled entries, as the engine calls them
 def _f(config, b, g, r):
-    kid, p = kernels_of(config)
-    return model_force(kid, b, g, r, AUX, p)
+    kid, p, aux = kernels_of(config)
+    return model_force(kid, b, g, r, aux, p)
 
 
 def _g(config, b, g, r):
-    kid, p = kernels_of(config)
-    return model_switch(kid, b, g, r, AUX, p)
+    kid, p, aux = kernels_of(config)
+    return model_switch(kid, b, g, r, aux, p)
 
 
 def _next(config, b, g, r):
-    kid, p = kernels_of(config)
-    return model_next_branch(kid, b, g, r, AUX, p)
+    kid, p, aux = kernels_of(config)
+    return model_next_branch(kid, b, g, r, aux, p)
 
 
 def _initial(config, g, r):
-    kid, p = kernels_of(config)
-    return model_initial_branch(kid, g, r, AUX, p)
+    kid, p, aux = kernels_of(config)
+    return model_initial_branch(kid, g, r, aux, p)
 
 
 def _grid():
