@@ -3,7 +3,6 @@ in the engine: the fast-relaxation limit, the contact rule and the energy balanc
 (the kernel itself against closed forms: test_viscoelastic_mdr.py)."""
 from __future__ import annotations
 
-
 import pytest
 
 import vedapy

@@ -76,9 +76,11 @@ def osc_sample(t, y, sys, row):
     row[1] = y[0]
 
 
-def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853"):
+def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853", rhs=osc_rhs, extra=()):
+    """The test oscillator (or another `rhs` on its states, with `extra` parameters
+    appended to fp = [k_wall, c])."""
     y = np.array([y0[0], y0[1], 0.0, 0.0])
-    fp = np.array([k_wall, c])
+    fp = np.array([k_wall, c, *extra])
     br = np.zeros(1, dtype=np.int64)
     log = np.zeros(64)
     quad = np.zeros((n_periods, 2))
@@ -88,7 +90,7 @@ def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853"):
     hist_index[1:] = -1
     hist = np.zeros((1, 8, 2))
     stats = np.zeros(4, dtype=np.int64)
-    status, t, h = LOOPS[method](osc_rhs, osc_switches, osc_on_event, osc_period_start, osc_monitor,
+    status, t, h = LOOPS[method](rhs, osc_switches, osc_on_event, osc_period_start, osc_monitor,
                                      osc_sample, osc_period_end, y, 0.0, 2 * math.pi, n_periods, (fp, br, log),
                                      2, 2, 1, 2, rtol, np.full(2, rtol * 1e-3), 0.1, 10**7, 0.0,
                                      quad, mon, mon_out, hist_index, 8, hist, stats,
@@ -281,17 +283,10 @@ def _sqrt_wall_rhs(t, y, sys, d):
 
 
 def _run_sqrt_wall(rtol, n_periods=6):
-    y = np.array([1.0, 0.0, 0.0, 0.0])
-    log = np.zeros(64)
-    stats = np.zeros(4, dtype=np.int64)
-    status, t, h = integrate_periods_explicit(
-        _sqrt_wall_rhs, osc_switches, osc_on_event, osc_period_start, osc_monitor, osc_sample,
-        osc_period_end, y, 0.0, 2 * math.pi, n_periods,
-        (np.array([50.0, 0.5, 5.0]), np.zeros(1, dtype=np.int64), log),
-        2, 2, 1, 2, rtol, np.full(2, rtol * 1e-3), 0.1, 10**7, 0.0, np.zeros((n_periods, 2)),
-        np.zeros(2), np.zeros((n_periods, 2)), -np.ones(n_periods, dtype=np.int64), 8,
-        np.zeros((1, 8, 2)), stats, work_array(4, 1), np.zeros(1))
-    return status, y, log[1:int(log[0]) + 1], stats
+    """k = 50, wall at x = -0.5, eta = 5: (status, state, event times, stats)."""
+    status, y, quad, mon, events, hist, stats = run_osc(0.5, 50.0, n_periods, rtol,
+                                                        rhs=_sqrt_wall_rhs, extra=(5.0,))
+    return status, y, events, stats
 
 
 def test_non_smooth_contact_onset_converges_with_few_rejections():

@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 from pydantic import ValidationError
 
 from vedapy.interactions import ADDITIVE_FORCES, MODELS
+from vedapy.interactions.base import n_internal_states
 from vedapy.interactions.kernels import (FIRST_RUNTIME_ID, KERNEL_IDS, entry_address, model_force,
                                          model_initial_branch, model_next_branch, model_switch)
 
@@ -86,9 +87,7 @@ def kernels_of(config):
     prm = (_viscoelastic_variant(cls) if variant == "kelvin-voigt"
            else REGISTRIES[kind].get(name).example_params())
     p = prm.pack() if a0 is None else prm.pack(a0)
-    n_aux = prm.n_aux() if hasattr(prm, "n_aux") else 0
-    aux = np.asarray(prm.aux_initial(), dtype=float) if n_aux else np.zeros(0)
-    assert aux.shape == (n_aux,)
+    aux = np.asarray(prm.aux_initial() if n_internal_states(prm) else (), dtype=float)
     return entry_address(prm.kernel_id()), p, aux
 
 
