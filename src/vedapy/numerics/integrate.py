@@ -55,6 +55,7 @@ MIN_FACTOR = 0.2
 MIN_FACTOR_OBSERVED = 1e-3   # smallest step cut from an observed error order
 MAX_FACTOR = 10.0
 MAX_ZERO_LENGTH_EVENTS = 50
+WATCH_TOL = 1e-10      # step fraction to which a watch zero (turning point) is located
 MAX_REJECTIONS_IN_A_ROW = 100   # a step that cannot be taken at all stops the run
 
 # rows of the work array
@@ -83,24 +84,39 @@ def _illinois(switches, F, y, t, h, sys, c, n_sw, ys, g, a, ga, b, gb, tol):
     """Zero of g[c] between a and b (ga, gb of opposite sign, ga >= 0 > gb for a switch).
 
     Returns the end of the final bracket on b's side (for a switch: just outside the
-    old branch, so the restart lies in the new branch's region)."""
+    old branch, so the restart lies in the new branch's region).
+
+    Two guards keep the bracket closing once the zero is found (without them, the last
+    few ulps of the bracket took bisection steps: 18 evaluations on average instead of
+    7): an evaluation that hits the zero exactly on a's side is followed by one half a
+    tolerance beyond it (on b's side it ends the search), and no evaluation falls within
+    half a tolerance of either end.
+    """
     side = 0
+    a_is_zero = False
     for _ in range(100):
         if b - a <= tol:
             break
-        m = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
-        if not (a < m < b):
-            m = 0.5 * (a + b)
+        if a_is_zero:
+            m = a + 0.5 * tol
+        else:
+            m = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
+            if not (a < m < b):
+                m = 0.5 * (a + b)
+            m = min(max(m, a + 0.5 * tol), b - 0.5 * tol)
         gm = _g_at(switches, F, y, m, t, h, sys, c, n_sw, ys, g)
         if (gm >= 0.0) == (ga >= 0.0):
             a = m
             ga = gm
+            a_is_zero = gm == 0.0
             if side == 1:
                 gb *= 0.5
             side = 1
         else:
             b = m
             gb = gm
+            if gm == 0.0:
+                break     # (only when ga < 0, a watch: an exact zero on b's side)
             if side == -1:
                 ga *= 0.5
             side = -1
@@ -163,7 +179,15 @@ def _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs):
     if jmin == N_SAMPLES:
         # smallest at the step end: a minimum inside (N-1)/N..1 only if g turns up there
         d = 1e-3 / N_SAMPLES
-        if _g_at(switches, F, y, 1.0 - d, t, h, sys, c, n_sw, ys, g) >= gs[N_SAMPLES]:
+        ge = gs[N_SAMPLES]
+        gd = _g_at(switches, F, y, 1.0 - d, t, h, sys, c, n_sw, ys, g)
+        if gd >= ge:
+            return 2.0
+        # the parabola with g and its slope at the end and g at (N-1)/N, as for an
+        # interior minimum: refine only if it comes near zero
+        slope = (ge - gd) / d
+        curv = N_SAMPLES * N_SAMPLES * (gs[N_SAMPLES - 1] - ge + slope / N_SAMPLES)
+        if curv > 0.0 and ge - slope * slope / (4.0 * curv) > 0.5 * ge:
             return 2.0
         lo, hi = (N_SAMPLES - 1.0) / N_SAMPLES, 1.0
     else:
@@ -171,6 +195,10 @@ def _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs):
         curv = gl - 2.0 * gm + gr
         if not curv > 0.0:
             return 2.0      # flat or concave around the smallest sample: no dip
+        if abs(gr - gl) >= 2.0 * curv:
+            # the parabola's vertex lies at or beyond a neighbouring sample: g is lowest
+            # at a sample (e.g. rising from a restart on the boundary), no dip between
+            return 2.0
         pmin = gm - (gr - gl) ** 2 / (8.0 * curv)
         if pmin > 0.5 * gm:
             return 2.0
@@ -185,37 +213,41 @@ def _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs):
 
 
 @kernel(inline=True)
-def _hermite(y0, f0, y1, f1, h, th, m, out):
-    """Cubic Hermite interpolant of the first m components at fraction th of a step."""
-    u = 1.0 - th
-    h00 = (1.0 + 2.0 * th) * u * u
-    h10 = th * u * u
-    h01 = th * th * (3.0 - 2.0 * th)
-    h11 = th * th * (th - 1.0)
+def _hermite_coefficients(y0, f0, y1, f1, h, m, F):
+    """The cubic Hermite interpolant of the first m components of a step (y and f at
+    both ends, no extra evaluation) in the dense output's form (dense_eval_prefix):
+    y(th) = y0 + th (D + (1 - th)(h f0 - D + th (2 D - h (f0 + f1)))), D = y1 - y0."""
     for i in range(m):
-        out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
+        d = y1[i] - y0[i]
+        F[0, i] = d
+        F[1, i] = h * f0[i] - d
+        F[2, i] = 2.0 * d - h * (f0[i] + f1[i])
+        for r in range(3, 7):
+            F[r, i] = 0.0
 
 
 @generic
-def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g):
+def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g, F):
     """Earliest fraction of a trial step at which a switch leaves its branch, predicted
-    on the cubic Hermite interpolant (1.0 if none does at the trial end)."""
+    on the cubic Hermite interpolant (1.0 if none does at the trial end).
+
+    Overwrites F (dense output is formed anew for every accepted step that needs it)."""
+    _hermite_coefficients(y, f0, y1, f1, h, n_sw, F)
     best = 1.0
+    g_end_valid = False
     for c in range(n_comp):
-        _hermite(y, f0, y1, f1, h, 1.0, n_sw, ys)
-        switches(t + h, ys, sys, g)
-        if not g[c] < 0.0:
+        if not g_end_valid:     # all components' g at the trial end, anew after a search
+            dense_eval_prefix(F, y, 1.0, n_sw, ys)
+            switches(t + h, ys, sys, g)
+            g_end_valid = True
+        gb = g[c]
+        if not gb < 0.0:
             continue
-        a, b = 0.0, 1.0
-        while b - a > 1e-3:    # a prediction to aim a retry at, not an event time
-            m = 0.5 * (a + b)
-            _hermite(y, f0, y1, f1, h, m, n_sw, ys)
-            switches(t + m * h, ys, sys, g)
-            if g[c] < 0.0:
-                b = m
-            else:
-                a = m
-        best = min(best, b)
+        ga = _g_at(switches, F, y, 0.0, t, h, sys, c, n_sw, ys, g)
+        g_end_valid = False
+        # a prediction to aim a retry at, not an event time: 1e-3 of the trial is enough
+        best = min(best, _illinois(switches, F, y, t, h, sys, c, n_sw, ys, g, 0.0, max(ga, 0.0), 1.0, gb,
+                                   1e-3))
     return best
 
 
@@ -321,7 +353,7 @@ def _build_loop(implicit: bool):
                     h_err = h * max(MIN_FACTOR, SAFETY * err ** expo)
                     # a trial that left its branch integrated across the kink of the force's
                     # continuation: retry aimed just past the predicted crossing
-                    th_c = _hermite_crossing(switches, y, f0, y_new, f_new, t, h, sys, n_sw, n_comp, ys, g)
+                    th_c = _hermite_crossing(switches, y, f0, y_new, f_new, t, h, sys, n_sw, n_comp, ys, g, F)
                     if th_c >= 1.0:
                         h_err = _observed_order_step(h, err, h_rej, err_rej, h_err)
                         h_rej = h
@@ -400,7 +432,10 @@ def _build_loop(implicit: bool):
                         wa = gs[nw, j]
                         wb = gs[nw, j + 1]
                         if (wa > 0.0 and wb < 0.0) or (wa < 0.0 and wb > 0.0):
-                            thw = _illinois(switches, F, y, t, h, sys, nw, n_sw, ys, g, th_a, wa, th_b, wb, 1e-14)
+                            # an extremum's value is insensitive to its time (the error is
+                            # quadratic in it): a 1e-10 step fraction is far more than enough
+                            thw = _illinois(switches, F, y, t, h, sys, nw, n_sw, ys, g, th_a, wa, th_b, wb,
+                                            WATCH_TOL)
                             if thw < theta_end:
                                 dense_eval_prefix(F, y, thw, n_sw, ys)
                                 st = monitor(t + thw * h, ys, sys, mon)
