@@ -327,3 +327,67 @@ def test_step_from_the_observed_order_meets_the_tolerance(order):
     # an error ~ h^9 (steeper than DOP853's assumed 8): the standard proposal stands
     steep = lambda h: 3e4 * h ** 9          # noqa: E731
     assert _observed_order_step(h2, steep(h2), h1, steep(h1), standard) == standard
+
+
+@nb.njit
+def _clock_switch(t, ys, sys, g):
+    """g[0] = T - t (a switch on time alone, like a Z program's reversal); counts calls."""
+    sys[1][0] += 1
+    g[0] = sys[0][0] - t
+
+
+@pytest.mark.parametrize("t0, h", [(0.3, 0.7), (1e6, 1e-3)])
+def test_event_on_time_alone_is_located_to_rounding(t0, h):
+    """Illinois on g = T - t. At t = 1e6 the computed g is a staircase of rounding steps
+    (ulp(1e6) = 1.2e-10 in t, 1.2e-7 of the step) and exactly zero over a stretch: the
+    search must still close its bracket on the far side of that stretch (it once crept
+    from the first exact zero in half-tolerance steps and gave up 1e-6 of a step late)."""
+    from vedapy.numerics.integrate import _illinois
+    T = t0 + 0.37 * h
+    sys = (np.array([T]), np.zeros(1, dtype=np.int64))
+    F = np.zeros((7, 1))
+    y = np.zeros(1)
+    ys = np.zeros(1)
+    g = np.zeros(1)
+    b = _illinois(_clock_switch, F, y, t0, h, sys, 0, 1, ys, g, 0.25, T - (t0 + 0.25 * h), 0.5,
+                  T - (t0 + 0.5 * h), 1e-15)
+    assert T - (t0 + b * h) <= 0.0                          # on the new branch's side
+    assert (t0 + b * h) - T <= 1e-15 * h + 2 * np.spacing(T)   # and no further than tol
+    assert sys[1][0] <= 60, sys[1][0]                       # a secant step and a bisection at most
+
+
+@nb.njit
+def _smooth_switch(t, ys, sys, g):
+    """g = (r - th)(1 + k th) + q (r - th)^3 on the step fraction th = ys[0] (the dense
+    output below interpolates y = th exactly); counts calls."""
+    sys[1][0] += 1
+    r, k, q = sys[0][0], sys[0][1], sys[0][2]
+    d = r - ys[0]
+    g[0] = d * (1.0 + k * ys[0]) + q * d * d * d
+
+
+def test_illinois_closes_its_bracket_in_few_evaluations():
+    """Smooth zeros are located to 1e-15 of a step in about 7 evaluations, 10 at most
+    (once 18 on average: the last ulps of the bracket took bisection steps)."""
+    from vedapy.numerics.integrate import _illinois
+    rng = np.random.default_rng(3)
+    F = np.zeros((7, 1))
+    F[0, 0] = 1.0          # dense output y(th) = th
+    counts = []
+    for _ in range(500):
+        r = rng.uniform(0.3, 0.7)
+        sys = (np.array([r, rng.uniform(-0.5, 2.0), rng.uniform(-2.0, 2.0)]), np.zeros(1, dtype=np.int64))
+        a, b = r - rng.uniform(0.01, 0.25), r + rng.uniform(0.01, 0.25)
+        g = np.zeros(1)
+        ga = _g_at_value(_smooth_switch, F, a, sys, g)
+        gb = _g_at_value(_smooth_switch, F, b, sys, g)
+        sys[1][0] = 0
+        th = _illinois(_smooth_switch, F, np.zeros(1), 0.0, 1.0, sys, 0, 1, np.zeros(1), g, a, ga, b, gb, 1e-15)
+        assert 0.0 <= th - r <= 1e-15 + 2 * np.spacing(r), (th, r)
+        counts.append(sys[1][0])
+    assert np.mean(counts) < 8 and max(counts) <= 10, (np.mean(counts), max(counts))
+
+
+def _g_at_value(switches, F, th, sys, g):
+    from vedapy.numerics.integrate import _g_at
+    return _g_at(switches, F, np.zeros(1), th, 0.0, 1.0, sys, 0, 1, np.zeros(1), g)

@@ -90,15 +90,18 @@ def _illinois(switches, F, y, t, h, sys, c, n_sw, ys, g, a, ga, b, gb, tol):
     few ulps of the bracket took bisection steps: 18 evaluations on average instead of
     7): an evaluation that hits the zero exactly on a's side is followed by one half a
     tolerance beyond it (on b's side it ends the search), and no evaluation falls within
-    half a tolerance of either end.
+    half a tolerance of either end. Where g is exactly zero over a stretch (a function of
+    t alone at large t is a staircase of rounding steps), the search bisects.
     """
     side = 0
-    a_is_zero = False
+    zero_hits = 0      # exact zeros in a row on a's side
     for _ in range(100):
         if b - a <= tol:
             break
-        if a_is_zero:
+        if zero_hits == 1:
             m = a + 0.5 * tol
+        elif zero_hits > 1:
+            m = 0.5 * (a + b)      # g is exactly zero over a stretch (rounding): bisect
         else:
             m = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
             if not (a < m < b):
@@ -108,7 +111,7 @@ def _illinois(switches, F, y, t, h, sys, c, n_sw, ys, g, a, ga, b, gb, tol):
         if (gm >= 0.0) == (ga >= 0.0):
             a = m
             ga = gm
-            a_is_zero = gm == 0.0
+            zero_hits = zero_hits + 1 if gm == 0.0 else 0
             if side == 1:
                 gb *= 0.5
             side = 1
