@@ -368,7 +368,8 @@ def _smooth_switch(t, ys, sys, g):
 
 def test_illinois_closes_its_bracket_in_few_evaluations():
     """Smooth zeros are located to 1e-15 of a step in about 7 evaluations, 10 at most
-    (once 18 on average: the last ulps of the bracket took bisection steps)."""
+    (21.5 on average on these roots before the search closed its bracket once the zero
+    was found: the last ulps took bisection steps)."""
     from vedapy.numerics.integrate import _illinois
     rng = np.random.default_rng(3)
     F = np.zeros((7, 1))
