@@ -16,10 +16,12 @@ def test_generated_file_is_what_the_generator_writes():
 
 @nb.njit
 def _rhs(t, y, sys, d):
-    # nonlinear, time-dependent, with one write-only quadrature component (y[2])
+    # nonlinear, time-dependent, with one write-only quadrature component (y[2]), whose
+    # integrand is written only when d holds it (the rhs contract, numerics.integrate)
     d[0] = y[1]
     d[1] = -np.sin(y[0]) + 0.3 * np.cos(1.7 * t)
-    d[2] = y[0] * y[0]
+    if d.shape[0] > 2:
+        d[2] = y[0] * y[0]
 
 
 def _reference_stages(t, y, h):
@@ -49,7 +51,9 @@ def _reference_stages(t, y, h):
 def test_unrolled_step_matches_the_tableau(h):
     """Stages, solution and dense output agree with the plain-table sums to rounding;
     the error norm (a sum of stages that cancels to about 1e-9 of their size at the
-    small step) to 1e-4, far below what matters to the step-size controller."""
+    small step) to 1e-4, far below what matters to the step-size controller. Stages 2-5
+    leave the quadrature's integrand out (zero weight in the solution and the dense
+    output): those entries are never written, and the quadrature still matches."""
     t, y = 0.3, np.array([0.7, -0.2, 0.0])
     K_ref, y_ref = _reference_stages(t, y, h)
     K = np.zeros((16, 3))
@@ -57,7 +61,10 @@ def test_unrolled_step_matches_the_tableau(h):
     f0 = K_ref[0].copy()
     D.rk_step(_rhs, t, y, f0, h, (), K, y_new, f_new, tmp, 2)
     np.testing.assert_allclose(y_new, y_ref, rtol=1e-14, atol=1e-16)
-    np.testing.assert_allclose(K[:13], K_ref[:13], rtol=1e-13, atol=1e-15)
+    skipped = np.zeros((16, 3), dtype=bool)
+    skipped[1:5, 2] = True
+    assert np.all(K[skipped] == 0.0) and np.all(K_ref[skipped] != 0.0)
+    np.testing.assert_allclose(K[:13][~skipped[:13]], K_ref[:13][~skipped[:13]], rtol=1e-13, atol=1e-15)
     F = np.zeros((7, 3))
     D.dense_coefficients(_rhs, t, y, y_new, f_new, h, (), K, F, tmp, 2, 3)
     np.testing.assert_allclose(K[13:16], K_ref[13:16], rtol=1e-13, atol=1e-15)

@@ -109,6 +109,8 @@ def path_rhs(t, y, sys, dydt):
     else:
         dydt[0] = 0.0
     q = max(n, 1)
+    if dydt.shape[0] <= q:
+        return      # a stage no quadrature needs (rhs contract, numerics.integrate)
     f = _force(gap, rate, y, fp, ip)
     dydt[q] = f * rate
     dydt[q + 1] = f * (gap - fp[F_MID])

@@ -332,6 +332,8 @@ def lockin_rhs(y, dydt, u, c1, s1, c2, s2, fp, ip):
 
 @kernel
 def afm_rhs(t, y, sys, dydt):
+    """dy/dtau: the modes (eq. 101), the drive phases, the models' internal states, the
+    lock-in filters and, if dydt holds them, the quadratures' integrands."""
     fp, ip = sys
     n = ip[IP_NMODES]
     c1, s1, c2, s2 = drive_trig(t, y, fp, ip)
@@ -352,6 +354,7 @@ def afm_rhs(t, y, sys, dydt):
     ds = drive_stride(n)
     two = ip[IP_NDRIVES] > 1
     qs = ip[IP_QS]
+    quads = dydt.shape[0] > qs     # (a stage no quadrature needs passes the rest only)
     lam = fp[FP_LAMBDA]
     vscale = lam * fp[FP_OMEGA]
     u = 0.0
@@ -369,17 +372,20 @@ def afm_rhs(t, y, sys, dydt):
                        + fp[m + M_GAIN] * (fts + fdrive) + fp[m + M_DRAG] * vz)
         u += fp[m + M_WEIGHT] * q
         sum_q += q
-        v_si = vscale * v
-        qm = qs + Q_MODES + 3 * i
-        dydt[qm + QM_MED] = fp[m + M_MEDIUM] * v_si * v_si
-        dydt[qm + QM_DRIVE] = fdrive * v_si
-        dydt[qm + QM_PROP] = fts * v_si
+        if quads:
+            v_si = vscale * v
+            qm = qs + Q_MODES + 3 * i
+            dydt[qm + QM_MED] = fp[m + M_MEDIUM] * v_si * v_si
+            dydt[qm + QM_DRIVE] = fdrive * v_si
+            dydt[qm + QM_PROP] = fts * v_si
+    if ip[IP_NLOCKIN] > 0:
+        lockin_rhs(y, dydt, u, c1, s1, c2, s2, fp, ip)
+    if not quads:
+        return
     dydt[qs + Q_FORCE] = fts
     dydt[qs + Q_ETS] = fts * rate
     dydt[qs + Q_VIRIAL] = fts * lam * sum_q
     dydt[qs + Q_CONTACT] = 1.0 if (ip[IP_NCOMP] > 0 and ip[IP_COMP + C_BRANCH] >= 1) else 0.0
-    if ip[IP_NLOCKIN] > 0:
-        lockin_rhs(y, dydt, u, c1, s1, c2, s2, fp, ip)
     dydt[qs + Q_EBS] = fts * vscale * yb_rate
     hq = qs + Q_MODES + 3 * n
     for h in range(ip[IP_NHARM]):

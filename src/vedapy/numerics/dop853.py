@@ -20,7 +20,9 @@ from .jit import kernel, generic
 #   rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp, n_dyn): one step of size h
 #     from (t, y) with f0 = rhs(t, y); fills K[0:13] (K[12] = f_new, FSAL), y_new,
 #     f_new. Only the first n_dyn components feed back into the right-hand side; the
-#     others are quadratures (write-only), so stage states are formed for n_dyn only.
+#     others are quadratures (write-only), so stage states are formed for n_dyn only,
+#     and stages 2-5 (zero weight in the new state and the dense output) pass the
+#     right-hand side a dydt of n_dyn components: it skips the quadratures' integrands.
 #   extra_stages(...): stages 14-16 of the continuous extension.
 #   error_norm(K, h, y, y_new, n_ctrl, rtol, atol): Hairer's combined 5th/3rd-order
 #     error norm over the first n_ctrl components (quadratures are not controlled);

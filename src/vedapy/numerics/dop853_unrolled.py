@@ -16,16 +16,16 @@ def rk_step(rhs, t, y, f0, h, sys, K, y_new, f_new, tmp, n_dyn):
         K[0, i] = f0[i]
     for i in range(n_dyn):
         tmp[i] = y[i] + h * (0.05260015195876773 * K[0, i])
-    rhs(t + 0.05260015195876773 * h, tmp, sys, K[1])
+    rhs(t + 0.05260015195876773 * h, tmp, sys, K[1, :n_dyn])
     for i in range(n_dyn):
         tmp[i] = y[i] + h * (0.0197250569845379 * K[0, i] + 0.0591751709536137 * K[1, i])
-    rhs(t + 0.0789002279381516 * h, tmp, sys, K[2])
+    rhs(t + 0.0789002279381516 * h, tmp, sys, K[2, :n_dyn])
     for i in range(n_dyn):
         tmp[i] = y[i] + h * (0.02958758547680685 * K[0, i] + 0.08876275643042054 * K[2, i])
-    rhs(t + 0.1183503419072274 * h, tmp, sys, K[3])
+    rhs(t + 0.1183503419072274 * h, tmp, sys, K[3, :n_dyn])
     for i in range(n_dyn):
         tmp[i] = y[i] + h * (0.2413651341592667 * K[0, i] + -0.8845494793282861 * K[2, i] + 0.924834003261792 * K[3, i])
-    rhs(t + 0.2816496580927726 * h, tmp, sys, K[4])
+    rhs(t + 0.2816496580927726 * h, tmp, sys, K[4, :n_dyn])
     for i in range(n_dyn):
         tmp[i] = y[i] + h * (0.037037037037037035 * K[0, i] + 0.17082860872947386 * K[3, i] + 0.12546768756682242 * K[4, i])
     rhs(t + 0.3333333333333333 * h, tmp, sys, K[5])

@@ -32,12 +32,23 @@ def _sum(coefficients, row: str) -> str:
     return " + ".join(terms) if terms else "0.0"
 
 
+def _feeds_quadratures(s: int) -> bool:
+    """Whether stage s's derivative enters a sum over all components: the new state
+    (weights B) or the dense output (D). Stages 2-5 of DOP853 enter neither, only the
+    stage states of later stages, which are formed for the first n_dyn components."""
+    in_dense = s < _c.D.shape[1] and any(_c.D[:, s] != 0.0)
+    return s < len(_c.B) and _c.B[s] != 0.0 or in_dense
+
+
 def _stage_lines(s: int) -> list[str]:
     a = _c.A[s, :s]
+    # a stage no quadrature needs is evaluated on the first n_dyn components only: the
+    # right-hand side then skips the quadratures' integrands (rhs contract, integrate.py)
+    out = f"K[{s}]" if _feeds_quadratures(s) else f"K[{s}, :n_dyn]"
     return [
         "    for i in range(n_dyn):",
         f"        tmp[i] = y[i] + h * ({_sum(a, 'K[{j}, i]')})",
-        f"    rhs(t + {float(_c.C[s])!r} * h, tmp, sys, K[{s}])",
+        f"    rhs(t + {float(_c.C[s])!r} * h, tmp, sys, {out})",
     ]
 
 

@@ -4,7 +4,9 @@ Physics-free. A *system* is seven jitted functions sharing an opaque ``sys`` tup
 
 ``rhs(t, y, sys, dydt)``
     Right-hand side. Discrete states (branches) live in ``sys`` and are held fixed
-    within a step: a branch is never decided by a stage evaluation.
+    within a step: a branch is never decided by a stage evaluation. ``dydt`` may hold
+    only the first ``quad_start`` components (DOP853's stages 2-5, whose derivatives
+    enter no quadrature sum); the quadratures' integrands are then not computed.
 ``switches(t, ys, sys, g)``
     ``g[c]`` for every component c < n_comp is its switching function, >= 0 inside the
     current branch; ``g[n_comp]`` is a *watch* scalar whose zero crossings are located
