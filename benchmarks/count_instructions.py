@@ -71,7 +71,9 @@ def _child(args) -> None:
     mon = integ.mon.copy()
     K = np.zeros((16, y.size))
     y_new, f_new, tmp = np.zeros_like(y), np.zeros_like(y), np.zeros_like(y)
+
     def micro(n_calls, n_steps):
+        """The parts on their own, on the first slice's settled state; yields (phase, count)."""
         many_rhs(integ.t, y, integ.sys, d, n_calls)
         yield "rhs", n_calls
         many_switches(integ.t, y[:ns], integ.sys, g, n_calls)
