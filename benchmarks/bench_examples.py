@@ -12,14 +12,16 @@ For every example of ``vedapy.examples.names()`` whose tool is registered:
 * RHS evaluations per drive cycle: ``integrator_rhs_evaluations`` /
   (``drive_cycles`` + ``transient_cycles``);
 * accuracy: max |amplitude difference| [nm] and max |phase difference| [deg] against a
-  run with 1000x tighter tolerance (``simulation.rtol=1e-12``), over all output points
-  except those within 2 points of a regime jump (a |phase| change > 5 deg between
-  neighbouring points in either run), where bistability makes the comparison
-  meaningless; the number excluded is reported.
+  run with 1000x tighter tolerance (``simulation.rtol=1e-11`` for the default 1e-8),
+  over all output points except those within 2 points of a regime jump (a |phase|
+  change > 5 deg between neighbouring points in either run), where bistability makes
+  the comparison meaningless; the number excluded is reported.
 
 Then a slice of am-approach-basic/1 is integrated by vedapy and by the plain scipy
 reference (benchmarks/scipy_reference.py) from the same state, and the wall-time ratio
-and the agreement of their per-cycle amplitudes and phases are printed.
+and the agreement of their per-cycle amplitudes and phases are printed, and
+am-approach-basic/1's times scaled by the machine yardstick
+(``REFERENCE_SCIPY_S_PER_CYCLE`` below).
 
 Usage::
 
@@ -64,6 +66,14 @@ TIGHT_FACTOR = 1000.0
 JUMP_DEG = 5.0
 JUMP_MARGIN = 2
 QUICK_SPAN = 2e-9          # [m] Z range of an approach in --quick mode
+# The machine yardstick: scipy's time per cycle on the default slice (Z = 20 nm after a
+# 1200-cycle settle) on the machine of sessions 1-2, 3.8-4.4 ms. DESIGN.md gives 4-5 ms
+# per cycle for the same problem on the machine of its prototype and of VEDA's timings,
+# where the issue's targets were set. The scipy reference is pure Python and NumPy, so
+# its time follows the machine's speed, as numba's compiler (also Python) and, roughly,
+# vedapy's compiled code do: a yardstick, not an exact conversion (vedapy's warm time
+# on am-approach-basic/1 was 300-440 slice-cycles of scipy in sessions 2-7).
+REFERENCE_SCIPY_S_PER_CYCLE = 4.1e-3
 
 
 def log(msg: str) -> None:
@@ -447,6 +457,23 @@ def print_slice(s: dict) -> None:
           f"(mean A = {s['mean_amplitude_nm']:.4f} nm, mean phase = {s['mean_phase_deg']:.3f} deg)")
 
 
+def print_scaled(rows: list[dict], s: dict) -> None:
+    """am-approach-basic/1's times scaled to the yardstick machine (an estimate, labelled)."""
+    if s["z_start_nm"] != 20.0 or s["settle_cycles"] != 1200:
+        return
+    row = next((r for r in rows if r.get("example") == "am-approach-basic/1" and "warm_s" in r), None)
+    if row is None:
+        return
+    factor = REFERENCE_SCIPY_S_PER_CYCLE / (s["scipy_s"] / s["cycles"])
+    parts = [f"warm {row['warm_s'] * factor:.2f} s"]
+    if row.get("first_process_s") is not None:
+        parts.append(f"first process {row['first_process_s'] * factor:.1f} s")
+    print(f"\nmachine yardstick: the scipy slice took {s['scipy_s'] / s['cycles'] * 1e3:.1f} ms/cycle "
+          f"here, {REFERENCE_SCIPY_S_PER_CYCLE * 1e3:.1f} ms where the targets were set; "
+          f"am-approach-basic/1 scaled by that factor ({factor:.2f}): {', '.join(parts)} "
+          "(an estimate, not a measurement)")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description="Time vedapy's examples against VEDA and a scipy reference.")
     ap.add_argument("--only", action="append", metavar="NAME", help="run only this example (repeatable)")
@@ -514,6 +541,8 @@ def main(argv=None) -> int:
         try:
             slice_ = bench_slice(args.slice_z, n, args.slice_settle, args.repeat + 3)
             print_slice(slice_)
+            if not args.quick:          # the quick runs are shorter than the example
+                print_scaled(rows, slice_)
         except Exception as exc:  # noqa: BLE001
             log(traceback.format_exc())
             print(f"\nvedapy vs scipy slice failed: {type(exc).__name__}: {exc}")
