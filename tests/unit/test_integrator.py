@@ -76,9 +76,10 @@ def osc_sample(t, y, sys, row):
     row[1] = y[0]
 
 
-def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853", rhs=osc_rhs, extra=()):
+def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853", rhs=osc_rhs, extra=(),
+            step_memory=False, work=None):
     """The test oscillator (or another `rhs` on its states, with `extra` parameters
-    appended to fp = [k_wall, c])."""
+    appended to fp = [k_wall, c]); `work` may carry a previous call's work array."""
     y = np.array([y0[0], y0[1], 0.0, 0.0])
     fp = np.array([k_wall, c, *extra])
     br = np.zeros(1, dtype=np.int64)
@@ -94,7 +95,8 @@ def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853", rhs=osc_
                                      osc_sample, osc_period_end, y, 0.0, 2 * math.pi, n_periods, (fp, br, log),
                                      2, 2, 1, 2, rtol, np.full(2, rtol * 1e-3), 0.1, 10**7, 0.0,
                                      quad, mon, mon_out, hist_index, 8, hist, stats,
-                                     work_array(4, 1), _stiff_memory(method, 4, 2))
+                                     work_array(4, 1, step_memory) if work is None else work,
+                                     _stiff_memory(method, 4, 2))
     return status, y, quad, mon_out, log[1:int(log[0]) + 1], hist, stats
 
 
@@ -392,3 +394,95 @@ def test_illinois_closes_its_bracket_in_few_evaluations():
 def _g_at_value(switches, F, th, sys, g):
     from vedapy.numerics.integrate import _g_at
     return _g_at(switches, F, np.zeros(1), th, 0.0, 1.0, sys, 0, 1, np.zeros(1), g)
+
+
+@nb.njit
+def _driven_hertz_rhs(t, y, sys, d):
+    # an oscillator driven at resonance (force fp[2], damping fp[3]) tapping a Hertz wall
+    # k delta^1.5 at x = -c, with a delta^1.5 corner at every entry and exit (like
+    # tapping mode): with force 0.1 and damping 0.1 (Q = 10, free amplitude 1) the motion
+    # repeats every period
+    fp, br, log = sys
+    d[0] = y[1]
+    f = -y[0] - fp[3] * y[1] + fp[2] * math.cos(t)
+    if br[0] == 1:
+        f += fp[0] * max(-fp[1] - y[0], 0.0) ** 1.5
+    d[1] = f
+    d[2] = y[0] * math.cos(t)      # quadrature: int x cos t dt
+    d[3] = 1.0 if br[0] == 1 else 0.0
+
+
+@pytest.mark.parametrize("method", ["dop853", "radau"])
+def test_step_memory_cuts_rejections_at_equal_accuracy(method):
+    """With the step memory, each period's step sizes cap the next period's proposals at
+    the same phase: on a tapping oscillator in steady state the rejected trials (set by
+    the corners at entry and exit) fall to a fraction, the evaluations drop, and the
+    result is as accurate as without it (the error control is the same)."""
+    n = 80
+    runs = {}
+    for mem in (False, True):
+        for rtol in (1e-9, 1e-13):
+            status, y, quad, mon_out, events, hist, stats = run_osc(
+                0.5, 50.0, n, rtol, y0=(0.0, 0.0), method=method, rhs=_driven_hertz_rhs, extra=(0.1, 0.1),
+                step_memory=mem)
+            assert status == OK
+            assert mon_out[-1, 1] == 2            # one tap per period: in and out
+            runs[mem, rtol] = (quad[-20:, 0].copy(), stats.copy())
+    ref = runs[False, 1e-13][0]
+    err_plain = np.abs(runs[False, 1e-9][0] - ref).max()
+    err_memory = np.abs(runs[True, 1e-9][0] - ref).max()
+    assert np.abs(runs[True, 1e-13][0] - ref).max() < 1e-11
+    assert err_memory < max(2.0 * err_plain, 1e-9), (err_memory, err_plain)
+    # measured: DOP853 851 -> 591 rejected trials, 46,293 -> 43,587 evaluations; Radau
+    # (whose Newton iterations dominate its cost) 858 -> 679 and 312,376 -> 311,014
+    rejected, evaluations = {"dop853": (0.8, 0.97), "radau": (0.85, 1.0)}[method]
+    plain, memory = runs[False, 1e-9][1], runs[True, 1e-9][1]
+    assert memory[2] < rejected * plain[2], (memory[2], plain[2])
+    assert memory[0] <= evaluations * plain[0], (memory[0], plain[0])
+
+
+def test_step_memory_costs_little_on_an_irregular_orbit():
+    """Driven hard (force 0.5, Q = 50) against a wall at the rest position, the oscillator
+    taps two to four times per period, never the same way twice: the previous period
+    predicts nothing, and the memory switches itself off within a period at its first
+    wrong prediction (MEMORY_MISS). Without that check it cost 1.8x the evaluations here;
+    measured with it: 178,539 -> 187,609 (+5 %)."""
+    counts = {}
+    for mem in (False, True):
+        status, y, quad, mon_out, events, hist, stats = run_osc(
+            0.0, 200.0, 200, 1e-9, y0=(0.0, 0.0), rhs=_driven_hertz_rhs, extra=(0.5, 0.02), step_memory=mem)
+        assert status == OK
+        assert len(set(mon_out[-20:, 1])) > 1      # the number of events varies per period
+        counts[mem] = stats[0]
+    assert counts[True] < 1.12 * counts[False], counts
+
+
+def test_step_memory_carries_over_between_calls():
+    """The memory lives in the Integrator's work array: a tapping cantilever (DMT sample,
+    Z = 25 nm, A0 = 30 nm) integrated for 30 drive periods in one call and in three calls
+    of 10 takes the same steps and gives bit-identical cycle integrals; without the
+    memory the same motion is integrated with more rejected trials."""
+    from vedapy.cantilever import modal_forcing, modal_properties
+    from vedapy.config.sample import build_sample
+    from vedapy.engine.build import ZProgram, build_engine
+    from vedapy.engine.run import Integrator
+
+    def integrator(repeating):
+        modes = modal_properties(1, 40.0, 350e3, 100.0)
+        forcing = modal_forcing("acoustic", modes, 350e3, 30e-9)
+        sample = build_sample({"model": "dmt", "tip_radius": "10 nm", "youngs_modulus": "1 GPa"})
+        setup = build_engine(modes, forcing, sample, ZProgram(25e-9), time_scale=2 * math.pi * 350e3,
+                             length_scale=30e-9, harmonic_frequencies=[350e3])
+        return Integrator(setup, 2 * math.pi, repeating=repeating)
+
+    whole = integrator(True)
+    q_whole = whole.advance(30).quad
+    parts = integrator(True)
+    q_parts = np.vstack([parts.advance(10).quad for _ in range(3)])
+    np.testing.assert_array_equal(q_parts, q_whole)
+    for key in ("steps", "rejected_steps", "events"):    # (each call evaluates f at its start)
+        assert parts.counters()[key] == whole.counters()[key]
+    assert whole.counters()["events"] >= 58          # it taps (in and out) every period
+    plain = integrator(False)
+    plain.advance(30)
+    assert whole.counters()["rejected_steps"] < plain.counters()["rejected_steps"]

@@ -33,11 +33,14 @@ class Integrator:
 
     ``method``: "dop853" (explicit, 8th order; the default) or "radau" (implicit Radau
     IIA, 5th order, for stiff systems), both with the same event location and outputs.
+    ``repeating``: the motion repeats from one period to the next (a driven cantilever),
+    so each period's step sizes cap the next one's proposals (numerics.integrate
+    ._memory_cap); False where a period is only an output interval.
     """
 
     def __init__(self, setup: EngineSetup, period: float, *, rtol: float = 1e-8,
                  atol: float | None = None, max_steps: int = 10**9, t0: float = 0.0,
-                 method: str = "dop853"):
+                 method: str = "dop853", repeating: bool = True):
         self.setup = setup
         self.period = float(period)
         self.rtol = float(rtol)
@@ -51,7 +54,7 @@ class Integrator:
         self.h = self.period / 50.0
         self.stats = np.zeros(4, dtype=np.int64)
         self.mon = np.zeros(S.n_monitors(setup.n_modes))
-        self.work = work_array(setup.n_state, setup.n_components + 1)
+        self.work = work_array(setup.n_state, setup.n_components + 1, step_memory=repeating)
         self.method = METHODS[method]
         self.stiff = (stiff_work(setup.n_state, setup.quad_start) if self.method == METHOD_RADAU
                       else np.zeros(1))

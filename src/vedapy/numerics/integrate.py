@@ -40,6 +40,11 @@ grazing touch is found from the interpolated minimum of g; the restart point aft
 event counts as inside the new branch, a tangential touch is an immediate exit, and
 repeated zero-length events stop the run. A rejected trial step that left its branch
 is retried aimed just past the predicted crossing.
+
+Where the caller says the motion repeats from period to period (work_array's
+``step_memory``), each period's accepted steps cap the steps proposed at the same phase
+of the next one (numerics.step_memory): most of the trials the controller would
+otherwise learn from by rejection are not tried.
 """
 from __future__ import annotations
 
@@ -50,6 +55,7 @@ from .dop853 import (N_STAGES_EXTENDED, dense_coefficients, dense_eval, dense_ev
 from .jit import generic, kernel
 from .radau import RADAU_ERROR_EXPONENT, radau_step, stiff_invalidate
 from .status import CHATTER, MAX_STEPS, NON_FINITE, OK, STEP_TOO_SMALL
+from .step_memory import MEMORY_MISS, STEP_MEMORY, memory_cap, memory_new_period, memory_record
 
 N_SAMPLES = 4          # interpolant samples per step at theta = j/4, j = 1..4
 SAFETY = 0.9
@@ -67,10 +73,19 @@ METHOD_DOP853, METHOD_RADAU = 0, 1
 ST_RHS, ST_STEPS, ST_REJECTED, ST_EVENTS = 0, 1, 2, 3
 
 
-def work_array(n_state: int, n_comp: int) -> np.ndarray:
+def work_array(n_state: int, n_comp: int, step_memory: bool = False) -> np.ndarray:
     """Scratch memory for the integrate loops, allocated by the caller (the compiled loop
-    runs without numba's reference counting and so does not allocate)."""
-    return np.zeros((W_GSAMP + n_comp + 1, max(n_state, N_SAMPLES + 1, n_comp + 1)))
+    runs without numba's reference counting and so does not allocate).
+
+    After the rows named W_*, the step memory (numerics.step_memory): a row of counts
+    and its switch, then STEP_MEMORY rows for the previous period's accepted steps and
+    as many for the current one's, three columns each. ``step_memory``: use it, for a motion
+    that repeats from period to period (a driven cantilever); leave it off where a
+    "period" is only an output interval (force-distance curves)."""
+    rows = W_GSAMP + n_comp + 1 + 1 + 2 * STEP_MEMORY
+    work = np.zeros((rows, max(n_state, N_SAMPLES + 1, n_comp + 1)))
+    work[W_GSAMP + n_comp + 1, 2] = 1.0 if step_memory else 0.0
+    return work
 
 
 @generic
@@ -307,6 +322,8 @@ def _build_loop(implicit: bool):
         ys = work[W_YS, :n_sw]
         g = work[W_G, :n_comp + 1]
         gs = work[W_GSAMP:W_GSAMP + n_comp + 1, :N_SAMPLES + 1]   # gs[c, j]: g[c] at theta j/4
+        mem = work[W_GSAMP + n_comp + 1:]                         # the step memory
+        remember = mem[0, 2] != 0.0
         nw = n_comp                                              # row of the watch
         t = t0
         h = h0
@@ -331,6 +348,11 @@ def _build_loop(implicit: bool):
                 return st, t, h
             slot = hist_index[k]
             next_hist = 0
+            if remember:
+                memory_new_period(mem)
+            j_mem = 0
+            trust = remember      # the memory's caps are used until one proves wrong
+            capped = False        # the trial step was cut to the memory's allowance
             while t < t_end - 1e-13 * period:
                 if stats[ST_STEPS] + stats[ST_REJECTED] >= max_steps:
                     return MAX_STEPS, t, h
@@ -380,6 +402,14 @@ def _build_loop(implicit: bool):
                 if n_rej_here > 0:
                     factor = min(factor, 1.0)  # no growth right after a rejection (Hairer)
                 n_rej_here = 0
+                if remember and factor < MAX_FACTOR:   # (at the cap the error says little)
+                    memory_record(mem, (t - t_start) / period, (t + h - t_start) / period, h * factor)
+                if capped and factor > MEMORY_MISS:
+                    # the motion left the previous period's path (an irregular, multi-tap
+                    # or changing orbit): the memory would only shrink steps; off until
+                    # the next period
+                    trust = False
+                capped = False
 
                 # ---- screen the step at its endpoints ---------------------------------------
                 if not g_start_valid:
@@ -491,6 +521,8 @@ def _build_loop(implicit: bool):
                     g_start_valid = False
                     if theta_ev > 0.0:
                         h = h * min(factor, 1.0)
+                    if trust:
+                        h, j_mem, capped = memory_cap(mem, (t - t_start) / period, h, period, j_mem)
                     h = max(h, hmin * 10)
                 else:
                     zero_events = 0
@@ -521,6 +553,9 @@ def _build_loop(implicit: bool):
                                 # function that creeps towards zero must not make steps
                                 # shrink without bound (Zeno)
                                 h = max(1.05 * t_hit, 0.125 * h, hmin * 10)
+                    if trust:
+                        h, j_mem, capped = memory_cap(mem, (t - t_start) / period, h, period, j_mem)
+                    h = max(h, hmin * 10)
                     for c in range(n_comp + 1):
                         gs[c, 0] = gs[c, N_SAMPLES]     # the next step starts here
                     g_start_valid = True

@@ -24,7 +24,8 @@ from ..observables import anczykowski_dissipation, window_observables
 from ..results.dataset import history_dataset, poincare_dataset, point_variables
 from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool
-from .common import cantilever_and_drive, fourier_frequencies, transient_cycles, whole_cycles
+from .common import (cantilever_and_drive, fourier_frequencies, repeats_every_cycle, transient_cycles,
+                     whole_cycles)
 
 __all__ = ["run_approach", "z_range"]
 
@@ -84,7 +85,7 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
                          lockin_order=out.lockin_order)
     period = 2.0 * math.pi
     integ = Integrator(setup, period, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps,
-                       method=sim.method)
+                       method=sim.method, repeating=repeats_every_cycle(cfg.excitation))
 
     progress.start(n_trans + n_points * per_point, cfg.tool)
     chunk = max(1, min(n_trans, 2000))

@@ -52,3 +52,10 @@ def fourier_frequencies(cfg) -> list[float]:
     requested harmonics of the first drive (output.harmonics)."""
     fd = list(cfg.excitation.frequency)
     return fd + [n * fd[0] for n in cfg.output.harmonics]
+
+
+def repeats_every_cycle(excitation) -> bool:
+    """Whether the steady motion repeats every drive cycle: with one drive frequency it
+    does (the integrator's step memory then pays, engine.run.Integrator); a second,
+    incommensurate one (bimodal) makes every cycle different."""
+    return len(excitation.frequency) == 1

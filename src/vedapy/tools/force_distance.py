@@ -219,8 +219,9 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
     setup = build_engine(modes, forcing, cfg.sample, plan.zprogram(t_z), time_scale=omega,
                          length_scale=LENGTH_SCALE, z_drag=cfg.cantilever.z_drag)
     period = plan.interval * omega
+    # (a "period" here is an output interval, not a repeating motion)
     integ = Integrator(setup, period, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps,
-                       method=sim.method)
+                       method=sim.method, repeating=False)
     total = plan.n_intervals if plan.n_intervals is not None else sim.points
     progress.start(total + 1, cfg.tool)
     if plan.triggered:

@@ -20,7 +20,7 @@ from ..engine.run import Integrator
 from ..observables import anczykowski_dissipation, window_observables
 from ..results.dataset import history_dataset, point_variables
 from .base import TOOLS, ParsedConfig, Progress, Tool
-from .common import cantilever_and_drive, fourier_frequencies, transient_cycles
+from .common import cantilever_and_drive, fourier_frequencies, repeats_every_cycle, transient_cycles
 
 __all__ = ["PointConfig", "run_single_point"]
 
@@ -43,7 +43,7 @@ def run_single_point(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
     setup = build_engine(modes, forcing, cfg.sample, ZProgram(pt.z), time_scale=2 * math.pi * fd,
                          length_scale=a0, harmonic_frequencies=fourier, z_drag=cfg.cantilever.z_drag)
     integ = Integrator(setup, 2 * math.pi, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps,
-                       method=sim.method)
+                       method=sim.method, repeating=repeats_every_cycle(cfg.excitation))
     n_trans = transient_cycles(sim.transient_cycles, modes, fd)
     progress.start(n_trans + pt.cycles, cfg.tool)
     if n_trans:
