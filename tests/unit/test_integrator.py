@@ -422,7 +422,7 @@ def test_step_memory_cuts_rejections_at_equal_accuracy(method):
     runs = {}
     for mem in (False, True):
         for rtol in (1e-9, 1e-13):
-            status, y, quad, mon_out, events, hist, stats = run_osc(
+            status, _, quad, mon_out, _, _, stats = run_osc(
                 0.5, 50.0, n, rtol, y0=(0.0, 0.0), method=method, rhs=_driven_hertz_rhs, extra=(0.1, 0.1),
                 step_memory=mem)
             assert status == OK
@@ -449,7 +449,7 @@ def test_step_memory_costs_little_on_an_irregular_orbit():
     measured with it: 178,539 -> 187,609 (+5 %)."""
     counts = {}
     for mem in (False, True):
-        status, y, quad, mon_out, events, hist, stats = run_osc(
+        status, _, _, mon_out, _, _, stats = run_osc(
             0.0, 200.0, 200, 1e-9, y0=(0.0, 0.0), rhs=_driven_hertz_rhs, extra=(0.5, 0.02), step_memory=mem)
         assert status == OK
         assert len(set(mon_out[-20:, 1])) > 1      # the number of events varies per period
