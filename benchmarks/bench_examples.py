@@ -336,7 +336,9 @@ def bench_slice(z_start_nm: float, n_cycles: int, n_settle: int, repeat: int) ->
     if n_settle:
         log(f"[slice] vedapy settles {n_settle} cycles at Z = {z_start_nm} nm ...")
         integ.advance(n_settle)
-    snap = (integ.t, integ.y.copy(), setup.branches.copy(), integ.h, integ.mon.copy())
+    # (the work array holds the step memory: restored too, so that every repeat takes
+    # the same steps)
+    snap = (integ.t, integ.y.copy(), setup.branches.copy(), integ.h, integ.mon.copy(), integ.work.copy())
     state = (float(integ.y[0]), float(integ.y[1]))
     tau0 = float(integ.t)
 
@@ -345,6 +347,7 @@ def bench_slice(z_start_nm: float, n_cycles: int, n_settle: int, repeat: int) ->
         integ.y[:] = snap[1]
         setup.branches[:] = snap[2]
         integ.mon[:] = snap[4]
+        integ.work[:] = snap[5]
 
     v_walls = []
     rec = None

@@ -77,7 +77,7 @@ class SimulationConfig(Strict):
     points_per_cycle: int = Field(400, ge=16, le=100000,
                                   description="samples per drive cycle of recorded time histories")
     rtol: float = Field(1e-8, gt=0, le=1e-3, description="relative tolerance of the integrator "
-                        "(1e-8: amplitude within 2e-5 nm and phase within 5e-4 deg of a 1e-11 run on "
+                        "(1e-8: amplitude within 1e-5 nm and phase within 2e-4 deg of a 1e-11 run on "
                         "am-approach-basic/1)")
     atol: Optional[float] = Field(None, gt=0, description="absolute tolerance (nondimensional); "
                                   "default rtol/1000")
