@@ -34,8 +34,8 @@ class Integrator:
     ``method``: "dop853" (explicit, 8th order; the default) or "radau" (implicit Radau
     IIA, 5th order, for stiff systems), both with the same event location and outputs.
     ``repeating``: the motion repeats from one period to the next (a driven cantilever),
-    so each period's step sizes cap the next one's proposals (numerics.integrate
-    ._memory_cap); False where a period is only an output interval.
+    so each period's step sizes cap the next one's proposals (numerics.step_memory);
+    False where a period is only an output interval or the drive is bimodal.
     """
 
     def __init__(self, setup: EngineSetup, period: float, *, rtol: float = 1e-8,
