@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from vedapy.numerics.integrate import (integrate_periods_explicit, integrate_periods_implicit,
-                                       work_array)
+                                       set_step_budget, work_array)
 from vedapy.numerics.radau import stiff_work
-from vedapy.numerics.status import CHATTER, OK
+from vedapy.numerics.status import CHATTER, OK, PAUSED
 
 LOOPS = {"dop853": integrate_periods_explicit, "radau": integrate_periods_implicit}
 
@@ -77,9 +77,11 @@ def osc_sample(t, y, sys, row):
 
 
 def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853", rhs=osc_rhs, extra=(),
-            step_memory=False, work=None):
+            step_memory=False, work=None, budget=0, calls=None):
     """The test oscillator (or another `rhs` on its states, with `extra` parameters
-    appended to fp = [k_wall, c]); `work` may carry a previous call's work array."""
+    appended to fp = [k_wall, c]); `work` may carry a previous call's work array.
+    `budget`: trial steps per call of the loop (0: no limit), called again while it
+    pauses; the number of calls is appended to the list `calls`."""
     y = np.array([y0[0], y0[1], 0.0, 0.0])
     fp = np.array([k_wall, c, *extra])
     br = np.zeros(1, dtype=np.int64)
@@ -91,12 +93,19 @@ def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853", rhs=osc_
     hist_index[1:] = -1
     hist = np.zeros((1, 8, 2))
     stats = np.zeros(4, dtype=np.int64)
-    status, t, h = LOOPS[method](rhs, osc_switches, osc_on_event, osc_period_start, osc_monitor,
+    work = work_array(4, 1, step_memory) if work is None else work
+    set_step_budget(work, budget)
+    stiff = _stiff_memory(method, 4, 2)
+    n_calls = 0
+    status = PAUSED
+    while status == PAUSED:
+        n_calls += 1
+        status, t, h = LOOPS[method](rhs, osc_switches, osc_on_event, osc_period_start, osc_monitor,
                                      osc_sample, osc_period_end, y, 0.0, 2 * math.pi, n_periods, (fp, br, log),
                                      2, 2, 1, 2, rtol, np.full(2, rtol * 1e-3), 0.1, 10**7, 0.0,
-                                     quad, mon, mon_out, hist_index, 8, hist, stats,
-                                     work_array(4, 1, step_memory) if work is None else work,
-                                     _stiff_memory(method, 4, 2))
+                                     quad, mon, mon_out, hist_index, 8, hist, stats, work, stiff)
+    if calls is not None:
+        calls.append(n_calls)
     return status, y, quad, mon_out, log[1:int(log[0]) + 1], hist, stats
 
 
@@ -486,3 +495,20 @@ def test_step_memory_carries_over_between_calls():
     plain = integrator(False)
     plain.advance(30)
     assert whole.counters()["rejected_steps"] < plain.counters()["rejected_steps"]
+
+
+@pytest.mark.parametrize("method", ["dop853", "radau"])
+@pytest.mark.parametrize("step_memory", [False, True])
+def test_paused_calls_reproduce_one_call_exactly(method, step_memory):
+    """A loop that pauses every 7 trial steps (Ctrl-C and progress between calls) and is
+    called again goes on exactly where it stopped: the same steps, events, quadratures,
+    monitors and time histories, bit for bit, as one uninterrupted call."""
+    whole = run_osc(0.5, 50.0, 6, 1e-9, method=method, step_memory=step_memory)
+    calls = []
+    paused = run_osc(0.5, 50.0, 6, 1e-9, method=method, step_memory=step_memory, budget=7,
+                     calls=calls)
+    n_trials = whole[6][1] + whole[6][2]
+    assert calls[0] >= n_trials // 7          # it did pause, about once per 7 trials
+    assert paused[0] == whole[0] == OK
+    for a, b in zip(whole[1:], paused[1:]):
+        assert np.array_equal(a, b)

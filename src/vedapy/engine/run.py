@@ -1,15 +1,16 @@
 """Python driver of the compiled loop: chunks, progress, cancellation, status."""
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..numerics.integrate import (METHOD_DOP853, METHOD_RADAU, ST_EVENTS, ST_REJECTED, ST_RHS,
-                                  ST_STEPS, work_array)
+from ..numerics.integrate import (METHOD_DOP853, METHOD_RADAU, R_PERIOD, R_T, ST_EVENTS, ST_REJECTED,
+                                  ST_RHS, ST_STEPS, set_step_budget, work_array)
 from ..numerics.radau import stiff_work
 from .loop import afm_integrate_explicit, afm_integrate_implicit
-from ..numerics.status import check
+from ..numerics.status import PAUSED, check
 from . import system as S
 from .build import EngineSetup
 
@@ -27,6 +28,13 @@ class PeriodRecord:
 
 METHODS = {"dop853": METHOD_DOP853, "radau": METHOD_RADAU}
 
+# Each call of the compiled loop returns after a step budget that the driver tunes to
+# take about CALL_SECONDS, whatever the parameters cost per step: Ctrl-C (which Python
+# acts on only between calls) and the progress bar are never further away than that.
+CALL_SECONDS = 0.1
+FIRST_BUDGET = 2000            # trial steps of the first call (a few ms on any machine)
+BUDGET_RANGE = (100, 10**8)
+
 
 class Integrator:
     """Advances one engine setup period by period, keeping its state between calls.
@@ -40,7 +48,7 @@ class Integrator:
 
     def __init__(self, setup: EngineSetup, period: float, *, rtol: float = 1e-8,
                  atol: float | None = None, max_steps: int = 10**9, t0: float = 0.0,
-                 method: str = "dop853", repeating: bool = True):
+                 method: str = "dop853", repeating: bool = True, progress=None):
         self.setup = setup
         self.period = float(period)
         self.rtol = float(rtol)
@@ -61,6 +69,29 @@ class Integrator:
         self.sys = setup.sys
         self.ev_tol = 1e-12 * 1e-9   # ignore penetrations below 1e-12 nm
         self.periods_done = 0
+        self.progress = progress     # receives update(periods), fractions included
+        self.budget = FIRST_BUDGET
+        self._loop = afm_integrate_implicit if self.method == METHOD_RADAU else afm_integrate_explicit
+        self._compile()
+
+    def _compile(self) -> None:
+        """Compile (or load from the cache) the loop now, with a call that integrates
+        nothing, so that a progress bar started afterwards times the integration only."""
+        s = self.setup
+        # (not yet compiled or loaded in this process: say so, it can take a minute)
+        note = getattr(self.progress, "note", None) if not self._loop.signatures else None
+        if note is not None:
+            note("vedapy: preparing the compiled engine (the first run after installing "
+                 "compiles it, about a minute; later runs load it)")
+        start = time.perf_counter()
+        self._loop(self.y.copy(), self.t, self.period, 0, self.sys, s.quad_start, s.n_switch_states,
+                   s.n_components + 1, s.quad_start, self.rtol, self.atol_states, self.h,
+                   self.max_steps, self.ev_tol, np.zeros((1, s.n_state - s.quad_start)),
+                   self.mon.copy(), np.zeros((1, self.mon.shape[0])), -np.ones(1, dtype=np.int64),
+                   1, np.zeros((1, 1, S.history_width(s.n_modes))), self.stats.copy(),
+                   self.work.copy(), self.stiff.copy())
+        if note is not None:
+            note(f"vedapy: engine ready after {time.perf_counter() - start:.1f} s")
 
     def advance(self, n_periods: int, *, history_periods: int = 0,
                 samples_per_period: int = 400) -> PeriodRecord:
@@ -74,17 +105,40 @@ class Integrator:
         hist_index[:nh] = np.arange(nh)
         width = S.history_width(s.n_modes)
         hist = np.zeros((max(nh, 1), samples_per_period, width))
-        loop = afm_integrate_implicit if self.method == METHOD_RADAU else afm_integrate_explicit
-        status, t, h = loop(
-            self.y, self.t, self.period, n_periods, self.sys,
-            s.quad_start, s.n_switch_states, s.n_components + 1, s.quad_start,
-            self.rtol, self.atol_states, self.h, self.max_steps, self.ev_tol,
-            quad, self.mon, mon, hist_index, samples_per_period, hist, self.stats, self.work,
-            self.stiff)
-        self.t, self.h = t, h
-        check(status, f"at t = {t / s.time_scale:.6g} s, after {self.periods_done} drive periods")
+        reported = 0.0
+        while True:      # calls of at most self.budget steps each, until the periods are done
+            set_step_budget(self.work, self.budget)
+            start = time.perf_counter()
+            status, t, h = self._loop(
+                self.y, self.t, self.period, n_periods, self.sys,
+                s.quad_start, s.n_switch_states, s.n_components + 1, s.quad_start,
+                self.rtol, self.atol_states, self.h, self.max_steps, self.ev_tol,
+                quad, self.mon, mon, hist_index, samples_per_period, hist, self.stats, self.work,
+                self.stiff)
+            self._tune_budget(time.perf_counter() - start)
+            if status != PAUSED:
+                break
+            k = self.work[-1, R_PERIOD]
+            done = k + (self.work[-1, R_T] - (self.t + k * self.period)) / self.period
+            reported = self._report(done, reported)
+        self.t, self.h, t_call = t, h, self.t
+        check(status, f"at t = {t / s.time_scale:.6g} s, after "
+                      f"{self.periods_done + int((t - t_call) / self.period)} drive periods")
+        self._report(n_periods, reported)
         self.periods_done += n_periods
         return PeriodRecord(quad, mon, hist if nh else None)
+
+    def _tune_budget(self, seconds: float) -> None:
+        """Scale the step budget so that the next call takes about CALL_SECONDS."""
+        if seconds > 0.0:
+            scaled = self.budget * min(4.0, max(0.25, CALL_SECONDS / seconds))
+            self.budget = int(min(BUDGET_RANGE[1], max(BUDGET_RANGE[0], scaled)))
+
+    def _report(self, done: float, reported: float) -> float:
+        """Tell the progress sink of the periods completed since the last report."""
+        if self.progress is not None and done > reported:
+            self.progress.update(done - reported)
+        return max(done, reported)
 
     @property
     def z_phase(self) -> int:

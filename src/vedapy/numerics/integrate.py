@@ -54,7 +54,7 @@ from .dop853 import (N_STAGES_EXTENDED, dense_coefficients, dense_eval, dense_ev
                      error_norm, rk_step)
 from .jit import generic, kernel
 from .radau import RADAU_ERROR_EXPONENT, radau_step, stiff_invalidate
-from .status import CHATTER, MAX_STEPS, NON_FINITE, OK, STEP_TOO_SMALL
+from .status import CHATTER, MAX_STEPS, NON_FINITE, OK, PAUSED, STEP_TOO_SMALL
 from .step_memory import MEMORY_MISS, STEP_MEMORY, memory_cap, memory_new_period, memory_record
 
 N_SAMPLES = 4          # interpolant samples per step at theta = j/4, j = 1..4
@@ -71,6 +71,11 @@ W_K, W_F, W_F0, W_YNEW, W_FNEW, W_TMP, W_YFULL, W_YS, W_G, W_GSAMP = 0, 16, 23, 
 METHOD_DOP853, METHOD_RADAU = 0, 1
 # indices into the stats array
 ST_RHS, ST_STEPS, ST_REJECTED, ST_EVENTS = 0, 1, 2, 3
+# columns of the resume row (the work array's last row): a call that has taken its step
+# budget pauses at a step boundary and keeps there what the next call needs to go on
+(R_BUDGET, R_PAUSED, R_PERIOD, R_T, R_H, R_NEXT_HIST, R_J_MEM, R_TRUST, R_CAPPED, R_ZERO_EVENTS,
+ R_RETRIED, R_N_REJ, R_H_REJ, R_ERR_REJ, R_G_START_VALID) = range(15)
+RESUME_WIDTH = 16
 
 
 def work_array(n_state: int, n_comp: int, step_memory: bool = False) -> np.ndarray:
@@ -81,11 +86,22 @@ def work_array(n_state: int, n_comp: int, step_memory: bool = False) -> np.ndarr
     and its switch, then STEP_MEMORY rows for the previous period's accepted steps and
     as many for the current one's, three columns each. ``step_memory``: use it, for a motion
     that repeats from period to period (a driven cantilever); leave it off where a
-    "period" is only an output interval (force-distance curves)."""
-    rows = W_GSAMP + n_comp + 1 + 1 + 2 * STEP_MEMORY
-    work = np.zeros((rows, max(n_state, N_SAMPLES + 1, n_comp + 1)))
+    "period" is only an output interval (force-distance curves). The last row is the
+    resume row (R_*): the step budget of a call (:func:`set_step_budget`) and the loop's
+    state when a call paused."""
+    rows = W_GSAMP + n_comp + 1 + 1 + 2 * STEP_MEMORY + 1
+    work = np.zeros((rows, max(n_state, N_SAMPLES + 1, n_comp + 1, RESUME_WIDTH)))
     work[W_GSAMP + n_comp + 1, 2] = 1.0 if step_memory else 0.0
     return work
+
+
+def set_step_budget(work: np.ndarray, steps: int) -> None:
+    """Let each call of the loop take at most `steps` trial steps (0: no limit) before it
+    returns PAUSED at a step boundary; called again with the same arguments, the loop goes
+    on from there exactly as if it had not stopped (same steps, same results). The caller
+    chooses the budget so that a call returns within a fraction of a second whatever the
+    parameters, and Ctrl-C and progress reports are never far away."""
+    work[-1, R_BUDGET] = float(steps)
 
 
 @generic
@@ -323,39 +339,83 @@ def _build_loop(implicit: bool):
         g = work[W_G, :n_comp + 1]
         gs = work[W_GSAMP:W_GSAMP + n_comp + 1, :N_SAMPLES + 1]   # gs[c, j]: g[c] at theta j/4
         mem = work[W_GSAMP + n_comp + 1:]                         # the step memory
+        resume = work[work.shape[0] - 1]                          # (its last row: R_*)
         remember = mem[0, 2] != 0.0
         nw = n_comp                                              # row of the watch
-        t = t0
-        h = h0
-        rhs(t, y, sys, f0)
-        stats[ST_RHS] += 1
-        zero_events = 0
-        retried_crossing = False
-        n_rej_here = 0
-        h_rej = h          # the last rejected trial at this t and its error (0: none)
-        err_rej = 0.0
         hmin = 1e-14 * period
-        g_start_valid = False
         expo = RADAU_ERROR_EXPONENT if IMPLICIT else -1.0 / 8.0
-        for k in range(n_periods):
+        budget = np.int64(resume[R_BUDGET])
+        pause_at = stats[ST_STEPS] + stats[ST_REJECTED] + budget
+        resuming = resume[R_PAUSED] != 0.0
+        resume[R_PAUSED] = 0.0
+        next_hist = 0
+        j_mem = 0
+        trust = remember
+        capped = False
+        if resuming:      # go on where the last call paused (f0 and gs[:, 0] kept in work)
+            k_first = np.int64(resume[R_PERIOD])
+            t = resume[R_T]
+            h = resume[R_H]
+            zero_events = np.int64(resume[R_ZERO_EVENTS])
+            retried_crossing = resume[R_RETRIED] != 0.0
+            n_rej_here = np.int64(resume[R_N_REJ])
+            h_rej = resume[R_H_REJ]
+            err_rej = resume[R_ERR_REJ]
+            g_start_valid = resume[R_G_START_VALID] != 0.0
+        else:
+            k_first = np.int64(0)
+            t = t0
+            h = h0
+            rhs(t, y, sys, f0)
+            stats[ST_RHS] += 1
+            zero_events = np.int64(0)
+            retried_crossing = False
+            n_rej_here = np.int64(0)
+            h_rej = h          # the last rejected trial at this t and its error (0: none)
+            err_rej = 0.0
+            g_start_valid = False
+        for k in range(k_first, n_periods):
             t_start = t0 + k * period
             t_end = t0 + (k + 1) * period
-            for i in range(n_sw):
-                ys[i] = y[i]
-            on_period_start(t, ys, sys, mon)
-            st = monitor(t, ys, sys, mon)
-            if st != OK:
-                return st, t, h
             slot = hist_index[k]
-            next_hist = 0
-            if remember:
-                memory_new_period(mem)
-            j_mem = 0
-            trust = remember      # the memory's caps are used until one proves wrong
-            capped = False        # the trial step was cut to the memory's allowance
+            if resuming:
+                resuming = False
+                next_hist = np.int64(resume[R_NEXT_HIST])
+                j_mem = np.int64(resume[R_J_MEM])
+                trust = resume[R_TRUST] != 0.0
+                capped = resume[R_CAPPED] != 0.0
+            else:
+                for i in range(n_sw):
+                    ys[i] = y[i]
+                on_period_start(t, ys, sys, mon)
+                st = monitor(t, ys, sys, mon)
+                if st != OK:
+                    return st, t, h
+                next_hist = 0
+                if remember:
+                    memory_new_period(mem)
+                j_mem = 0
+                trust = remember      # the memory's caps are used until one proves wrong
+                capped = False        # the trial step was cut to the memory's allowance
             while t < t_end - 1e-13 * period:
                 if stats[ST_STEPS] + stats[ST_REJECTED] >= max_steps:
                     return MAX_STEPS, t, h
+                if budget > 0 and stats[ST_STEPS] + stats[ST_REJECTED] >= pause_at:
+                    resume[R_PAUSED] = 1.0
+                    resume[R_PERIOD] = k
+                    resume[R_T] = t
+                    resume[R_H] = h
+                    resume[R_NEXT_HIST] = next_hist
+                    resume[R_J_MEM] = j_mem
+                    resume[R_TRUST] = 1.0 if trust else 0.0
+                    resume[R_CAPPED] = 1.0 if capped else 0.0
+                    resume[R_ZERO_EVENTS] = zero_events
+                    resume[R_RETRIED] = 1.0 if retried_crossing else 0.0
+                    resume[R_N_REJ] = n_rej_here
+                    resume[R_H_REJ] = h_rej
+                    resume[R_ERR_REJ] = err_rej
+                    resume[R_G_START_VALID] = 1.0 if g_start_valid else 0.0
+                    return PAUSED, t, h
                 if t + h >= t_end - 1e-9 * period:
                     h = t_end - t
                 if IMPLICIT:

@@ -6,6 +6,7 @@ MAX_STEPS = 1
 NON_FINITE = 2
 STEP_TOO_SMALL = 3
 CHATTER = 4
+PAUSED = 5      # not a failure: the call took its step budget; call again to go on
 # codes >= 10 come from the physical system (see engine.system)
 TIP_THROUGH_SAMPLE = 10
 CANCELLED = 20
