@@ -17,9 +17,26 @@ from ._numba_cache import configure as _configure_numba_cache  # noqa: E402
 
 _configure_numba_cache()
 
-from . import cantilever, examples  # noqa: E402,F401
-from .api import parse, run  # noqa: E402,F401
-from .config.errors import ConfigError  # noqa: E402,F401
-from .numerics.status import SimulationError  # noqa: E402,F401
+# The public names are loaded on first use, so that ``import vedapy`` (and the command
+# line, which starts with it) costs milliseconds and a Ctrl-C at start-up reaches the
+# CLI's handler instead of interrupting an import.
+_LAZY = {"run": ("api", "run"), "parse": ("api", "parse"), "examples": ("examples", None),
+         "cantilever": ("cantilever", None), "ConfigError": ("config.errors", "ConfigError"),
+         "SimulationError": ("numerics.status", "SimulationError")}
 
 __all__ = ["run", "parse", "examples", "cantilever", "ConfigError", "SimulationError", "__version__"]
+
+
+def __getattr__(name):
+    if name not in _LAZY:
+        raise AttributeError(f"module 'vedapy' has no attribute {name!r}")
+    import importlib
+    module, attr = _LAZY[name]
+    value = importlib.import_module(f".{module}", __name__)
+    value = value if attr is None else getattr(value, attr)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

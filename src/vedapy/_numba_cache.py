@@ -6,11 +6,16 @@ the system into one cached loop, so the cache lives in a folder named after a ha
 the source files of the compiled layers (numerics, engine, interactions): any change to
 any kernel starts a fresh cache, while edits elsewhere (CLI, tools, docs) keep it.
 Set NUMBA_CACHE_DIR to override the location.
+
+The folder is handed to numba through NUMBA_CACHE_DIR, which numba reads when it is
+imported, so that ``import vedapy`` does not import numba (and the rest of the compiled
+layers) before a command needs them; if numba is already imported, its config is set too.
 """
 from __future__ import annotations
 
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 
@@ -19,6 +24,7 @@ COMPILED_MODULES = ("constants.py",)   # read by kernels as compile-time constan
 
 
 def configure() -> None:
+    """Point numba's cache at vedapy's folder for the current sources."""
     if os.environ.get("NUMBA_CACHE_DIR"):
         return
     pkg = Path(__file__).resolve().parent
@@ -34,5 +40,7 @@ def configure() -> None:
         target.mkdir(parents=True, exist_ok=True)
     except OSError:
         return   # fall back to numba's default (next to the sources)
-    import numba
-    numba.config.CACHE_DIR = str(target)
+    os.environ["NUMBA_CACHE_DIR"] = str(target)
+    numba = sys.modules.get("numba")
+    if numba is not None:
+        numba.config.CACHE_DIR = str(target)

@@ -10,12 +10,59 @@ from .config.load import apply_overrides, dumps_toml, load_raw
 from .config.errors import ConfigError
 from .registry import did_you_mean
 from .tools import TOOLS, ParsedConfig, Progress
+from .tools.size import check_run_size
 
-__all__ = ["run", "parse"]
+__all__ = ["run", "parse", "progress_sink"]
+
+
+class ProgressBar(Progress):
+    """A tqdm progress bar in drive cycles (tqdm.auto: a widget in a notebook)."""
+
+    def __init__(self, auto: bool = True, **options):
+        self.auto, self.options, self.bar = auto, options, None
+
+    def start(self, total, description=""):
+        if self.auto:
+            from tqdm.auto import tqdm
+        else:
+            from tqdm import tqdm
+        self.close()
+        self.bar = tqdm(total=total, desc=description, unit="cycle", unit_scale=True,
+                        bar_format="{l_bar}{bar}| {n:,.0f}/{total:,.0f} cycles [{elapsed}<{remaining}]",
+                        **self.options)
+
+    def update(self, n=1):
+        if self.bar is not None:
+            self.bar.update(n)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+    def note(self, text):
+        import sys
+        print(text, file=self.options.get("file", sys.stderr), flush=True)
+
+
+def progress_sink(progress) -> Progress:
+    """The Progress a tool reports to: ``True`` -> a bar, ``None``/``False`` -> none."""
+    if progress is True:
+        return ProgressBar()
+    if progress is None or progress is False:
+        return Progress()
+    if not all(callable(getattr(progress, m, None)) for m in ("start", "update", "close")):
+        raise TypeError(f"progress: expected True, False or an object with start(total, description), "
+                        f"update(n) and close() methods, got {progress!r}")
+    return progress
 
 
 def parse(config: Any, overrides=()) -> ParsedConfig:
     """Validate a config (path, result file, dict or ParsedConfig) for its tool."""
+    if isinstance(overrides, str):
+        overrides = (overrides,)
+    elif not all(isinstance(o, str) for o in overrides or ()):
+        raise ConfigError(f"overrides: expected \"section.key=value\" strings, got {overrides!r}")
     if isinstance(config, ParsedConfig):
         if overrides:
             config = config.raw
@@ -31,7 +78,8 @@ def parse(config: Any, overrides=()) -> ParsedConfig:
     return TOOLS.get(name).parse(raw)
 
 
-def run(config: Any, *, overrides=(), progress: Progress | None = None) -> xr.Dataset:
+def run(config: Any, *, overrides=(), progress: "Progress | bool | None" = None,
+        allow_long_run: bool = False) -> xr.Dataset:
     """Run a simulation and return its results (SI units, standard names).
 
     Parameters
@@ -39,20 +87,41 @@ def run(config: Any, *, overrides=(), progress: Progress | None = None) -> xr.Da
     config : str | Path | dict | ParsedConfig
         A TOML file, a result file (reruns its stored config), the TOML structure as a
         dict (e.g. ``vedapy.examples.load("am-approach-basic/1")``) or a parsed config.
-    overrides : sequence of str
-        ``"section.key=value"`` changes applied before validation.
-    progress : Progress, optional
-        Receives progress updates (the CLI passes a progress bar).
+    overrides : str or sequence of str
+        ``"section.key=value"`` changes applied before validation (one string or several).
+    progress : bool or Progress, optional
+        ``True`` shows a progress bar (tqdm.auto: a widget in Jupyter, text in a
+        terminal); or an object with ``start(total, description)``, ``update(n)`` and
+        ``close()`` (tools.Progress) that receives the drive cycles done.
+    allow_long_run : bool
+        Run even if the run is estimated to be long or large (as the config's
+        ``simulation.allow_long_run = true``; a run that cannot fit in memory is refused).
 
     Returns
     -------
     xarray.Dataset
         Carries the full input config (attribute ``config``, TOML text), the vedapy
         version and the run status.
+
+    Raises
+    ------
+    ConfigError
+        For an invalid config, and for a run estimated to exceed the machine's memory, or
+        to take more than 10 minutes or 2 GiB unless ``simulation.allow_long_run = true``.
+    SimulationError
+        For a simulation that cannot proceed (the message says why and what to change).
     """
     parsed = parse(config, overrides)
     tool = TOOLS.get(parsed.tool)
-    ds = tool.run(parsed, progress)
+    if tool.estimate is not None:
+        sim = parsed.sections.get("simulation")
+        confirmed = allow_long_run or bool(getattr(sim, "allow_long_run", False))
+        check_run_size(tool.estimate(parsed), confirmed=confirmed)
+    sink = progress_sink(progress)
+    try:
+        ds = tool.run(parsed, sink)
+    finally:
+        sink.close()
     ds.attrs.update({"config": dumps_toml(parsed.raw), "vedapy_version": __version__,
                      "status": "complete", "tool": parsed.tool})
     return ds

@@ -8,52 +8,50 @@ from pathlib import Path
 __all__ = ["main"]
 
 
-class _Bar:
-    """tqdm progress bar adapter for tools.Progress."""
-
-    def __init__(self, enabled: bool):
-        self.enabled = enabled
-        self.bar = None
-
-    def start(self, total, description=""):
-        if self.enabled:
-            from tqdm import tqdm
-            self.bar = tqdm(total=total, desc=description, unit="cycle", unit_scale=True,
-                            file=sys.stderr, leave=False)
-
-    def update(self, n=1):
-        if self.bar is not None:
-            self.bar.update(n)
-
-    def close(self):
-        if self.bar is not None:
-            self.bar.close()
-            self.bar = None
-
-
 def _cmd_run(args) -> int:
-    import vedapy
+    from . import examples
+    from .api import ProgressBar, parse, run
     from .config.load import load_raw
     from .results.io import write_csv, write_netcdf
-    from . import examples
+    from .results.targets import check_distinct, check_target, free_name
+    from .tools import TOOLS
 
     if (args.config is None) == (args.example is None):
-        print("vedapy run: give a CONFIG file (TOML or a result .nc) or --example NAME", file=sys.stderr)
-        return 2
+        raise UsageError("run: give a CONFIG file (TOML or a result .nc) or --example NAME")
+    inputs = [] if args.config is None else [args.config]
     source = examples.load(args.example) if args.example else load_raw(args.config)
-    bar = _Bar(not args.quiet and sys.stderr.isatty())
-    try:
-        ds = vedapy.run(source, overrides=args.set or (), progress=bar)
-    finally:
-        bar.close()
+    parsed = parse(source, args.set or ())
+    tool = TOOLS.get(parsed.tool)
+
+    # every output is checked before the run (an error after an hour's run loses the hour)
+    out = args.output
+    note = ""
+    if out is None and args.plot is None and args.csv is None and args.movie is None:
+        if args.example:
+            stem = args.example.replace("/", "-")
+        else:
+            stem = Path(args.config).stem + ("-rerun" if Path(args.config).suffix == ".nc" else "")
+        wanted = Path(f"{stem}.nc")
+        out = free_name(wanted, inputs, overwrite=args.overwrite)
+        if out != wanted:
+            note = f" ({wanted} exists and is kept; -o {wanted} or --overwrite replaces it)"
+    targets = {"-o": out, "--plot": args.plot, "--csv": args.csv, "--movie": args.movie}
+    kinds = {"-o": "result", "--plot": "figure", "--csv": "csv", "--movie": "movie"}
+    for option, path in targets.items():
+        if path is not None:
+            check_target(option, path, kinds[option], inputs)
+    check_distinct(targets)
+    if args.movie is not None:
+        _check_movie(args.movie, tool, parsed)
+
+    bar = ProgressBar(auto=False, file=sys.stderr, leave=False) if (
+        not args.quiet and sys.stderr.isatty()) else None
+    ds = run(parsed, progress=bar, allow_long_run=args.yes)
     if args.example:
         ds.attrs["example"] = args.example
-    out = args.output
-    if out is None and args.plot is None and args.csv is None:
-        out = Path((args.example or Path(args.config).stem).replace("/", "-") + ".nc")
     if out is not None:
         write_netcdf(ds, out, ds.attrs["config"])
-        print(f"wrote {out}")
+        print(f"wrote {out}{note}")
     if args.csv:
         for p in write_csv(ds, args.csv):
             print(f"wrote {p}")
@@ -62,13 +60,26 @@ def _cmd_run(args) -> int:
         print(f"wrote {args.plot}")
     if args.movie:
         from .results.movie import surface_movie
-        if "surface_profile" not in ds:
-            print("vedapy run --movie: the result has no sample surface to animate (use "
-                  "sample.model = 'attard' on a timed program)", file=sys.stderr)
-            return 2
         surface_movie(ds, args.movie)
         print(f"wrote {args.movie}")
     return 0
+
+
+def _check_movie(path, tool, parsed) -> None:
+    """--movie: the tool records the sample surface and the model resolves it; an .mp4
+    needs ffmpeg."""
+    from .results.targets import OutputPathError
+    params = getattr(parsed.sample, "params", None)
+    if not (tool.movie and hasattr(params, "surface_profile")):
+        raise OutputPathError(
+            f"--movie {path}: this run has no sample surface to animate (tool {parsed.tool!r}, model "
+            f"{getattr(parsed.sample, 'model', None)!r}); movies need a model that resolves the surface "
+            "(sample.model = 'attard') in the force-viewer or force-distance tool")
+    if Path(path).suffix.lower() == ".mp4":
+        from matplotlib import animation
+        if not animation.writers.is_available("ffmpeg"):
+            raise OutputPathError(f"--movie {path}: an .mp4 needs ffmpeg, which is not installed; "
+                                  "write a .gif instead")
 
 
 def _tool_figure(ds):
@@ -171,6 +182,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help='override a config value, e.g. --set sample.youngs_modulus="5 GPa"')
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--overwrite", action="store_true",
+                   help="let the default result name replace an existing file (a name given "
+                   "with -o always does; the run's input is never replaced)")
+    r.add_argument("-y", "--yes", action="store_true",
+                   help="run even if the run is estimated to take more than 10 minutes or 2 GiB "
+                   "(the config's simulation.allow_long_run = true)")
     r.set_defaults(func=_cmd_run)
 
     e = sub.add_parser("examples", help="list or show the worked examples")
@@ -202,18 +219,45 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+class UsageError(ValueError):
+    """A command used wrongly (the message says how to use it)."""
+
+
 def main(argv=None) -> int:
-    from .config.errors import ConfigError
-    from .numerics.status import SimulationError
-    args = build_parser().parse_args(argv)
+    """Run the command line; returns the exit status.
+
+    Every failure is one line on stderr, ``vedapy: error: ...`` (status 2; 130 for
+    Ctrl-C, which may come at any moment, start-up included), never a traceback; set
+    VEDAPY_TRACEBACK=1 to see the traceback of an unexpected error.
+    """
     try:
+        args = build_parser().parse_args(argv)
         return args.func(args)
     except KeyboardInterrupt:
         print("\nvedapy: interrupted; no result file was written", file=sys.stderr)
         return 130
-    except (ConfigError, SimulationError, ValueError) as exc:
-        print(f"vedapy: error: {exc}", file=sys.stderr)
-        return 2
+    except BrokenPipeError:      # (output piped into a command that exited, e.g. head)
+        return 0
+    except Exception as exc:  # noqa: BLE001 - the one place that turns failures into messages
+        return _report(exc)
+
+
+def _report(exc: Exception) -> int:
+    """The one-line message for a failure (and its status)."""
+    import os
+    from .numerics.status import SimulationError
+    if isinstance(exc, (ValueError, SimulationError)):       # ConfigError is a ValueError
+        message = str(exc)
+    elif isinstance(exc, OSError):
+        where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
+        message = f"cannot use{where}: {exc.strerror or exc}"
+    else:
+        if os.environ.get("VEDAPY_TRACEBACK"):
+            raise exc
+        message = (f"internal error, {type(exc).__name__}: {exc} (this is a bug in vedapy: please "
+                   "report it with the command; VEDAPY_TRACEBACK=1 shows where it happened)")
+    print(f"vedapy: error: {message}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -11,20 +11,50 @@ from .errors import ConfigError
 __all__ = ["load_raw", "apply_overrides", "dumps_toml"]
 
 
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"     # the first bytes of a NetCDF4 (HDF5) file
+
+
 def load_raw(source: Any) -> dict:
-    """The raw config dict from a TOML path, a result file (.nc), TOML text or a dict."""
+    """The raw config dict from a TOML path, a result file (.nc) or a dict.
+
+    A file is recognised by its content (a result file is HDF5, whatever its name); a
+    missing file, a folder, an unreadable, binary or non-UTF-8 file and invalid TOML are
+    ConfigErrors that name the file.
+    """
     if isinstance(source, dict):
         return copy.deepcopy(source)
+    if not isinstance(source, (str, Path)):
+        raise ConfigError(f"config: expected a file path, a dict or a parsed config, got "
+                          f"{type(source).__name__}")
     path = Path(source)
-    if path.suffix == ".nc":
-        from ..results.io import read_config_from_result
-        return read_config_from_result(path)
     if not path.exists():
         raise ConfigError(f"config file {str(path)!r} does not exist")
+    if path.is_dir():
+        raise ConfigError(f"{str(path)!r} is a folder, not a config file (TOML or a result .nc)")
     try:
-        return tomllib.loads(path.read_text())
+        data = path.read_bytes()
+    except OSError as exc:
+        raise ConfigError(f"cannot read {str(path)!r}: {exc.strerror or exc}") from None
+    if data.startswith(HDF5_SIGNATURE):
+        from ..results.io import read_config_from_result
+        try:
+            return read_config_from_result(path)
+        except OSError as exc:     # (h5py: a damaged or truncated file)
+            raise ConfigError(f"{str(path)!r} is not a readable result file: {exc}") from None
+    if path.suffix.lower() == ".nc":
+        raise ConfigError(f"{str(path)!r} is not a NetCDF4 result file (it does not start with the "
+                          "HDF5 signature): truncated, or another format")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(f"{str(path)!r} is not a text file (not UTF-8): a config is a TOML "
+                          "text file, a result a .nc file") from None
+    if "\x00" in text:
+        raise ConfigError(f"{str(path)!r} is a binary file, not a TOML config")
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+        raise ConfigError(f"{str(path)!r} is not valid TOML: {exc}") from None
 
 
 def _parse_value(text: str) -> Any:

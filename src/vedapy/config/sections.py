@@ -88,6 +88,8 @@ class SimulationConfig(Strict):
         "auto", description="drive cycles simulated at the start before recording; "
         "'auto' = 3 Q_i natural periods (VEDA's rule)")
     max_steps: int = Field(10**9, gt=0, description="step budget of the integrator")
+    allow_long_run: bool = Field(False, description="run even if the run is estimated to take more "
+                                 "than 10 minutes or 2 GiB of memory (command line: vedapy run --yes)")
 
     @field_validator("transient_cycles")
     @classmethod

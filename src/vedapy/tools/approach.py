@@ -24,8 +24,9 @@ from ..observables import anczykowski_dissipation, window_observables
 from ..results.dataset import history_dataset, poincare_dataset, point_variables
 from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool
-from .common import (cantilever_and_drive, fourier_frequencies, repeats_every_cycle, transient_cycles,
-                     whole_cycles)
+from .common import (PERIOD_RECORD_FLOATS, cantilever_and_drive, fourier_frequencies, history_bytes,
+                     repeats_every_cycle, transient_cycles, whole_cycles)
+from .size import RunSize
 
 __all__ = ["run_approach", "z_range"]
 
@@ -85,7 +86,8 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
                          lockin_order=out.lockin_order)
     period = 2.0 * math.pi
     integ = Integrator(setup, period, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps,
-                       method=sim.method, repeating=repeats_every_cycle(cfg.excitation))
+                       method=sim.method, repeating=repeats_every_cycle(cfg.excitation),
+                       progress=progress)
 
     progress.start(n_trans + n_points * per_point, cfg.tool)
     chunk = max(1, min(n_trans, 2000))
@@ -94,7 +96,6 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
         k = min(chunk, n_trans - done)
         integ.advance(k)
         done += k
-        progress.update(k)
 
     ratios = sorted(out.time_histories.amplitude_ratios, reverse=velocity < 0)
     hist_cycles = out.time_histories.cycles
@@ -129,7 +130,6 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
             if passed:
                 z_next = z0 + velocity * (p + 1) * per_point / fd
                 pending = [ratios.pop(0), z_next, hist_cycles, []]
-        progress.update(per_point)
     progress.close()
     if pending is not None and pending[3]:
         histories.append((pending[0], pending[1], np.concatenate(pending[3], axis=0)))
@@ -161,6 +161,26 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
     return ds
 
 
+def estimate_approach(cfg: ParsedConfig) -> RunSize:
+    """The size of an approach run (tools.size), before any integration."""
+    sim, out = cfg.simulation, cfg.output
+    modes, _ = cantilever_and_drive(cfg.cantilever, cfg.excitation)
+    fd = cfg.excitation.frequency[0]
+    z0, zf = z_range(cfg)
+    n_cycles = abs(zf - z0) / cfg.approach.velocity * fd
+    n_trans = transient_cycles(sim.transient_cycles, modes, fd, out.lockin_time_constant,
+                               out.lockin_order)
+    per_point = max(1.0, n_cycles / sim.points)
+    samples = (len(out.time_histories.amplitude_ratios) * out.time_histories.cycles
+               * sim.points_per_cycle)
+    n = modes.n_modes
+    memory = (history_bytes(n, samples) + 8.0 * PERIOD_RECORD_FLOATS * (per_point + min(n_trans, 2000))
+              + 8.0 * PERIOD_RECORD_FLOATS * sim.points
+              + (8.0 * PERIOD_RECORD_FLOATS * n_cycles if out.poincare else 0.0))
+    return RunSize(n_trans + n_cycles, n, min(sim.points, max(1, int(n_cycles))), samples, memory,
+                   stiff=sim.method == "radau")
+
+
 def _figure(ds):
     from ..results.figures import approach_figure
     return approach_figure(ds, ds.attrs.get("x_axis"))
@@ -171,8 +191,9 @@ _SECTIONS = {"cantilever": CantileverConfig, "excitation": ExcitationConfig,
 
 TOOLS.add("am-approach-basic", Tool(
     "am-approach-basic", "AM approach/retract curves, one eigenmode (manual III A)",
-    _SECTIONS, run_approach, _figure, reference="manual III A", checks=(_check_basic,)))
+    _SECTIONS, run_approach, _figure, reference="manual III A", checks=(_check_basic,),
+    estimate=estimate_approach))
 TOOLS.add("am-approach-advanced", Tool(
     "am-approach-advanced", "AM approach curves: several eigenmodes, bimodal drive, harmonics, "
     "energies (manual III C)", _SECTIONS, run_approach, _figure, reference="manual III C",
-    checks=(_check_advanced,)))
+    checks=(_check_advanced,), estimate=estimate_approach))

@@ -25,6 +25,9 @@ class Progress:
     def close(self) -> None:  # pragma: no cover - trivial
         pass
 
+    def note(self, text: str) -> None:  # pragma: no cover - trivial
+        """A line about what the run is doing that is not integration (compiling)."""
+
 
 @dataclass(frozen=True)
 class ParsedConfig:
@@ -54,6 +57,8 @@ class Tool:
     needs_sample: bool = True
     reference: str = ""
     checks: tuple = field(default_factory=tuple)   # callables(ParsedConfig) raising ConfigError
+    estimate: Callable | None = None    # estimate(ParsedConfig) -> tools.size.RunSize
+    movie: bool = False                 # records the sample surface of a model that resolves it
 
     def parse(self, raw: dict) -> ParsedConfig:
         raw = dict(raw)

@@ -8,7 +8,11 @@ import numpy as np
 from ..cantilever import ModalForcing, ModalProperties, modal_forcing, modal_properties
 from ..config.errors import ConfigError
 
-__all__ = ["cantilever_and_drive", "fourier_frequencies", "transient_cycles", "whole_cycles"]
+__all__ = ["cantilever_and_drive", "fourier_frequencies", "transient_cycles", "whole_cycles",
+           "PERIOD_RECORD_FLOATS", "history_bytes"]
+
+# floats kept per integrated period (its quadratures and monitors), for size estimates
+PERIOD_RECORD_FLOATS = 64
 
 
 def cantilever_and_drive(cant, exc) -> tuple[ModalProperties, ModalForcing]:
@@ -59,3 +63,9 @@ def repeats_every_cycle(excitation) -> bool:
     does (the integrator's step memory then pays, engine.run.Integrator); a second,
     incommensurate one (bimodal) makes every cycle different."""
     return len(excitation.frequency) == 1
+
+
+def history_bytes(n_modes: int, samples: float) -> float:
+    """Memory [bytes] of `samples` time-history rows of the engine (engine.system)."""
+    from ..engine.system import history_width
+    return 8.0 * samples * history_width(n_modes)

@@ -79,7 +79,8 @@ from ..engine.run import Integrator
 from ..results.dataset import surface_variables, variable
 from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool
-from .common import transient_cycles
+from .common import PERIOD_RECORD_FLOATS, history_bytes, transient_cycles
+from .size import RunSize
 
 __all__ = ["CurveConfig", "CurvePlan", "plan_curve", "run_force_distance"]
 
@@ -221,7 +222,7 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
     period = plan.interval * omega
     # (a "period" here is an output interval, not a repeating motion)
     integ = Integrator(setup, period, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps,
-                       method=sim.method, repeating=False)
+                       method=sim.method, repeating=False, progress=progress)
     total = plan.n_intervals if plan.n_intervals is not None else sim.points
     progress.start(total + 1, cfg.tool)
     if plan.triggered:
@@ -244,7 +245,6 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
                 f"the observed deflection at curve.z_start = {nm(plan.z0)} is already "
                 f"{nm(rows[0][S.H_SIGNAL])}, above curve.trigger_deflection = "
                 f"{nm(plan.trigger)}: raise the trigger or start farther from the sample")
-    progress.update(1)
     mon = []
     # a triggered curve runs until Z is back at z0; bound its length generously
     limit = plan.n_intervals if plan.n_intervals is not None else \
@@ -255,7 +255,6 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
         mon.append(rec.mon[0].copy())
         rows.append(_sample(integ, row))
         aux.append(integ.y[ao:ao + na].copy())
-        progress.update(1)
         if plan.triggered:
             z = integ.z_now()
             if integ.z_phase == 0 and z <= plan.zf:
@@ -364,6 +363,18 @@ def _dataset(plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray, t_z: flo
     return xr.Dataset(data, coords=coords)
 
 
+def estimate_force_distance(cfg: ParsedConfig) -> RunSize:
+    """The size of a force-distance run (tools.size): its length in periods of mode 1."""
+    plan = plan_curve(cfg)
+    modes, _ = _cantilever(cfg.cantilever)
+    f1 = float(modes.natural_frequency[0])
+    cycles = transient_cycles(cfg.simulation.transient_cycles, modes, f1) + plan.duration * f1
+    points = cfg.simulation.points
+    memory = (history_bytes(modes.n_modes, points) + 8.0 * PERIOD_RECORD_FLOATS * points) * (
+        4 if plan.triggered else 1)
+    return RunSize(cycles, modes.n_modes, points, 0, memory, stiff=cfg.simulation.method == "radau")
+
+
 def _figure(ds):
     from ..results.figures import force_distance_figure
     return force_distance_figure(ds)
@@ -373,4 +384,5 @@ TOOLS.add("force-distance", Tool(
     "force-distance", "force-distance (F-Z) curves of the unexcited cantilever: approach and "
     "retract, untriggered or triggered (manual III G)",
     {"cantilever": CantileverConfig, "curve": CurveConfig, "simulation": SimulationConfig},
-    run_force_distance, _figure, reference="manual III G", checks=(_check,)))
+    run_force_distance, _figure, reference="manual III G", checks=(_check,),
+    estimate=estimate_force_distance, movie=True))

@@ -20,7 +20,9 @@ from ..engine.run import Integrator
 from ..observables import anczykowski_dissipation, window_observables
 from ..results.dataset import history_dataset, point_variables
 from .base import TOOLS, ParsedConfig, Progress, Tool
-from .common import cantilever_and_drive, fourier_frequencies, repeats_every_cycle, transient_cycles
+from .common import (PERIOD_RECORD_FLOATS, cantilever_and_drive, fourier_frequencies, history_bytes,
+                     repeats_every_cycle, transient_cycles)
+from .size import RunSize
 
 __all__ = ["PointConfig", "run_single_point"]
 
@@ -43,12 +45,12 @@ def run_single_point(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
     setup = build_engine(modes, forcing, cfg.sample, ZProgram(pt.z), time_scale=2 * math.pi * fd,
                          length_scale=a0, harmonic_frequencies=fourier, z_drag=cfg.cantilever.z_drag)
     integ = Integrator(setup, 2 * math.pi, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps,
-                       method=sim.method, repeating=repeats_every_cycle(cfg.excitation))
+                       method=sim.method, repeating=repeats_every_cycle(cfg.excitation),
+                       progress=progress)
     n_trans = transient_cycles(sim.transient_cycles, modes, fd)
     progress.start(n_trans + pt.cycles, cfg.tool)
     if n_trans:
         integ.advance(n_trans)
-        progress.update(n_trans)
     n_hist = min(pt.history_cycles, pt.cycles)
     head = pt.cycles - n_hist
     recs = []
@@ -56,7 +58,6 @@ def run_single_point(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
         recs.append(integ.advance(head))
     tail = integ.advance(n_hist, history_periods=n_hist, samples_per_period=sim.points_per_cycle) \
         if n_hist else None
-    progress.update(pt.cycles)
     progress.close()
     if tail is not None:
         recs.append(tail)
@@ -78,6 +79,16 @@ def run_single_point(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
     return ds
 
 
+def estimate_single_point(cfg: ParsedConfig) -> RunSize:
+    """The size of a single-point run (tools.size): every recorded cycle keeps its record."""
+    sim, pt = cfg.simulation, cfg.point
+    modes, _ = cantilever_and_drive(cfg.cantilever, cfg.excitation)
+    n_trans = transient_cycles(sim.transient_cycles, modes, cfg.excitation.frequency[0])
+    samples = min(pt.history_cycles, pt.cycles) * sim.points_per_cycle
+    memory = history_bytes(modes.n_modes, samples) + 8.0 * PERIOD_RECORD_FLOATS * max(n_trans, pt.cycles)
+    return RunSize(n_trans + pt.cycles, modes.n_modes, 1, samples, memory, stiff=sim.method == "radau")
+
+
 def _figure(ds):
     from ..results.figures import single_point_figure
     return single_point_figure(ds)
@@ -87,4 +98,4 @@ TOOLS.add("single-point", Tool(
     "single-point", "one Z: cycle outputs and time histories (manual III N)",
     {"cantilever": CantileverConfig, "excitation": ExcitationConfig, "point": PointConfig,
      "simulation": SimulationConfig, "output": OutputConfig},
-    run_single_point, _figure, reference="manual III N"))
+    run_single_point, _figure, reference="manual III N", estimate=estimate_single_point))
