@@ -1,6 +1,7 @@
 """Python driver of the compiled loop: chunks, progress, cancellation, status."""
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass
 
@@ -34,6 +35,7 @@ METHODS = {"dop853": METHOD_DOP853, "radau": METHOD_RADAU}
 CALL_SECONDS = 0.1
 FIRST_BUDGET = 2000            # trial steps of the first call (a few ms on any machine)
 BUDGET_RANGE = (100, 10**8)
+NOTE_AFTER_SECONDS = 1.0       # a first call that takes longer is compiling: say so
 
 
 class Integrator:
@@ -78,20 +80,31 @@ class Integrator:
         """Compile (or load from the cache) the loop now, with a call that integrates
         nothing, so that a progress bar started afterwards times the integration only."""
         s = self.setup
-        # (not yet compiled or loaded in this process: say so, it can take a minute)
+        # not yet compiled or loaded in this process: if that takes more than a second (a
+        # compilation, not a load from the cache), say so while it runs, and when it is done
         note = getattr(self.progress, "note", None) if not self._loop.signatures else None
+        timer = None
         if note is not None:
-            note("vedapy: preparing the compiled engine (the first run after installing "
-                 "compiles it, about a minute; later runs load it)")
+            timer = threading.Timer(NOTE_AFTER_SECONDS, note, args=(
+                "vedapy: compiling the engine (the first run after installing; about a minute, "
+                "cached for later runs) ...",))
+            timer.daemon = True
+            timer.start()
         start = time.perf_counter()
-        self._loop(self.y.copy(), self.t, self.period, 0, self.sys, s.quad_start, s.n_switch_states,
-                   s.n_components + 1, s.quad_start, self.rtol, self.atol_states, self.h,
-                   self.max_steps, self.ev_tol, np.zeros((1, s.n_state - s.quad_start)),
-                   self.mon.copy(), np.zeros((1, self.mon.shape[0])), -np.ones(1, dtype=np.int64),
-                   1, np.zeros((1, 1, S.history_width(s.n_modes))), self.stats.copy(),
-                   self.work.copy(), self.stiff.copy())
-        if note is not None:
-            note(f"vedapy: engine ready after {time.perf_counter() - start:.1f} s")
+        try:
+            self._loop(self.y.copy(), self.t, self.period, 0, self.sys, s.quad_start,
+                       s.n_switch_states, s.n_components + 1, s.quad_start, self.rtol,
+                       self.atol_states, self.h, self.max_steps, self.ev_tol,
+                       np.zeros((1, s.n_state - s.quad_start)), self.mon.copy(),
+                       np.zeros((1, self.mon.shape[0])), -np.ones(1, dtype=np.int64), 1,
+                       np.zeros((1, 1, S.history_width(s.n_modes))), self.stats.copy(),
+                       self.work.copy(), self.stiff.copy())
+        finally:
+            if timer is not None:
+                timer.cancel()
+        seconds = time.perf_counter() - start
+        if note is not None and seconds > NOTE_AFTER_SECONDS:
+            note(f"vedapy: engine compiled in {seconds:.0f} s")
 
     def advance(self, n_periods: int, *, history_periods: int = 0,
                 samples_per_period: int = 400) -> PeriodRecord:
