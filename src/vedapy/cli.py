@@ -102,8 +102,7 @@ def _cmd_examples(args) -> int:
             print(f"{name:28s} {examples.summary(name)}")
         return 0
     if not args.name:
-        print("vedapy examples show NAME", file=sys.stderr)
-        return 2
+        raise UsageError("examples show: give an example NAME (see `vedapy examples list`)")
     sys.stdout.write(examples.text(args.name))
     return 0
 
@@ -126,10 +125,18 @@ def _cmd_plot(args) -> int:
 
 def _cmd_models(args) -> int:
     from .interactions import ADDITIVE_FORCES, MODELS
+    from .registry import did_you_mean
+    known = MODELS.names() + ADDITIVE_FORCES.names()
+    if args.name is not None and args.name not in known:
+        raise UsageError(f"models: unknown model {args.name!r}{did_you_mean(args.name, known)}; "
+                         f"known: {', '.join(known)}")
     for title, reg in (("Tip-sample models (sample.model)", MODELS),
                        ("Additive forces (tables under [sample])", ADDITIVE_FORCES)):
+        names = [n for n in reg.names() if args.name in (None, n)]
+        if not names:
+            continue
         print(title)
-        for name in reg.names():
+        for name in names:
             m = reg.get(name)
             print(f"  {name:22s} {m.summary} ({m.reference})")
             if args.verbose or args.name == name:

@@ -256,3 +256,21 @@ def test_api_progress_of_the_wrong_type_is_a_clear_error():
         vedapy.run(short_config(), progress="yes")
     with pytest.raises(ConfigError, match="overrides"):
         vedapy.run(short_config(), overrides=[1, 2])
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["models", "dmtt"], "did you mean 'dmt'"),
+    (["examples", "show"], "give an example NAME"),
+    (["examples", "show", "nope"], "unknown example 'nope'"),
+    (["run", "--example", "am-approach-basic/1", "--set", "bad"], "expected key=value"),
+    (["run"], "give a CONFIG file"),
+])
+def test_misused_commands_give_one_line(capsys, argv, needle):
+    status, _, err = run_cli(capsys, *argv)
+    assert status == 2 and err.startswith("vedapy: error: ") and needle in err
+
+
+def test_models_with_a_name_shows_that_model_only(capsys):
+    status, out, _ = run_cli(capsys, "models", "hertz")
+    assert status == 0 and "youngs_modulus" in out
+    assert "  dmt " not in out and "capillary" not in out
