@@ -64,7 +64,9 @@ def window_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
         (E_ts = -int F d_dot dt), ``virial`` [J] (-(1/T) int F sum q dt, VEDA's sign:
         negative for attractive interaction), ``impacts`` [per cycle], ``min_gap`` [m],
         per-mode ``energy_medium``, ``energy_drive``, ``energy_propagated`` [J per cycle]
-        and ``energy_base`` [J per cycle].
+        and ``energy_base`` [J per cycle]. ``indentation``, ``contact_time`` and
+        ``impacts`` are NaN (undefined) for a model without a contact branch
+        (``setup.has_contact`` false: Attard's).
     """
     n_per = quad.shape[0]
     om = setup.time_scale
@@ -96,4 +98,7 @@ def window_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
         "energy_propagated": tot[S.Q_MODES + 3 * modes + S.QM_PROP] * per_cycle,
         "energy_base": tot[S.Q_EBS] * per_cycle,
     }
+    if not setup.has_contact:
+        for name in ("indentation", "contact_time", "impacts"):
+            out[name] = math.nan
     return out

@@ -131,6 +131,36 @@ def test_tapping_in_the_engine():
     assert float(e.force.max()) > 1e-9 and float(e.force.min()) < 0.0
 
 
+ATTARD_SMALL = {"model": "attard", "youngs_modulus": "1.3 GPa", "points": 60, "fourier_terms": 8}
+TAPPING = {"cantilever": {"k": "40 N/m", "Q": 100, "f": "350 kHz"},
+           "excitation": {"source": "acoustic", "frequency": "350 kHz", "free_amplitude": "5 nm"},
+           "sample": ATTARD_SMALL, "simulation": {"transient_cycles": 3, "points": 2}}
+
+
+def test_contact_outputs_are_undefined_in_every_tool():
+    """The model has no contact branch (the pressure acts at every gap): every tool that
+    runs it stores indentation, contact time and impacts as NaN, not 0, while the tip
+    visibly deforms the surface and feels a repulsive force (docs: "not defined")."""
+    point = vedapy.run({"tool": "single-point", "point": {"z": "2 nm", "cycles": 2}, **TAPPING})
+    approach = vedapy.run({"tool": "am-approach-basic", **TAPPING,
+                           "approach": {"z_start": "2.2 nm", "z_end": "2 nm", "velocity": "70000 nm/s"}})
+    curve = vedapy.run({"tool": "force-distance", "sample": ATTARD_SMALL,
+                        "cantilever": {"k": "5 N/m", "Q": 33, "f": "44 kHz"},
+                        "curve": {"z_start": "3 nm", "z_end": "-1 nm", "curve_rate": 50},
+                        "simulation": {"points": 40, "transient_cycles": 2}})
+    for ds in (point, approach):
+        assert float(ds.peak_force_repulsive.max()) > 1e-9      # the tip taps the surface
+        for name in ("indentation", "contact_time", "impacts"):
+            assert np.isnan(ds[name].values).all(), name
+    assert float(curve.force.max()) > 1e-9
+    assert np.isnan(curve.indentation.values).all()
+    assert np.isnan(float(curve.snap_in_z)) and np.isnan(float(curve.pull_off_z))
+    # a contact model next to it still reports its (finite) indentation
+    hertz = vedapy.run({"tool": "single-point", "point": {"z": "2 nm", "cycles": 2},
+                        **{**TAPPING, "sample": {"model": "hertz"}}})
+    assert float(hertz.indentation) > 0 and float(hertz.contact_time) > 0
+
+
 def test_bad_input():
     with pytest.raises(ValidationError, match="attard: viscoelastic 'prony' is not available"):
         AttardParams(viscoelastic={"model": "prony", "moduli": [1], "relaxation_times": [1e-6]})
@@ -161,7 +191,7 @@ def test_force_distance_example_3_matches_veda():
     u0 = ds.surface_displacement.values * 1e9
     assert u0.min() == pytest.approx(surf.min(), rel=0.03)
     assert u0.max() == pytest.approx(surf.max(), rel=0.03)
-    assert np.isnan(float(ds.snap_in_z)) and float(ds.indentation.max()) == 0.0   # no contact branch
+    assert np.isnan(float(ds.snap_in_z)) and np.isnan(ds.indentation.values).all()   # no contact branch
 
 
 def test_a_custom_pressure_law():

@@ -50,6 +50,14 @@ class SampleSpec:
         """Gap [m] at which the tip touches the sample surface."""
         return float(self.params.contact_gap())
 
+    def has_contact(self) -> bool:
+        """Whether the contact model has a contact branch (branch >= 1, interactions/base.py).
+        A model without one (Attard's, which resolves the surface under a pressure acting at
+        every gap) declares ``has_contact() -> False``; its contact-based outputs (contact
+        time, indentation, impacts, snap-in and pull-off Z) are then undefined: NaN."""
+        declared = getattr(self.params, "has_contact", None)
+        return bool(declared()) if declared is not None else True
+
     def components(self) -> list[Component]:
         comps = [_component(self.model, self.params, self.params.pack())]
         a0 = self.contact_gap()

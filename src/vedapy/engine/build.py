@@ -49,6 +49,7 @@ class EngineSetup:
     harmonic_frequencies: np.ndarray   # [Hz] of each Fourier quadrature pair
     component_names: list = field(default_factory=list)
     atol_scale: np.ndarray = None      # per controlled state: 1, or a model state's typical size [SI]
+    has_contact: bool = True           # the contact model has a contact branch (SampleSpec.has_contact)
 
     @property
     def branches(self) -> np.ndarray:
@@ -239,7 +240,8 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
             if lockin_order == 4:
                 y0[loff + 2 * j * lockin_order + 2] = resp[j].real / lam
                 y0[loff + (2 * j + 1) * lockin_order + 2] = -resp[j].imag / lam
-    setup = EngineSetup(fp, ip, y0, lam, om, n, harm, [c.name for c in comps], atol_scale)
+    setup = EngineSetup(fp, ip, y0, lam, om, n, harm, [c.name for c in comps], atol_scale,
+                        has_contact=sample.has_contact() if sample is not None else True)
     setup.branches[:] = initial_branches(setup, 0.0, y0)
     return setup
 

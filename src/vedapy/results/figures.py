@@ -32,8 +32,10 @@ def approach_figure(ds, x_axis: str | None = None):
     """Amplitude, phase, forces, indentation, contact time, dissipation vs Z (manual figs 7-15)."""
     plt = _pyplot()
     dim = "z"
+    # an output that is undefined for the model (NaN throughout: Attard's indentation) gets no panel
     names = [n for n in ("amplitude", "phase", "mean_force", "peak_force_repulsive", "indentation",
-                         "contact_time", "dissipated_energy", "virial") if n in ds]
+                         "contact_time", "dissipated_energy", "virial")
+             if n in ds and np.isfinite(ds[n].values).any()]
     has_hist = "force" in ds and "time" in ds.dims
     n = len(names) + (2 if has_hist else 0)
     cols = 2

@@ -312,7 +312,8 @@ def _dataset(plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray, t_z: flo
     branch = hist[:, S.H_BRANCH]
     contact = branch >= 1
     contact_gap = float(setup.fp[S.FP_CONTACT_GAP])
-    indentation = np.where(contact, contact_gap - gap, 0.0)
+    # undefined (NaN) for a model without a contact branch (Attard's)
+    indentation = np.where(contact, contact_gap - gap, 0.0) if setup.has_contact else np.full_like(gap, np.nan)
     apex = int(np.argmin(z))
     retract = np.arange(z.size) > apex
     if plan.program == "approach":
@@ -354,7 +355,8 @@ def _dataset(plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray, t_z: flo
         "gap_rate": variable("gap_rate", dim, hist[:, S.H_RATE]),
         "indentation": variable("indentation", dim, indentation,
                                 long_name="indentation: contact gap - gap in contact, else 0 "
-                                          "(negative on a stretched JKR neck)"),
+                                          "(negative on a stretched JKR neck; NaN for a model "
+                                          "without contact, e.g. attard)"),
         "mode_displacement": variable("mode_displacement", ("mode", dim),
                                       hist[:, S.H_MODES:S.H_MODES + n].T),
         "pull_off_force": variable("pull_off_force", (), pull_off),

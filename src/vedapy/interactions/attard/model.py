@@ -138,6 +138,11 @@ class AttardParams(SphericalTip):
     def contact_gap(self) -> float:
         return 0.0
 
+    def has_contact(self) -> bool:
+        """No branch counts as contact (the pressure acts at every gap): the contact-based
+        outputs are undefined and stored as NaN (SampleSpec.has_contact)."""
+        return False
+
     def kernel_id(self) -> int:
         from ..kernels import KERNEL_IDS, register_aux_entry, register_entry
         if self.pressure is None:
