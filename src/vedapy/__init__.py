@@ -21,5 +21,7 @@ from . import cantilever, examples  # noqa: E402,F401
 from .api import parse, run  # noqa: E402,F401
 from .config.errors import ConfigError  # noqa: E402,F401
 from .numerics.status import SimulationError  # noqa: E402,F401
+from .notices import VedapyWarning  # noqa: E402,F401
 
-__all__ = ["run", "parse", "examples", "cantilever", "ConfigError", "SimulationError", "__version__"]
+__all__ = ["run", "parse", "examples", "cantilever", "ConfigError", "SimulationError",
+           "VedapyWarning", "__version__"]

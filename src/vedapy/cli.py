@@ -202,10 +202,28 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _show_vedapy_warnings() -> None:
+    """Print vedapy's warnings as one line ``vedapy: warning: ...`` (others as Python does)."""
+    import warnings
+    from .notices import VedapyWarning
+    default = warnings.showwarning
+    if getattr(default, "vedapy", False):
+        return
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, VedapyWarning):
+            print(f"vedapy: warning: {message}", file=sys.stderr)
+        else:
+            default(message, category, filename, lineno, file, line)
+    show.vedapy = True
+    warnings.showwarning = show
+
+
 def main(argv=None) -> int:
     from .config.errors import ConfigError
     from .numerics.status import SimulationError
     args = build_parser().parse_args(argv)
+    _show_vedapy_warnings()
     try:
         return args.func(args)
     except KeyboardInterrupt:

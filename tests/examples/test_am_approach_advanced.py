@@ -33,8 +33,10 @@ def impacts_per_cycle(force, samples_per_cycle):
 
 def test_ex1_single_double_triple_impacts(ex1):
     """Histories at A/A0 = 0.95, 0.9, 0.5 show 1, 2 and 3 impacts per period (manual fig. 39)."""
-    ratios = list(ex1.history_amplitude_ratio.values)
-    assert ratios == [0.95, 0.9, 0.5]
+    assert list(ex1.history_requested_ratio.values) == [0.95, 0.9, 0.5]
+    # each labelled with the A/A0 of its own cycles, just past the requested one
+    assert np.all(ex1.history_amplitude_ratio.values < [0.95, 0.9, 0.5])
+    assert np.all(ex1.history_amplitude_ratio.values > [0.94, 0.89, 0.49])
     counts = [impacts_per_cycle(ex1.force.values[j], 1000) for j in range(3)]
     assert counts == pytest.approx([1, 2, 3], abs=0.5)
     # the per-point impact count steps up through grazing points (G1, G2, ...)

@@ -60,7 +60,11 @@ def test_ex1_time_history_at_055():
     ds = approach("am-approach-basic/1", approach={"z_start": "16 nm", "z_end": "13.5 nm"},
                   simulation={"points": 20, "transient_cycles": 400})
     assert ds.sizes["history"] == 1
-    assert ds.history_amplitude_ratio.values[0] == 0.55
+    assert ds.history_requested_ratio.values[0] == 0.55
+    # labelled with the A/A0 of its own cycles: just past 0.55, within a window's step
+    actual = float(ds.history_amplitude_ratio[0])
+    step = np.max(np.abs(np.diff(ds.amplitude_ratio.values)))
+    assert 0.55 - 2 * step < actual < 0.55
     force = ds.force.values[0]
     assert ds.sizes["time"] == 5 * 400
     assert np.nanmax(force) > 15e-9                    # repulsive impacts of ~19 nN

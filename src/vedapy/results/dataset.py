@@ -1,12 +1,14 @@
 """Building result Datasets: standard variable names (DESIGN.md), SI units, long names."""
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import xarray as xr
 
 from ..engine import system as S
 
-__all__ = ["VARIABLES", "point_variables", "history_dataset", "variable", "surface_variables"]
+__all__ = ["VARIABLES", "point_variables", "History", "history_dataset", "variable", "surface_variables"]
 
 # name -> (units, long name)
 VARIABLES = {
@@ -124,15 +126,32 @@ def point_variables(rows: list, setup, *, fourier, n_drives, free_amplitudes, dr
     return xr.Dataset(data, coords=coords)
 
 
+@dataclass(frozen=True)
+class History:
+    """One recorded time history.
+
+    ``ratio`` is the A/A0 the data satisfy: the first-harmonic Fourier amplitude over the
+    history's own cycles divided by A0 (observables.window_observables on those cycles);
+    ``requested`` the A/A0 asked for in ``output.time_histories`` (NaN: none asked, e.g.
+    single-point); ``z`` the Z [m] at its start; ``samples`` (cycles, samples, width).
+    """
+
+    ratio: float
+    requested: float
+    z: float
+    samples: np.ndarray
+
+
 def history_dataset(histories: list, setup, drive_frequency: float, samples_per_period: int) -> xr.Dataset:
-    """Time histories: list of (amplitude ratio, Z [m], array (cycles, samples, width))."""
-    n_max = max(h[2].shape[0] * h[2].shape[1] for h in histories)
+    """Time histories (a list of History) on dimensions ``history`` and ``time``; a history
+    shorter than the longest is padded with NaN (``history_cycles`` says how many it has)."""
+    n_max = max(h.samples.shape[0] * h.samples.shape[1] for h in histories)
     nh = len(histories)
     fields = {"deflection": S.H_SIGNAL, "force": S.H_FORCE, "gap": S.H_GAP, "gap_rate": S.H_RATE}
     arrays = {k: np.full((nh, n_max), np.nan) for k in fields}
     modes = np.full((nh, setup.n_modes, n_max), np.nan)
-    for j, (_, _, arr) in enumerate(histories):
-        flat = arr.reshape(-1, arr.shape[-1])
+    for j, h in enumerate(histories):
+        flat = h.samples.reshape(-1, h.samples.shape[-1])
         for k, col in fields.items():
             arrays[k][j, :flat.shape[0]] = flat[:, col]
         modes[j, :, :flat.shape[0]] = flat[:, S.H_MODES:S.H_MODES + setup.n_modes].T
@@ -141,10 +160,15 @@ def history_dataset(histories: list, setup, drive_frequency: float, samples_per_
     data["mode_displacement"] = variable("mode_displacement", ("history", "mode", "time"), modes)
     coords = {
         "time": variable("time", "time", time),
-        "history_amplitude_ratio": xr.Variable("history", [h[0] for h in histories],
-                                               {"units": "1", "long_name": "requested A/A0 of the history"}),
-        "history_z": xr.Variable("history", [h[1] for h in histories],
+        "history_amplitude_ratio": xr.Variable("history", [h.ratio for h in histories], {
+            "units": "1", "long_name": "A/A0 of the recorded cycles (first-harmonic Fourier "
+                                       "amplitude over the history's cycles / A0)"}),
+        "history_requested_ratio": xr.Variable("history", [h.requested for h in histories], {
+            "units": "1", "long_name": "A/A0 requested in output.time_histories (NaN: none)"}),
+        "history_z": xr.Variable("history", [h.z for h in histories],
                                  {"units": "m", "long_name": "Z at the start of the history"}),
+        "history_cycles": xr.Variable("history", [h.samples.shape[0] for h in histories],
+                                      {"units": "1", "long_name": "drive cycles recorded in the history"}),
     }
     return xr.Dataset(data, coords=coords)
 

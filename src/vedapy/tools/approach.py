@@ -3,10 +3,14 @@
 Protocol: start from the linear steady state at Z0, settle for the transient cycles
 with Z held, then move Z at constant speed to Zf while the engine integrates; the run
 is split into output windows of a whole number of drive cycles (VEDA's rule:
-ceil(n_cycles / points) cycles each) and every observable is the exact integral or
-extremum over its window. Z of a point is the middle of its window (VEDA reports the
-end; the difference is half a window, 0.035 nm in am-approach-basic/1). Time histories
-start after the first window whose A/A0 has passed the requested ratio, like VEDA.
+ceil(n_cycles / points) cycles each; with a bimodal drive, lengthened to hold a whole
+number of periods of the second drive as well, or, where that would more than double
+it, to the length that cuts it least, the leakage reported in the attributes:
+common.window_cycles) and every observable is the exact integral or extremum over its
+window. Z of a point is the middle of its window (VEDA reports the end; the difference
+is half a window, 0.035 nm in am-approach-basic/1). Time histories start after the
+window in which A/A0 crosses the requested ratio in the direction of travel, like
+VEDA, and are labelled with the A/A0 of their own cycles (tools.histories).
 """
 from __future__ import annotations
 
@@ -24,8 +28,9 @@ from ..observables import anczykowski_dissipation, window_observables
 from ..results.dataset import history_dataset, poincare_dataset, point_variables
 from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool
-from .common import (cantilever_and_drive, fourier_frequencies, repeats_every_cycle, transient_cycles,
-                     whole_cycles)
+from .common import (cantilever_and_drive, drive_leakage, fourier_frequencies, repeats_every_cycle,
+                     transient_cycles, whole_cycles, window_cycles)
+from .histories import HistoryRecorder
 
 __all__ = ["run_approach", "z_range"]
 
@@ -61,6 +66,23 @@ def _check_advanced(cfg: ParsedConfig) -> None:
     z_range(cfg)
 
 
+def _window_attrs(cycles: int, drives) -> dict:
+    """Attributes saying what an output window holds: its periods of the second drive and
+    the fraction of a period it cuts (0: whole; see common.window_cycles)."""
+    if len(drives) < 2:
+        return {}
+    return {"drive_2_periods_per_point": cycles * drives[1] / drives[0],
+            "drive_2_leakage_periods": float(drive_leakage(cycles, drives)[0, 0])}
+
+
+def _history_attrs(not_recorded) -> dict:
+    """The requested time histories that were not recorded, and why (netCDF-safe)."""
+    if not not_recorded:
+        return {}
+    return {"histories_not_recorded": [r for r, _ in not_recorded],
+            "histories_not_recorded_reasons": "; ".join(f"A/A0 = {r:g}: {why}" for r, why in not_recorded)}
+
+
 def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Dataset:
     """Run an AM approach (or retract) curve; returns the result Dataset (SI)."""
     progress = progress or Progress()
@@ -72,7 +94,8 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
     speed = cfg.approach.velocity
     velocity = math.copysign(speed, zf - z0)
     n_cycles = whole_cycles(abs(zf - z0) / speed * fd)
-    per_point = max(1, whole_cycles(n_cycles / sim.points))
+    drives = list(cfg.excitation.frequency)
+    per_point = window_cycles(max(1, whole_cycles(n_cycles / sim.points)), drives)
     n_points = max(1, n_cycles // per_point)
     n_trans = transient_cycles(sim.transient_cycles, modes, fd, out.lockin_time_constant,
                                out.lockin_order)
@@ -96,24 +119,14 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
         done += k
         progress.update(k)
 
-    ratios = sorted(out.time_histories.amplitude_ratios, reverse=velocity < 0)
-    hist_cycles = out.time_histories.cycles
     spp = sim.points_per_cycle
-    histories = []           # (ratio, z_start, array)
-    pending = None           # [ratio, z, remaining cycles, collected arrays]
+    recorder = HistoryRecorder(out.time_histories.amplitude_ratios, out.time_histories.cycles,
+                               velocity < 0, setup, a0, period)
     rows = []
     strobe = []              # per-cycle monitor records for the Poincare sections
     for p in range(n_points):
-        want = 0
-        if pending is not None:
-            want = min(pending[2], per_point)
-        rec = integ.advance(per_point, history_periods=want, samples_per_period=spp)
-        if pending is not None and want:
-            pending[3].append(rec.history[:want])
-            pending[2] -= want
-            if pending[2] == 0:
-                histories.append((pending[0], pending[1], np.concatenate(pending[3], axis=0)))
-                pending = None
+        rec = integ.advance(per_point, history_periods=recorder.cycles_wanted(), samples_per_period=spp)
+        recorder.take(rec)
         if out.poincare:
             strobe.append(rec.mon)
         obs = window_observables(setup, rec.quad, rec.mon, period)
@@ -121,18 +134,10 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
         t_mid = (n_trans + (p + 0.5) * per_point) / fd
         obs["z"] = z0 + velocity * (t_mid - n_trans / fd)
         rows.append(obs)
-        amp_ratio = obs["harmonics"][0][0] / a0
-        if pending is None and ratios:
-            # like VEDA, start after the first window that has passed the ratio (VEDA skips
-            # a ratio jumped past by more than 0.01; vedapy records it at the jump)
-            passed = amp_ratio < ratios[0] if velocity < 0 else amp_ratio > ratios[0]
-            if passed:
-                z_next = z0 + velocity * (p + 1) * per_point / fd
-                pending = [ratios.pop(0), z_next, hist_cycles, []]
+        recorder.observe(obs["harmonics"][0][0] / a0, z0 + velocity * (p + 1) * per_point / fd)
         progress.update(per_point)
     progress.close()
-    if pending is not None and pending[3]:
-        histories.append((pending[0], pending[1], np.concatenate(pending[3], axis=0)))
+    histories, not_recorded = recorder.finish()
 
     k1, Q1, f1 = modes.stiffness[0], modes.quality_factor[0], modes.natural_frequency[0]
     for obs in rows:
@@ -152,6 +157,8 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
         "x_axis": out.x_axis,
         "drive_cycles": n_cycles,
         "cycles_per_point": per_point,
+        **_window_attrs(per_point, drives),
+        **_history_attrs(not_recorded),
         "transient_cycles": n_trans,
         "base_amplitude_m": float(forcing.drive_amplitude[0]) if forcing.source == "acoustic" else 0.0,
         "z_start_m": z0,

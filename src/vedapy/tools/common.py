@@ -8,7 +8,10 @@ import numpy as np
 from ..cantilever import ModalForcing, ModalProperties, modal_forcing, modal_properties
 from ..config.errors import ConfigError
 
-__all__ = ["cantilever_and_drive", "fourier_frequencies", "transient_cycles", "whole_cycles"]
+__all__ = ["cantilever_and_drive", "fourier_frequencies", "transient_cycles", "whole_cycles",
+           "window_cycles", "drive_leakage"]
+
+WHOLE_PERIODS = 1e-6    # a window holds a whole number of periods of a drive to this (periods)
 
 
 def cantilever_and_drive(cant, exc) -> tuple[ModalProperties, ModalForcing]:
@@ -27,6 +30,35 @@ def whole_cycles(x: float) -> int:
     """ceil(x) that ignores floating-point noise (61250.0000000001 -> 61250)."""
     r = round(x)
     return int(r) if abs(x - r) < 1e-9 * max(1.0, abs(x)) else int(math.ceil(x))
+
+
+def drive_leakage(cycles, frequencies) -> np.ndarray:
+    """Per drive after the first (rows): its periods in ``cycles`` periods of drive 1 minus
+    the nearest whole number, i.e. the fraction of a period by which a window of that
+    length cuts the drive (its Fourier integral's leakage; 0 for a whole number)."""
+    periods = np.outer(np.asarray(frequencies[1:]) / frequencies[0], np.atleast_1d(cycles))
+    return periods - np.round(periods)
+
+
+def window_cycles(base: int, frequencies) -> int:
+    """Drive-1 cycles per output window, at least ``base`` (VEDA's ceil(cycles / points)),
+    holding a whole number of periods of every drive.
+
+    With one drive it is ``base``. With two, f2/f1 = p/q in lowest terms repeats every q
+    cycles of drive 1 (the winding number, manual III E): the window is the smallest
+    multiple of q from ``base`` on when q <= 2 base (e.g. 6.5 = 13/2: an even number of
+    cycles). A ratio with a larger q (or an irrational one) would stretch the window
+    beyond twice VEDA's; the window is then the one in [base, 2 base] that cuts the
+    second drive least (its best rational approximation: the manual's "intelligent
+    rounding" of the ratio, applied to the window instead of the frequency), and the
+    result reports the leakage that remains (drive_leakage).
+    """
+    if len(frequencies) < 2:
+        return base
+    n = np.arange(base, 2 * base + 1 if base <= 10**6 else base + 10**6, dtype=np.int64)
+    leak = np.abs(drive_leakage(n, frequencies)).max(axis=0)
+    whole = np.flatnonzero(leak <= WHOLE_PERIODS)
+    return int(n[whole[0]] if whole.size else n[int(np.argmin(leak))])
 
 
 def transient_cycles(setting, modes: ModalProperties, drive_frequency: float,

@@ -18,7 +18,7 @@ from ..config.sections import CantileverConfig, ExcitationConfig, OutputConfig, 
 from ..engine.build import ZProgram, build_engine
 from ..engine.run import Integrator
 from ..observables import anczykowski_dissipation, window_observables
-from ..results.dataset import history_dataset, point_variables
+from ..results.dataset import History, history_dataset, point_variables
 from .base import TOOLS, ParsedConfig, Progress, Tool
 from .common import cantilever_and_drive, fourier_frequencies, repeats_every_cycle, transient_cycles
 
@@ -71,7 +71,8 @@ def run_single_point(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
                          free_amplitudes=list(cfg.excitation.free_amplitude), drive_frequency=fd,
                          harmonics=list(cfg.output.harmonics), coord="z").isel(z=0)
     if tail is not None and tail.history is not None:
-        ds = ds.merge(history_dataset([(obs["harmonics"][0][0] / a0, pt.z, tail.history)],
+        ratio = window_observables(setup, tail.quad, tail.mon, 2 * math.pi)["harmonics"][0][0] / a0
+        ds = ds.merge(history_dataset([History(ratio, math.nan, pt.z, tail.history)],
                                       setup, fd, sim.points_per_cycle).isel(history=0))
     ds.attrs.update({"tool": cfg.tool, "transient_cycles": n_trans, "cycles": pt.cycles,
                      **{f"integrator_{k}": v for k, v in integ.counters().items()}})
