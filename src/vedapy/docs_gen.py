@@ -175,8 +175,12 @@ def config_page(intro: str = "") -> str:
     lines.append("")
     for (sname, cls), tools in sections.items():
         doc = " ".join((cls.__doc__ or "").strip().split("\n\n")[0].split())
+        refused = [f"`{t}` rejects " + ", ".join(f"`{k}` ({why})" for k, why in
+                                                   TOOLS.get(t).unused[sname].items())
+                   for t in tools if TOOLS.get(t).unused.get(sname)]
+        note = f" Not every tool takes every key: {'; '.join(refused)}." if refused else ""
         lines += [f'<a id="{anchor[(sname, cls)]}"></a>', f"## `[{sname}]`", "",
-                  f"{doc} Used by: {', '.join(f'`{t}`' for t in tools)}.", "",
+                  f"{doc} Used by: {', '.join(f'`{t}`' for t in tools)}.{note}", "",
                   *_table(field_rows(cls)), ""]
     lines += ['<a id="section-sample"></a>', "## `[sample]`", "",
               "The tip-sample interaction: `model` names a registered model, every other key is a "

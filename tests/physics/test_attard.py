@@ -134,7 +134,7 @@ def test_tapping_in_the_engine():
 ATTARD_SMALL = {"model": "attard", "youngs_modulus": "1.3 GPa", "points": 60, "fourier_terms": 8}
 TAPPING = {"cantilever": {"k": "40 N/m", "Q": 100, "f": "350 kHz"},
            "excitation": {"source": "acoustic", "frequency": "350 kHz", "free_amplitude": "5 nm"},
-           "sample": ATTARD_SMALL, "simulation": {"transient_cycles": 3, "points": 2}}
+           "sample": ATTARD_SMALL, "simulation": {"transient_cycles": 3}}
 
 
 def test_contact_outputs_are_undefined_in_every_tool():
@@ -143,7 +143,8 @@ def test_contact_outputs_are_undefined_in_every_tool():
     visibly deforms the surface and feels a repulsive force (docs: "not defined")."""
     point = vedapy.run({"tool": "single-point", "point": {"z": "2 nm", "cycles": 2}, **TAPPING})
     approach = vedapy.run({"tool": "am-approach-basic", **TAPPING,
-                           "approach": {"z_start": "2.2 nm", "z_end": "2 nm", "velocity": "70000 nm/s"}})
+                           "approach": {"z_start": "2.2 nm", "z_end": "2 nm", "velocity": "70000 nm/s"},
+                           "simulation": {"transient_cycles": 3, "points": 2}})
     curve = vedapy.run({"tool": "force-distance", "sample": ATTARD_SMALL,
                         "cantilever": {"k": "5 N/m", "Q": 33, "f": "44 kHz"},
                         "curve": {"z_start": "3 nm", "z_end": "-1 nm", "curve_rate": 50},

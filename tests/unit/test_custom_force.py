@@ -20,6 +20,7 @@ def _point(sample, z="25 nm", cycles=100):
     cfg["tool"] = "single-point"
     cfg.pop("approach")
     cfg.pop("output", None)
+    cfg["simulation"].pop("points")          # (single-point records point.cycles)
     cfg["point"] = {"z": z, "cycles": cycles}
     cfg["sample"] = sample
     return cfg

@@ -27,9 +27,9 @@ from ..engine.run import Integrator
 from ..observables import anczykowski_dissipation, window_observables
 from ..results.dataset import history_dataset, poincare_dataset, point_variables
 from ..units import format_length_nm as nm
-from .base import TOOLS, ParsedConfig, Progress, Tool
-from .common import (cantilever_and_drive, drive_leakage, fourier_frequencies, repeats_every_cycle,
-                     transient_cycles, whole_cycles, window_cycles)
+from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
+from .common import (cantilever_and_drive, fourier_frequencies, repeats_every_cycle, transient_cycles,
+                     whole_cycles, window_attrs, window_cycles)
 from .histories import HistoryRecorder
 
 __all__ = ["run_approach", "z_range"]
@@ -52,6 +52,19 @@ def z_range(cfg: ParsedConfig) -> tuple[float, float]:
     return z0, zf
 
 
+def _check_outputs(cfg: ParsedConfig) -> None:
+    """Output keys that have no effect with the other settings are warned about."""
+    out = cfg.output
+    if not out.time_histories.amplitude_ratios:
+        none = "output.time_histories.amplitude_ratios is empty"
+        unused_setting(cfg, "output.time_histories.cycles", f"no time history is requested ({none})")
+        unused_setting(cfg, "simulation.points_per_cycle", f"it samples the time histories, and none "
+                       f"is requested ({none})")
+    if out.lockin_time_constant is None:
+        unused_setting(cfg, "output.lockin_order", "there is no lock-in without "
+                       "output.lockin_time_constant")
+
+
 def _check_basic(cfg: ParsedConfig) -> None:
     if cfg.cantilever.modes != 1:
         raise ConfigError(f"cantilever.modes = {cfg.cantilever.modes}: am-approach-basic is single-mode; "
@@ -60,19 +73,12 @@ def _check_basic(cfg: ParsedConfig) -> None:
         raise ConfigError("excitation.frequency: am-approach-basic drives one frequency; "
                           "use am-approach-advanced for bimodal excitation")
     z_range(cfg)
+    _check_outputs(cfg)
 
 
 def _check_advanced(cfg: ParsedConfig) -> None:
     z_range(cfg)
-
-
-def _window_attrs(cycles: int, drives) -> dict:
-    """Attributes saying what an output window holds: its periods of the second drive and
-    the fraction of a period it cuts (0: whole; see common.window_cycles)."""
-    if len(drives) < 2:
-        return {}
-    return {"drive_2_periods_per_point": cycles * drives[1] / drives[0],
-            "drive_2_leakage_periods": float(drive_leakage(cycles, drives)[0, 0])}
+    _check_outputs(cfg)
 
 
 def _history_attrs(not_recorded) -> dict:
@@ -157,7 +163,7 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
         "x_axis": out.x_axis,
         "drive_cycles": n_cycles,
         "cycles_per_point": per_point,
-        **_window_attrs(per_point, drives),
+        **window_attrs(per_point, drives),
         **_history_attrs(not_recorded),
         "transient_cycles": n_trans,
         "base_amplitude_m": float(forcing.drive_amplitude[0]) if forcing.source == "acoustic" else 0.0,

@@ -10,7 +10,7 @@ from ..config.errors import ConfigError, from_validation_error
 from ..config.sample import SampleSpec, build_sample
 from ..registry import Registry, did_you_mean
 
-__all__ = ["Tool", "ParsedConfig", "TOOLS", "Progress"]
+__all__ = ["Tool", "ParsedConfig", "TOOLS", "Progress", "unused_setting"]
 
 
 class Progress:
@@ -54,6 +54,21 @@ class Tool:
     needs_sample: bool = True
     reference: str = ""
     checks: tuple = field(default_factory=tuple)   # callables(ParsedConfig) raising ConfigError
+    # keys of the (shared) section classes that this tool never uses: section -> {key: why};
+    # parse rejects them, the config reference lists them (a key unused only with some
+    # other settings is warned about by a check instead: unused_setting)
+    unused: dict = field(default_factory=dict)
+
+    def accepts(self, section: str, key: str) -> bool:
+        """Whether the tool takes ``section.key`` (a top-level key of the section)."""
+        return key not in self.unused.get(section, {})
+
+    def _reject_unused(self, raw: dict) -> None:
+        bad = [f"{name}.{k}: not used by tool {self.name!r}: {why}"
+               for name, keys in self.unused.items() if isinstance(raw.get(name), dict)
+               for k, why in keys.items() if k in raw[name]]
+        if bad:
+            raise ConfigError("invalid configuration:\n  " + "\n  ".join(bad))
 
     def parse(self, raw: dict) -> ParsedConfig:
         raw = dict(raw)
@@ -66,6 +81,7 @@ class Tool:
             raise ConfigError("invalid configuration:\n  " + "\n  ".join(
                 f"{k}: unknown section for tool {self.name!r}{did_you_mean(k, allowed)}; "
                 f"sections: {', '.join(sorted(allowed))}" for k in unknown))
+        self._reject_unused(raw)
         sections = {}
         for name, cls in self.sections.items():
             table = raw.get(name, {})
@@ -84,6 +100,18 @@ class Tool:
         for check in self.checks:
             check(parsed)
         return parsed
+
+
+def unused_setting(cfg: ParsedConfig, key: str, why: str) -> None:
+    """Warn (UnusedSettingWarning) that ``key`` (dotted, e.g. "curve.velocity"), if the
+    config sets it, has no effect with the run's other settings, and why."""
+    node = cfg.raw
+    for part in key.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return
+        node = node[part]
+    from ..notices import UnusedSettingWarning, warn
+    warn(f"{key} = {node!r} has no effect: {why}", UnusedSettingWarning)
 
 
 TOOLS: Registry[Tool] = Registry("tool")

@@ -9,7 +9,7 @@ from ..cantilever import ModalForcing, ModalProperties, modal_forcing, modal_pro
 from ..config.errors import ConfigError
 
 __all__ = ["cantilever_and_drive", "fourier_frequencies", "transient_cycles", "whole_cycles",
-           "window_cycles", "drive_leakage"]
+           "window_cycles", "drive_leakage", "window_attrs"]
 
 WHOLE_PERIODS = 1e-6    # a window holds a whole number of periods of a drive to this (periods)
 
@@ -59,6 +59,15 @@ def window_cycles(base: int, frequencies) -> int:
     leak = np.abs(drive_leakage(n, frequencies)).max(axis=0)
     whole = np.flatnonzero(leak <= WHOLE_PERIODS)
     return int(n[whole[0]] if whole.size else n[int(np.argmin(leak))])
+
+
+def window_attrs(cycles: int, drives) -> dict:
+    """Result attributes saying what an output window of ``cycles`` drive-1 cycles holds
+    of the second drive: its periods and the fraction of a period it cuts (0: whole)."""
+    if len(drives) < 2:
+        return {}
+    return {"drive_2_periods_per_point": cycles * drives[1] / drives[0],
+            "drive_2_leakage_periods": float(drive_leakage(cycles, drives)[0, 0])}
 
 
 def transient_cycles(setting, modes: ModalProperties, drive_frequency: float,

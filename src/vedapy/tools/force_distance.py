@@ -28,7 +28,9 @@ speed). Triggered curves use ``velocity`` (default 200 nm/s) and ignore ``curve_
 their length is unknown in advance, so the output interval is set from VEDA's estimate
 of the curve, 2 (z_start - max(z_end, -trigger_deflection)) / velocity (a hard sample
 reverses at Z = -trigger). The speed used is the attribute ``speed_m_per_s``. Both keys
-keep their values when ``triggered`` is switched, like VEDA's inputs.
+are accepted whatever ``triggered`` is, like VEDA's inputs, but the one a curve does not
+use (and ``trigger_deflection`` on an untriggered curve) draws an UnusedSettingWarning
+when the config sets it.
 
 Sampling: the curve (transient excluded, rounding included) is cut into
 ``simulation.points`` output intervals (VEDA's rule: plotpnts intervals; a triggered
@@ -78,7 +80,7 @@ from ..engine.build import ZProgram, build_engine
 from ..engine.run import Integrator
 from ..results.dataset import surface_variables, variable
 from ..units import format_length_nm as nm
-from .base import TOOLS, ParsedConfig, Progress, Tool
+from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
 from .common import transient_cycles
 
 __all__ = ["CurveConfig", "CurvePlan", "plan_curve", "run_force_distance"]
@@ -177,15 +179,18 @@ def plan_curve(cfg: ParsedConfig) -> CurvePlan:
     if c.rounding > 0 and c.program != "triangle":
         raise ConfigError(f"curve.rounding = {c.rounding * 100:g} % applies to the triangle only "
                           f"(program = {c.program!r}); set it to 0")
-    sim = cfg.simulation
-    if "points_per_cycle" in sim.model_fields_set:
-        raise ConfigError("simulation.points_per_cycle is not used by force-distance (every output "
-                          "point is one instantaneous sample); use simulation.points")
     return CurvePlan(cfg)
 
 
 def _check(cfg: ParsedConfig) -> None:
     plan_curve(cfg)
+    if cfg.curve.triggered:
+        unused_setting(cfg, "curve.curve_rate", "a triggered curve moves at curve.velocity (VEDA's rule)")
+    else:
+        unused_setting(cfg, "curve.velocity", "an untriggered curve's speed comes from "
+                       "curve.curve_rate (VEDA's rule); curve.velocity is for triggered curves")
+        unused_setting(cfg, "curve.trigger_deflection", "the curve is not triggered "
+                       "(curve.triggered = false)")
 
 
 def _cantilever(cant):
@@ -375,4 +380,6 @@ TOOLS.add("force-distance", Tool(
     "force-distance", "force-distance (F-Z) curves of the unexcited cantilever: approach and "
     "retract, untriggered or triggered (manual III G)",
     {"cantilever": CantileverConfig, "curve": CurveConfig, "simulation": SimulationConfig},
-    run_force_distance, _figure, reference="manual III G", checks=(_check,)))
+    run_force_distance, _figure, reference="manual III G", checks=(_check,),
+    unused={"simulation": {"points_per_cycle": "every output point is one instantaneous sample; "
+                                               "use simulation.points"}}))

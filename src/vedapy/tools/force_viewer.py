@@ -60,7 +60,7 @@ from ..interactions.kernels import (entry_address, model_force, model_initial_br
 from ..numerics.status import CHATTER, SimulationError
 from ..results.dataset import surface_variables, variable
 from ..units import format_length_nm as nm
-from .base import TOOLS, ParsedConfig, Progress, Tool
+from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
 
 __all__ = ["MotionConfig", "GapProgram", "run_force_viewer", "walk_branches"]
 
@@ -118,6 +118,11 @@ def _check(cfg: ParsedConfig) -> None:
             f"motion.program = 'quasi-static': the force of sample {cfg.sample.model!r} depends "
             "on its history in time (internal states or memory); choose a timed program: "
             "triangle, sine or rounded-triangle")
+    if m.program == "quasi-static":
+        unused_setting(cfg, "motion.duration", "the quasi-static sweep has no time (rate 0)")
+    if m.program != "rounded-triangle":
+        unused_setting(cfg, "motion.rounding", f"only the rounded-triangle program has a "
+                       f"turnaround (program = {m.program!r})")
 
 
 # ---- the prescribed path ---------------------------------------------------------

@@ -1,0 +1,224 @@
+"""Every key a tool's schema accepts is used: for each tool and each key of its sections
+(nested tables flattened), a non-default value either changes the result, or is rejected
+at parsing (a key the tool never uses: ConfigError naming it), or, where it has no
+effect with the other settings, draws an UnusedSettingWarning naming it and changes the
+result in a setting where it applies. The table below must list every key of every
+tool, so a new key cannot be added without saying what it does."""
+import copy
+import warnings
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import vedapy
+from vedapy.config.errors import ConfigError
+from vedapy.docs_gen import field_rows
+from vedapy.notices import UnusedSettingWarning
+from vedapy.numerics.status import SimulationError
+from vedapy.tools import TOOLS
+
+CANTILEVER = {"k": "40 N/m", "Q": 400, "f": "350 kHz"}
+EXCITATION = {"source": "acoustic", "frequency": "350 kHz", "free_amplitude": "30 nm"}
+DMT = {"model": "dmt"}
+BASES = {
+    # 175 drive cycles in 10 windows, through the attractive regime into light tapping
+    "am-approach-basic": {"cantilever": CANTILEVER, "excitation": EXCITATION, "sample": DMT,
+                          "approach": {"z_start": "30 nm", "z_end": "20 nm", "velocity": "20000 nm/s"},
+                          "simulation": {"points": 10, "transient_cycles": 50}},
+    "single-point": {"cantilever": CANTILEVER, "excitation": EXCITATION, "sample": DMT,
+                     "point": {"z": "22 nm", "cycles": 5, "history_cycles": 2},
+                     "simulation": {"transient_cycles": 50}},
+    # a 44-kHz cantilever on a 10 to -5 nm triangle in 1/200 s: 220 cycles, 50 samples
+    "force-distance": {"cantilever": {"k": "0.87 N/m", "Q": 33, "f": "44 kHz"}, "sample": DMT,
+                       "curve": {"z_start": "10 nm", "z_end": "-5 nm", "curve_rate": 200},
+                       "simulation": {"points": 50, "transient_cycles": 20}},
+    "force-viewer": {"sample": DMT, "motion": {"gap_start": "3 nm", "gap_end": "-1 nm", "points": 100}},
+}
+BASES["am-approach-advanced"] = BASES["am-approach-basic"]
+
+UNSET = object()        # in a context: remove the key from the base
+TRIGGERED = {"curve": {"triggered": True, "trigger_deflection": "2 nm", "velocity": "3000 nm/s",
+                       "curve_rate": UNSET}}
+HISTORY = {"output": {"time_histories": {"amplitude_ratios": [0.9]}}}
+LOCKIN = {"output": {"lockin_time_constant": "50 us"}}
+CHI = {"cantilever": {"chi": [2.0]}}
+
+# key -> [(value, context, expected)]: expected "changes" (the result, or the run fails
+# where the value cannot work), "rejected" (ConfigError naming the key) or "warned"
+CANTILEVER_CASES = {
+    "cantilever.modes": [(2, {}, "changes")],
+    "cantilever.k": [("20 N/m", {}, "changes")],
+    "cantilever.Q": [(200, {}, "changes")],
+    "cantilever.f": [("300 kHz", {}, "changes")],
+    "cantilever.tip_mass_ratio": [(0.5, {}, "changes")],
+    "cantilever.chi": [([2.0], {}, "changes")],
+    "cantilever.observed": [("deflection", CHI, "changes")],
+    "cantilever.z_drag": [(1e-6, {}, "changes")],
+}
+DYNAMIC_CASES = {
+    **CANTILEVER_CASES,
+    "excitation.source": [("magnetic-lorentz", {}, "changes")],
+    "excitation.frequency": [("340 kHz", {}, "changes")],
+    "excitation.free_amplitude": [("25 nm", {}, "changes")],
+    "simulation.rtol": [(1e-9, {}, "changes")],
+    "simulation.atol": [(1e-13, {}, "changes")],
+    "simulation.method": [("radau", {}, "changes")],
+    "simulation.transient_cycles": [(10, {}, "changes")],
+    "simulation.max_steps": [(100, {}, "changes")],
+    "output.harmonics": [([2], {}, "changes")],
+    "output.lockin_time_constant": [("50 us", {}, "changes")],
+    "output.lockin_order": [(4, LOCKIN, "changes"), (4, {}, "warned")],
+    "output.poincare": [(True, {}, "changes")],
+}
+APPROACH_CASES = {
+    **DYNAMIC_CASES,
+    "approach.z_start": [("29 nm", {}, "changes")],
+    "approach.z_end": [("21 nm", {}, "changes")],
+    "approach.velocity": [("10000 nm/s", {}, "changes")],
+    "simulation.points": [(5, {}, "changes")],
+    "simulation.points_per_cycle": [(200, HISTORY, "changes"), (200, {}, "warned")],
+    "output.x_axis": [("amplitude_ratio", {}, "changes")],       # the figure's x axis (attribute)
+    "output.time_histories.amplitude_ratios": [([0.9], {}, "changes")],
+    "output.time_histories.cycles": [(2, HISTORY, "changes"), (2, {}, "warned")],
+}
+CASES = {
+    "am-approach-basic": {**APPROACH_CASES, "cantilever.modes": [(2, {}, "rejected")]},
+    "am-approach-advanced": APPROACH_CASES,
+    "single-point": {
+        **DYNAMIC_CASES,
+        "point.z": [("21 nm", {}, "changes")],
+        "point.cycles": [(4, {}, "changes")],
+        "point.history_cycles": [(3, {}, "changes"), (9, {}, "rejected")],
+        "cantilever.z_drag": [(1e-6, {}, "warned")],              # Z does not move
+        "simulation.points": [(5, {}, "rejected")],
+        "simulation.points_per_cycle": [(200, {}, "changes"),
+                                        (200, {"point": {"history_cycles": 0}}, "warned")],
+        "output.x_axis": [("amplitude_ratio", {}, "rejected")],
+        "output.time_histories": [({"amplitude_ratios": [0.9]}, {}, "rejected")],
+    },
+    "force-distance": {
+        **CANTILEVER_CASES,
+        # one mode given by k and f, no Z drag: the tip mass has nothing left to change (it
+        # shapes the higher modes, their photodiode factors and the Z-drag coupling)
+        "cantilever.tip_mass_ratio": [(0.5, {"cantilever": {"modes": 2}}, "changes")],
+        "curve.program": [("sine", {}, "changes")],
+        "curve.triggered": [(True, {"curve": {"z_end": "-12 nm"}}, "changes")],   # at 10 nm
+        "curve.z_start": [("9 nm", {}, "changes")],
+        "curve.z_end": [("-4 nm", {}, "changes")],
+        "curve.trigger_deflection": [("1.5 nm", TRIGGERED, "changes"), ("1.5 nm", {}, "warned")],
+        "curve.velocity": [("4000 nm/s", TRIGGERED, "changes"), ("4000 nm/s", {}, "warned")],
+        "curve.curve_rate": [(100, {}, "changes"), (100, TRIGGERED, "warned")],
+        "curve.rounding": [(5, {}, "changes")],
+        "simulation.points": [(40, {}, "changes")],
+        "simulation.points_per_cycle": [(200, {}, "rejected")],
+        "simulation.rtol": [(1e-9, {}, "changes")],
+        "simulation.atol": [(1e-13, {}, "changes")],
+        "simulation.method": [("radau", {}, "changes")],
+        "simulation.transient_cycles": [(5, {}, "changes")],
+        "simulation.max_steps": [(100, {}, "changes")],
+    },
+    "force-viewer": {
+        "motion.program": [("triangle", {}, "changes")],
+        "motion.gap_start": [("2.5 nm", {}, "changes")],
+        "motion.gap_end": [("-0.5 nm", {}, "changes")],
+        "motion.duration": [("5 us", {"motion": {"program": "triangle"}}, "changes"),
+                            ("5 us", {}, "warned")],
+        "motion.points": [(50, {}, "changes")],
+        "motion.rounding": [(5, {"motion": {"program": "rounded-triangle"}}, "changes"),
+                            (5, {}, "warned")],
+    },
+}
+
+
+def schema_keys(tool) -> set:
+    """Dotted keys of a tool's sections (a nested table's keys, or the table itself where
+    the tool rejects it); [sample] is the models' own schema (test_model_contract)."""
+    keys = set()
+    for section, cls in tool.sections.items():
+        for row in field_rows(cls):
+            top = row["key"].split(".")[0]
+            nested = any(r["key"].startswith(row["key"] + ".") for r in field_rows(cls))
+            if not tool.accepts(section, top):
+                if "." not in row["key"]:
+                    keys.add(f"{section}.{row['key']}")
+            elif not nested:
+                keys.add(f"{section}.{row['key']}")
+    return keys
+
+
+def merged(*parts) -> dict:
+    out = {}
+    for part in parts:
+        for section, table in part.items():
+            node = out.setdefault(section, {})
+            for k, v in table.items():
+                if v is UNSET:
+                    node.pop(k, None)
+                elif isinstance(v, dict) and isinstance(node.get(k), dict):
+                    node[k] = {**node[k], **v}
+                else:
+                    node[k] = copy.deepcopy(v)
+    return out
+
+
+def setting(key, value) -> dict:
+    *path, last = key.split(".")
+    node = {last: value}
+    for p in reversed(path[1:]):
+        node = {p: node}
+    return {path[0]: node}
+
+
+def outcome(tool, cfg):
+    """(the result, or the exception the run raised; the UnusedSettingWarnings' messages)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            result = vedapy.run({"tool": tool, **cfg})
+        except (ConfigError, SimulationError) as exc:
+            result = exc
+    return result, [str(w.message) for w in caught if issubclass(w.category, UnusedSettingWarning)]
+
+
+def same(a, b) -> bool:
+    if isinstance(a, Exception) or isinstance(b, Exception):
+        return type(a) is type(b) and str(a) == str(b)
+    drop = ("config",)
+    a, b = a.copy(), b.copy()
+    for ds in (a, b):
+        for k in drop:
+            ds.attrs.pop(k, None)
+    return a.identical(b)
+
+
+@pytest.mark.parametrize("tool", sorted(CASES))
+def test_the_table_lists_every_key(tool):
+    assert set(CASES[tool]) == schema_keys(TOOLS.get(tool))
+
+
+@pytest.mark.parametrize("tool", sorted(CASES))
+def test_every_key_is_used_rejected_or_warned(tool):
+    cache = {}
+    failures = []
+    for key, cases in CASES[tool].items():
+        for value, context, expected in cases:
+            base_cfg = merged(BASES[tool], context)
+            ref = repr(sorted(base_cfg.items()))
+            if ref not in cache:
+                cache[ref] = outcome(tool, base_cfg)
+            base, base_warned = cache[ref]
+            assert not isinstance(base, Exception), (tool, context, base)
+            assert not base_warned, (tool, context, base_warned)
+            result, warned = outcome(tool, merged(base_cfg, setting(key, value)))
+            if expected == "rejected":
+                ok = isinstance(result, ConfigError) and key in str(result)
+            elif expected == "warned":
+                ok = same(result, base) and any(m.startswith(f"{key} = ") for m in warned)
+            else:
+                ok = not same(result, base) and not any(m.startswith(f"{key} = ") for m in warned)
+            if not ok:
+                failures.append(f"{key} = {value!r} ({context}): expected {expected}, got "
+                                f"{type(result).__name__} {str(result)[:200] if isinstance(result, Exception) else ''}"
+                                f" warnings {warned}")
+    assert not failures, "\n".join(failures)
