@@ -100,7 +100,10 @@ class SimulationConfig(Strict):
 class TimeHistoryConfig(Strict):
     """Time histories recorded at chosen amplitude ratios (manual III A 1)."""
 
-    amplitude_ratios: tuple[float, ...] = Field((), description="A/A0 values in (0, 1] at which to record")
+    amplitude_ratios: tuple[float, ...] = Field(
+        (), description="A/A0 values in (0, 1] at which to record: each where the curve first "
+        "crosses it in the direction of travel (below it on an approach, above it on a retract); "
+        "labelled with the A/A0 of the recorded cycles, a ratio never crossed is reported")
     cycles: int = Field(5, ge=1, le=10000, description="drive cycles per time history")
 
     @field_validator("amplitude_ratios", mode="before")

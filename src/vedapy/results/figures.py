@@ -62,6 +62,9 @@ def approach_figure(ds, x_axis: str | None = None):
         t = ds["time"].values * 1e6
         for j in range(ds.sizes["history"]):
             label = f"A/A0={float(ds['history_amplitude_ratio'][j]):.3g}"
+            asked = float(ds["history_requested_ratio"][j]) if "history_requested_ratio" in ds else math.nan
+            if math.isfinite(asked):
+                label += f" (asked {asked:g})"
             axes[k].plot(t, ds["deflection"].values[j] * 1e9, lw=0.8, label=label)
             axes[k + 1].plot(t, ds["force"].values[j] * 1e9, lw=0.8, label=label)
         axes[k].set_ylabel("deflection [nm]", fontsize=8)

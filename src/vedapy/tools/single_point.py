@@ -36,7 +36,8 @@ class PointConfig(Strict):
 
     z: Quantity("nm", ge=0) = quantity("20 nm", "Z separation (rest tip position above the surface)")
     cycles: int = Field(100, ge=1, le=10**7, description="drive cycles recorded and averaged")
-    history_cycles: int = Field(5, ge=0, le=10**5, description="last cycles kept as time histories")
+    history_cycles: int = Field(5, ge=0, le=10**5, description="last cycles kept as time histories "
+                                "(0 to point.cycles)")
 
 
 def _check(cfg: ParsedConfig) -> None:
