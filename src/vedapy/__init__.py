@@ -22,9 +22,11 @@ _configure_numba_cache()
 # CLI's handler instead of interrupting an import.
 _LAZY = {"run": ("api", "run"), "parse": ("api", "parse"), "examples": ("examples", None),
          "cantilever": ("cantilever", None), "ConfigError": ("config.errors", "ConfigError"),
-         "SimulationError": ("numerics.status", "SimulationError")}
+         "SimulationError": ("numerics.status", "SimulationError"),
+         "VedapyWarning": ("notices", "VedapyWarning")}
 
-__all__ = ["run", "parse", "examples", "cantilever", "ConfigError", "SimulationError", "__version__"]
+__all__ = ["run", "parse", "examples", "cantilever", "ConfigError", "SimulationError",
+           "VedapyWarning", "__version__"]
 
 
 def __getattr__(name):

@@ -226,6 +226,23 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _show_vedapy_warnings() -> None:
+    """Print vedapy's warnings as one line ``vedapy: warning: ...`` (others as Python does)."""
+    import warnings
+    from .notices import VedapyWarning
+    default = warnings.showwarning
+    if getattr(default, "vedapy", False):
+        return
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, VedapyWarning):
+            print(f"vedapy: warning: {message}", file=sys.stderr)
+        else:
+            default(message, category, filename, lineno, file, line)
+    show.vedapy = True
+    warnings.showwarning = show
+
+
 class UsageError(ValueError):
     """A command used wrongly (the message says how to use it)."""
 
@@ -239,6 +256,7 @@ def main(argv=None) -> int:
     """
     try:
         args = build_parser().parse_args(argv)
+        _show_vedapy_warnings()
         return args.func(args)
     except KeyboardInterrupt:
         print("\nvedapy: interrupted; no result file was written", file=sys.stderr)

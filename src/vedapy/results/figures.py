@@ -32,8 +32,10 @@ def approach_figure(ds, x_axis: str | None = None):
     """Amplitude, phase, forces, indentation, contact time, dissipation vs Z (manual figs 7-15)."""
     plt = _pyplot()
     dim = "z"
+    # an output that is undefined for the model (NaN throughout: Attard's indentation) gets no panel
     names = [n for n in ("amplitude", "phase", "mean_force", "peak_force_repulsive", "indentation",
-                         "contact_time", "dissipated_energy", "virial") if n in ds]
+                         "contact_time", "dissipated_energy", "virial")
+             if n in ds and np.isfinite(ds[n].values).any()]
     has_hist = "force" in ds and "time" in ds.dims
     n = len(names) + (2 if has_hist else 0)
     cols = 2
@@ -60,6 +62,9 @@ def approach_figure(ds, x_axis: str | None = None):
         t = ds["time"].values * 1e6
         for j in range(ds.sizes["history"]):
             label = f"A/A0={float(ds['history_amplitude_ratio'][j]):.3g}"
+            asked = float(ds["history_requested_ratio"][j]) if "history_requested_ratio" in ds else math.nan
+            if math.isfinite(asked):
+                label += f" (asked {asked:g})"
             axes[k].plot(t, ds["deflection"].values[j] * 1e9, lw=0.8, label=label)
             axes[k + 1].plot(t, ds["force"].values[j] * 1e9, lw=0.8, label=label)
         axes[k].set_ylabel("deflection [nm]", fontsize=8)

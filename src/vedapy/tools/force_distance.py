@@ -28,7 +28,9 @@ speed). Triggered curves use ``velocity`` (default 200 nm/s) and ignore ``curve_
 their length is unknown in advance, so the output interval is set from VEDA's estimate
 of the curve, 2 (z_start - max(z_end, -trigger_deflection)) / velocity (a hard sample
 reverses at Z = -trigger). The speed used is the attribute ``speed_m_per_s``. Both keys
-keep their values when ``triggered`` is switched, like VEDA's inputs.
+are accepted whatever ``triggered`` is, like VEDA's inputs, but the one a curve does not
+use (and ``trigger_deflection`` on an untriggered curve) draws an UnusedSettingWarning
+when the config sets it.
 
 Sampling: the curve (transient excluded, rounding included) is cut into
 ``simulation.points`` output intervals (VEDA's rule: plotpnts intervals; a triggered
@@ -78,7 +80,7 @@ from ..engine.build import ZProgram, build_engine
 from ..engine.run import Integrator
 from ..results.dataset import surface_variables, variable
 from ..units import format_length_nm as nm
-from .base import TOOLS, ParsedConfig, Progress, Tool
+from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
 from .common import PERIOD_RECORD_FLOATS, history_bytes, transient_cycles
 from .size import RunSize
 
@@ -178,15 +180,18 @@ def plan_curve(cfg: ParsedConfig) -> CurvePlan:
     if c.rounding > 0 and c.program != "triangle":
         raise ConfigError(f"curve.rounding = {c.rounding * 100:g} % applies to the triangle only "
                           f"(program = {c.program!r}); set it to 0")
-    sim = cfg.simulation
-    if "points_per_cycle" in sim.model_fields_set:
-        raise ConfigError("simulation.points_per_cycle is not used by force-distance (every output "
-                          "point is one instantaneous sample); use simulation.points")
     return CurvePlan(cfg)
 
 
 def _check(cfg: ParsedConfig) -> None:
     plan_curve(cfg)
+    if cfg.curve.triggered:
+        unused_setting(cfg, "curve.curve_rate", "a triggered curve moves at curve.velocity (VEDA's rule)")
+    else:
+        unused_setting(cfg, "curve.velocity", "an untriggered curve's speed comes from "
+                       "curve.curve_rate (VEDA's rule); curve.velocity is for triggered curves")
+        unused_setting(cfg, "curve.trigger_deflection", "the curve is not triggered "
+                       "(curve.triggered = false)")
 
 
 def _cantilever(cant):
@@ -311,7 +316,8 @@ def _dataset(plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray, t_z: flo
     branch = hist[:, S.H_BRANCH]
     contact = branch >= 1
     contact_gap = float(setup.fp[S.FP_CONTACT_GAP])
-    indentation = np.where(contact, contact_gap - gap, 0.0)
+    # undefined (NaN) for a model without a contact branch (Attard's)
+    indentation = np.where(contact, contact_gap - gap, 0.0) if setup.has_contact else np.full_like(gap, np.nan)
     apex = int(np.argmin(z))
     retract = np.arange(z.size) > apex
     if plan.program == "approach":
@@ -353,7 +359,8 @@ def _dataset(plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray, t_z: flo
         "gap_rate": variable("gap_rate", dim, hist[:, S.H_RATE]),
         "indentation": variable("indentation", dim, indentation,
                                 long_name="indentation: contact gap - gap in contact, else 0 "
-                                          "(negative on a stretched JKR neck)"),
+                                          "(negative on a stretched JKR neck; NaN for a model "
+                                          "without contact, e.g. attard)"),
         "mode_displacement": variable("mode_displacement", ("mode", dim),
                                       hist[:, S.H_MODES:S.H_MODES + n].T),
         "pull_off_force": variable("pull_off_force", (), pull_off),
@@ -385,4 +392,6 @@ TOOLS.add("force-distance", Tool(
     "retract, untriggered or triggered (manual III G)",
     {"cantilever": CantileverConfig, "curve": CurveConfig, "simulation": SimulationConfig},
     run_force_distance, _figure, reference="manual III G", checks=(_check,),
-    estimate=estimate_force_distance, movie=True))
+    estimate=estimate_force_distance, movie=True,
+    unused={"simulation": {"points_per_cycle": "every output point is one instantaneous sample; "
+                                               "use simulation.points"}}))
