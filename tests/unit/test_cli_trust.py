@@ -30,6 +30,7 @@ def short_config() -> dict:
     cfg = vedapy.examples.load("am-approach-basic/1")
     for section, values in SHORT.items():
         cfg.setdefault(section, {}).update(values)
+    cfg["simulation"].pop("points_per_cycle")     # (no histories: it would be warned about)
     return cfg
 
 

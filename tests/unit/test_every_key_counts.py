@@ -45,7 +45,9 @@ LOCKIN = {"output": {"lockin_time_constant": "50 us"}}
 CHI = {"cantilever": {"chi": [2.0]}}
 
 # key -> [(value, context, expected)]: expected "changes" (the result, or the run fails
-# where the value cannot work), "rejected" (ConfigError naming the key) or "warned"
+# where the value cannot work), "rejected" (ConfigError naming the key), "warned", or
+# "unblocks" (the context is a run the size guard refuses, naming the key; with the key
+# the run starts: here it stops at once on its step budget)
 CANTILEVER_CASES = {
     "cantilever.modes": [(2, {}, "changes")],
     "cantilever.k": [("20 N/m", {}, "changes")],
@@ -66,6 +68,7 @@ DYNAMIC_CASES = {
     "simulation.method": [("radau", {}, "changes")],
     "simulation.transient_cycles": [(10, {}, "changes")],
     "simulation.max_steps": [(100, {}, "changes")],
+    "simulation.allow_long_run": [(True, {"simulation": {"max_steps": 100}}, "unblocks")],
     "output.harmonics": [([2], {}, "changes")],
     "output.lockin_time_constant": [("50 us", {}, "changes")],
     "output.lockin_order": [(4, LOCKIN, "changes"), (4, {}, "warned")],
@@ -82,6 +85,8 @@ APPROACH_CASES = {
     "output.time_histories.amplitude_ratios": [([0.9], {}, "changes")],
     "output.time_histories.cycles": [(2, HISTORY, "changes"), (2, {}, "warned")],
 }
+LONG_APPROACH = {"approach": {"z_start": "3500 um"}, "simulation": {"max_steps": 100}}
+APPROACH_CASES["simulation.allow_long_run"] = [(True, LONG_APPROACH, "unblocks")]
 CASES = {
     "am-approach-basic": {**APPROACH_CASES, "cantilever.modes": [(2, {}, "rejected")]},
     "am-approach-advanced": APPROACH_CASES,
@@ -96,6 +101,8 @@ CASES = {
                                         (200, {"point": {"history_cycles": 0}}, "warned")],
         "output.x_axis": [("amplitude_ratio", {}, "rejected")],
         "output.time_histories": [({"amplitude_ratios": [0.9]}, {}, "rejected")],
+        "simulation.allow_long_run": [(True, {"point": {"cycles": 10**7},
+                                               "simulation": {"max_steps": 100}}, "unblocks")],
     },
     "force-distance": {
         **CANTILEVER_CASES,
@@ -117,6 +124,8 @@ CASES = {
         "simulation.method": [("radau", {}, "changes")],
         "simulation.transient_cycles": [(5, {}, "changes")],
         "simulation.max_steps": [(100, {}, "changes")],
+        "simulation.allow_long_run": [(True, {"curve": {"curve_rate": 0.001},
+                                               "simulation": {"max_steps": 100}}, "unblocks")],
     },
     "force-viewer": {
         "motion.program": [("triangle", {}, "changes")],
@@ -208,10 +217,15 @@ def test_every_key_is_used_rejected_or_warned(tool):
             if ref not in cache:
                 cache[ref] = outcome(tool, base_cfg)
             base, base_warned = cache[ref]
-            assert not isinstance(base, Exception), (tool, context, base)
+            if expected == "unblocks":
+                assert isinstance(base, ConfigError) and key in str(base), (tool, context, base)
+            else:
+                assert not isinstance(base, Exception), (tool, context, base)
             assert not base_warned, (tool, context, base_warned)
             result, warned = outcome(tool, merged(base_cfg, setting(key, value)))
-            if expected == "rejected":
+            if expected == "unblocks":
+                ok = isinstance(result, SimulationError)
+            elif expected == "rejected":
                 ok = isinstance(result, ConfigError) and key in str(result)
             elif expected == "warned":
                 ok = same(result, base) and any(m.startswith(f"{key} = ") for m in warned)
