@@ -98,15 +98,12 @@ def _cmd_examples(args) -> int:
 
 
 def _cmd_plot(args) -> int:
-    from .results.figures import overlay_figure
+    from .results.overlay import overlay_figure
     from .results.io import read_result
     datasets = [read_result(f) for f in args.files]
-    variables = args.var or ["amplitude", "phase"]
-    for v in variables:
-        if not any(v in ds for ds in datasets):
-            print(f"vedapy plot: no file has a variable {v!r}", file=sys.stderr)
-            return 2
-    fig = overlay_figure(datasets, [Path(f).stem for f in args.files], variables)
+    stems = [Path(f).stem for f in args.files]
+    labels = stems if len(set(stems)) == len(stems) else [str(f) for f in args.files]
+    fig = overlay_figure(datasets, labels, args.var, args.x)
     out = args.output or Path(args.files[0]).with_name(Path(args.files[0]).stem + "-overlay.png")
     _save_figure(fig, out)
     print(f"wrote {out}")
@@ -179,9 +176,13 @@ def build_parser() -> argparse.ArgumentParser:
     e.set_defaults(func=_cmd_examples)
 
     pl = sub.add_parser("plot", help="overlay results of several runs")
-    pl.add_argument("files", nargs="+")
-    pl.add_argument("--var", nargs="+", help="variables to plot (default amplitude phase)")
-    pl.add_argument("-o", "--output", type=Path)
+    pl.add_argument("files", nargs="+", help="result files (.nc) written by vedapy run")
+    pl.add_argument("--var", nargs="+", help="variables to plot, one panel each (default: the "
+                    "tool's, e.g. amplitude phase for approach curves, force "
+                    "interaction_stiffness for the force viewer)")
+    pl.add_argument("--x", help="draw against this variable or dimension, e.g. z, "
+                    "amplitude_ratio, time, gap (default: the tool's)")
+    pl.add_argument("-o", "--output", type=Path, help="figure file (default FIRST-overlay.png)")
     pl.set_defaults(func=_cmd_plot)
 
     m = sub.add_parser("models", help="list the tip-sample models and their parameters")

@@ -11,7 +11,8 @@ import functools
 import math
 from typing import Any
 
-__all__ = ["to_si", "from_si", "format_quantity", "format_length_nm", "si_unit_of", "check_range", "ureg"]
+__all__ = ["to_si", "from_si", "format_quantity", "format_length_nm", "si_unit_of", "check_range", "ureg",
+           "DISPLAY_CHOICES", "display_unit"]
 
 
 @functools.lru_cache(maxsize=1)
@@ -128,3 +129,38 @@ def check_range(value: float, name: str, unit: str, *, gt=None, ge=None, lt=None
             parts.append(f"<= {show(le)}")
         raise ValueError(f"{name} = {show(value)} is out of range: allowed {' and '.join(parts)}")
     return value
+
+
+# Units a result quantity (SI unit as in its ``units`` attribute) may be shown in, smallest
+# first, and the usual AFM unit of each first: plots and messages keep the usual unit while
+# the largest value shown is between 0.1 and 1000 in it, and otherwise take the unit in
+# which it is between 1 and 1000 (48 um/s, not 48,000 nm/s or 0.048 mm/s).
+DISPLAY_CHOICES = {
+    "m": ("nm", ("pm", "nm", "um", "mm", "m")),
+    "m/s": ("nm/s", ("nm/s", "um/s", "mm/s", "m/s")),
+    "N": ("nN", ("fN", "pN", "nN", "uN", "mN", "N")),
+    "s": ("us", ("ps", "ns", "us", "ms", "s")),
+    "J": ("eV", ("ueV", "meV", "eV", "keV", "MeV")),
+    "W": ("pW", ("aW", "fW", "pW", "nW", "uW", "mW", "W")),
+    "Hz": ("kHz", ("Hz", "kHz", "MHz", "GHz")),
+    "N/m": ("N/m", ("mN/m", "N/m", "kN/m")),
+    "Pa": ("GPa", ("kPa", "MPa", "GPa")),
+}
+
+
+def display_unit(si_unit: str, magnitude: float) -> tuple[str, float]:
+    """(unit, factor) to show SI values of unit `si_unit` whose largest absolute value is
+    `magnitude`: shown value = SI value * factor (see DISPLAY_CHOICES for the rule).
+    Units without choices (deg, dimensionless, unknown) are shown as they are."""
+    if si_unit not in DISPLAY_CHOICES:
+        return ("" if si_unit in ("1", "dimensionless") else si_unit), 1.0
+    usual, choices = DISPLAY_CHOICES[si_unit]
+    unit = usual
+    if math.isfinite(magnitude) and magnitude > 0:
+        def shown(u):       # 9 digits: 1 um is 1000 nm, not 999.9999999 nm
+            return float(f"{from_si(magnitude, u):.9g}")
+        if not 0.1 <= shown(usual) < 1000:
+            fitting = [u for u in choices if 1 <= shown(u) < 1000]
+            # beyond the table: the largest unit for huge values, the smallest for tiny ones
+            unit = fitting[0] if fitting else (choices[-1] if shown(choices[-1]) >= 1000 else choices[0])
+    return unit, from_si(1.0, unit)

@@ -24,9 +24,30 @@ def write_netcdf(ds: xr.Dataset, path, config_toml: str, status: str = "complete
 
 
 def read_result(path) -> xr.Dataset:
-    """Open a vedapy result file (loaded into memory)."""
-    with xr.open_dataset(path, engine="h5netcdf") as ds:
-        return ds.load()
+    """Open a vedapy result file (loaded into memory).
+
+    Raises
+    ------
+    ValueError
+        Naming the file, if it does not exist, is not a NetCDF4/HDF5 file (a TOML config,
+        a damaged or truncated file) or is not a vedapy result (no ``tool`` attribute).
+    """
+    path = Path(path)
+    hint = (" (a config: run it first, `vedapy run " + str(path) + " -o result.nc`)"
+            if path.suffix == ".toml" else "")
+    if path.is_dir():
+        raise ValueError(f"{str(path)!r} is a directory, not a result file")
+    if not path.exists():
+        raise ValueError(f"result file {str(path)!r} does not exist")
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            ds = ds.load()
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"{path}: not a readable NetCDF4 result file{hint} "
+                         f"({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})") from None
+    if "tool" not in ds.attrs:
+        raise ValueError(f"{path}: a NetCDF file but not a vedapy result (no 'tool' attribute)")
+    return ds
 
 
 def read_config_from_result(path) -> dict:

@@ -171,8 +171,10 @@ _SECTIONS = {"cantilever": CantileverConfig, "excitation": ExcitationConfig,
 
 TOOLS.add("am-approach-basic", Tool(
     "am-approach-basic", "AM approach/retract curves, one eigenmode (manual III A)",
-    _SECTIONS, run_approach, _figure, reference="manual III A", checks=(_check_basic,)))
+    _SECTIONS, run_approach, _figure, reference="manual III A", checks=(_check_basic,),
+    plot_variables=("amplitude", "phase"), plot_x="z"))
 TOOLS.add("am-approach-advanced", Tool(
     "am-approach-advanced", "AM approach curves: several eigenmodes, bimodal drive, harmonics, "
     "energies (manual III C)", _SECTIONS, run_approach, _figure, reference="manual III C",
-    checks=(_check_advanced,)))
+    checks=(_check_advanced,),
+    plot_variables=("amplitude", "phase", "amplitude_2", "phase_2", "harmonic_amplitude"), plot_x="z"))

@@ -54,6 +54,10 @@ class Tool:
     needs_sample: bool = True
     reference: str = ""
     checks: tuple = field(default_factory=tuple)   # callables(ParsedConfig) raising ConfigError
+    # what `vedapy plot` draws by default: these variables (those the results have) against
+    # plot_x (a result's own 'x_axis' attribute, the approach's output.x_axis, wins)
+    plot_variables: tuple = ()
+    plot_x: str = ""
 
     def parse(self, raw: dict) -> ParsedConfig:
         raw = dict(raw)

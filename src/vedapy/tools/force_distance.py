@@ -373,4 +373,5 @@ TOOLS.add("force-distance", Tool(
     "force-distance", "force-distance (F-Z) curves of the unexcited cantilever: approach and "
     "retract, untriggered or triggered (manual III G)",
     {"cantilever": CantileverConfig, "curve": CurveConfig, "simulation": SimulationConfig},
-    run_force_distance, _figure, reference="manual III G", checks=(_check,)))
+    run_force_distance, _figure, reference="manual III G", checks=(_check,),
+    plot_variables=("deflection", "force"), plot_x="z"))

@@ -548,4 +548,5 @@ TOOLS.add("force-viewer", Tool(
     "force-viewer", "tip-sample force and interaction stiffness vs gap for a prescribed "
     "tip motion, no cantilever (manual III H)",
     {"motion": MotionConfig}, run_force_viewer, _figure, needs_sample=True,
-    reference="manual III H", checks=(_check,)))
+    reference="manual III H", checks=(_check,),
+    plot_variables=("force", "interaction_stiffness"), plot_x="gap"))

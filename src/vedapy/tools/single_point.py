@@ -87,4 +87,5 @@ TOOLS.add("single-point", Tool(
     "single-point", "one Z: cycle outputs and time histories (manual III N)",
     {"cantilever": CantileverConfig, "excitation": ExcitationConfig, "point": PointConfig,
      "simulation": SimulationConfig, "output": OutputConfig},
-    run_single_point, _figure, reference="manual III N"))
+    run_single_point, _figure, reference="manual III N",
+    plot_variables=("deflection", "force"), plot_x="time"))
