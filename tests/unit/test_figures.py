@@ -243,16 +243,21 @@ def test_missing_or_empty_is_an_error():
                     coords={"gap": variable("gap", "gap", [1e-9, 0.0])}, attrs={"tool": "force-viewer"})
     with pytest.raises(ValueError, match="different quantities"):
         overlay_figure([ds, fv], ["a", "fv"], ["force"])
+    fv = fv.assign_coords(direction=("gap", ["approach", "retract"]))
+    with pytest.raises(ValueError, match="--x direction is not numeric"):
+        overlay_figure([fv], ["fv"], ["force"], x="direction")
+    with pytest.raises(ValueError, match="would be 30 curves"):     # one per Z: unreadable
+        overlay_figure([ds], ["a"], ["energy_drive"], x="mode")
 
 
 def test_single_values_against_single_values():
     """Single-point results: one point per file (and per harmonic) with --x z."""
     pts = []
     for z, a in ((20e-9, 18e-9), (25e-9, 24e-9)):
-        pts.append(xr.Dataset({"amplitude": variable("amplitude", (), a),
-                               "harmonic_amplitude": variable("harmonic_amplitude", "harmonic", [a / 100, a / 300])},
-                              coords={"z": variable("z", (), z), "harmonic": variable("harmonic", "harmonic", [2, 3])},
-                              attrs={"tool": "single-point"}))
+        data = {"amplitude": variable("amplitude", (), a),
+                "harmonic_amplitude": variable("harmonic_amplitude", "harmonic", [a / 100, a / 300])}
+        coords = {"z": variable("z", (), z), "harmonic": variable("harmonic", "harmonic", [2, 3])}
+        pts.append(xr.Dataset(data, coords=coords, attrs={"tool": "single-point"}))
     fig = overlay_figure(pts, ["p20", "p25"], ["amplitude", "harmonic_amplitude"], x="z")
     assert [ln.get_xdata()[0] for ln in fig.axes[0].lines] == pytest.approx([20, 25])
     assert len(fig.axes[1].lines) == 4

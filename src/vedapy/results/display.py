@@ -126,7 +126,8 @@ def unit_reference(ds, name: str, exclude=()) -> tuple[float, str]:
     if units in ("", "1", "deg"):
         return best, who
     for other, var in ds.data_vars.items():
-        if other == name or other in exclude or var.attrs.get("units") != units or var.dtype.kind not in "fiu":
+        same = var.attrs.get("units") == units and var.dtype.kind in "fiu"
+        if other == name or other in exclude or not same:
             continue
         m = _magnitude([var.values])
         if m > best:

@@ -46,6 +46,9 @@ def resolve_x(ds, name: str, x: str | None = None, *, explicit: bool = False, wh
     """
     var = ds[name]
     if x is not None:
+        if x in ds.variables and ds[x].dtype.kind not in "fiu":
+            raise ValueError(f"{_where(where)}--x {x} is not numeric (values like "
+                             f"{ds[x].values.ravel()[:1]}); {_x_choices(ds, var)}")
         if x in ds.variables:
             xv = ds[x]
             if (xv.ndim == 1 and xv.dims[0] in var.dims) or (
