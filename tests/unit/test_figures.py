@@ -275,6 +275,17 @@ def test_advanced_figure_shows_the_second_drive():
     assert_layout_clean(fig)
 
 
+def test_single_point_without_histories_keeps_its_title_inside():
+    from vedapy.results.figures import single_point_figure
+    ds = xr.Dataset({name: variable(name, (), v) for name, v in (
+        ("amplitude", 27.39e-9), ("phase", 69.28), ("mean_force", 1.461e-9),
+        ("dissipated_energy", 4e-23), ("energy_drive", 1e-16))},
+        coords={"z": variable("z", (), 25e-9)}, attrs={"tool": "single-point"})
+    fig = single_point_figure(ds)
+    assert "dissipated energy = 0 (" in fig._suptitle.get_text()     # 0.25 meV of 624 eV: noise
+    assert_layout_clean(fig)
+
+
 # ---------------------------------------------------------------- real results, the CLI
 
 RUNS = {

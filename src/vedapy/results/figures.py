@@ -4,6 +4,7 @@ constrained layout so that no title or label overlaps or is clipped."""
 from __future__ import annotations
 
 import math
+import textwrap
 
 import numpy as np
 
@@ -47,6 +48,13 @@ def _grid(n: int, cols: int = 2, height: float = 2.5, width: float = 10.0):
     return fig, axes[:n]
 
 
+def _suptitle(fig, text: str, fontsize: float = 9) -> None:
+    """The figure title, each line wrapped to the figure's width (never cut off)."""
+    chars = max(20, int(fig.get_figwidth() * 72 / (0.55 * fontsize)))
+    lines = [textwrap.fill(line, chars) for line in text.split("\n")]
+    fig.suptitle("\n".join(lines), fontsize=fontsize)
+
+
 def _title(ds, default: str) -> str:
     return ds.attrs.get("example") or ds.attrs.get("title") or ds.attrs.get("tool", default)
 
@@ -67,7 +75,7 @@ def approach_figure(ds, x_axis: str | None = None):
             ax.axhline(90.0, color="0.6", lw=0.6, ls=":")
     for ax, name in zip(axes[len(panels):], hist):
         draw_variables(ax, ds, (name,), "time")
-    fig.suptitle(_title(ds, "AM approach"), fontsize=10)
+    _suptitle(fig, _title(ds, "AM approach"), 10)
     return fig
 
 
@@ -95,7 +103,7 @@ def single_point_figure(ds):
         axes[len(names)].set_title("phase space", fontsize=8)
         if modal:
             draw_variables(axes[-1], ds, ("mode_displacement",), "time")
-    fig.suptitle(", ".join(parts), fontsize=9)
+    _suptitle(fig, ", ".join(parts))
     return fig
 
 
@@ -127,7 +135,7 @@ def force_viewer_figure(ds):
     title = ds.attrs.get("title", "force viewer")
     extra = [f"{label} = {_scalar_text(ds, name)}" for name, label in
              (("dissipated_energy", "dissipated energy"), ("virial", "virial")) if name in ds]
-    fig.suptitle(title + ("\n" + ", ".join(extra) if extra else ""), fontsize=9)
+    _suptitle(fig, title + ("\n" + ", ".join(extra) if extra else ""))
     return fig
 
 
@@ -149,7 +157,7 @@ def force_distance_figure(ds):
         extra.append(f"pull-off force = {format_value(float(ds['pull_off_force']), 'N')}")
     if "snap_in_z" in ds and np.isfinite(float(ds["snap_in_z"])):
         extra.append(f"snap-in at Z = {format_value(float(ds['snap_in_z']), 'm', 3)}")
-    fig.suptitle(title + ("\n" + ", ".join(extra) if extra else ""), fontsize=9)
+    _suptitle(fig, title + ("\n" + ", ".join(extra) if extra else ""))
     return fig
 
 
