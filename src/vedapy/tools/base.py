@@ -63,6 +63,10 @@ class Tool:
     # parse rejects them, the config reference lists them (a key unused only with some
     # other settings is warned about by a check instead: unused_setting)
     unused: dict = field(default_factory=dict)
+    # what `vedapy plot` draws by default: these variables (those the results have) against
+    # plot_x (a result's own 'x_axis' attribute, the approach's output.x_axis, wins)
+    plot_variables: tuple = ()
+    plot_x: str = ""
 
     def accepts(self, section: str, key: str) -> bool:
         """Whether the tool takes ``section.key`` (a top-level key of the section)."""

@@ -394,4 +394,5 @@ TOOLS.add("force-distance", Tool(
     run_force_distance, _figure, reference="manual III G", checks=(_check,),
     estimate=estimate_force_distance, movie=True,
     unused={"simulation": {"points_per_cycle": "every output point is one instantaneous sample; "
-                                               "use simulation.points"}}))
+                                               "use simulation.points"}},
+    plot_variables=("deflection", "force"), plot_x="z"))

@@ -135,4 +135,5 @@ TOOLS.add("single-point", Tool(
     unused={"simulation": {"points": "one point is recorded, over point.cycles drive cycles"},
             "output": {"x_axis": "there is no curve; the figure shows the time histories",
                        "time_histories": "the histories are the last point.history_cycles cycles "
-                                         "at point.z"}}))
+                                         "at point.z"}},
+    plot_variables=("deflection", "force"), plot_x="time"))
