@@ -9,9 +9,12 @@ from __future__ import annotations
 
 import functools
 import math
+import numbers
+import re
 from typing import Any
 
-__all__ = ["to_si", "from_si", "format_quantity", "format_length_nm", "si_unit_of", "check_range", "ureg"]
+__all__ = ["to_si", "from_si", "format_quantity", "format_length_nm", "si_unit_of", "check_range", "ureg",
+           "DIMENSIONS", "plausible_range", "plausibility_error"]
 
 
 @functools.lru_cache(maxsize=1)
@@ -38,7 +41,92 @@ def si_unit_of(unit: str) -> str:
     return _factor_to_si(unit)[1]
 
 
-def to_si(value: Any, default_unit: str, *, name: str = "value") -> float:
+# What each physical dimension measures and the magnitudes it plausibly takes, in SI.
+# A bare number in a config is read in the field's GUI unit (nm, GPa, kHz ...); one whose
+# reading lies outside these generous ranges was almost surely written in another unit
+# (5e9 meant in Pa, read as 5e9 GPa = 5e18 Pa). Only bare numbers are checked: a value
+# written with its unit is taken as given (the field's own bounds still apply). Zero is
+# never implausible (offsets, switched-off forces); signs are ignored (charges, biases).
+# Dimensionless fields (Q, ratios, angles, percentages) have no range here.
+DIMENSIONS = (
+    # SI unit, what it measures (for messages), plausible magnitudes (lowest, highest) in that unit
+    ("m", "a length", 1e-13, 1.0),               # 0.1 pm (under any atomic size) .. 1 m
+    ("m/s", "a speed", 1e-14, 1e3),
+    ("s", "a time", 1e-15, 1e10),                # 1 fs .. 300 years
+    ("Hz", "a frequency", 1e-6, 1e11),
+    ("Pa", "a modulus or pressure", 1e-3, 1e13),  # softer than any gel .. 10x diamond
+    ("Pa*s", "a viscosity", 1e-8, 1e22),
+    ("N", "a force", 1e-17, 0.1),
+    ("N/m", "a stiffness or surface energy", 1e-9, 1e9),
+    ("N*s/m", "a damping coefficient", 1e-20, 1e3),
+    ("J", "an energy", 1e-27, 1e-12),             # under k_B T at 1 mK .. far above any bond
+    ("V", "a voltage", 1e-9, 1e5),
+    ("K", "a temperature", 1e-3, 1e5),
+    ("C/m^2", "a surface charge density", 1e-12, 100.0),
+    ("A*m^2", "a magnetic moment", 1e-27, 1e-3),   # under a Bohr magneton .. a bar magnet
+    ("1/m^3", "a number density", 1e10, 1e32),
+)
+
+
+def _row_of(dimensionality) -> tuple | None:
+    """The DIMENSIONS row of a pint dimensionality, or None (dimensionless or not listed)."""
+    if not dimensionality:
+        return None
+    return next((row for row in DIMENSIONS
+                 if ureg().Quantity(1.0, row[0]).dimensionality == dimensionality), None)
+
+
+@functools.lru_cache(maxsize=256)
+def plausible_range(unit: str) -> tuple | None:
+    """(SI unit, what it measures, lowest, highest): the DIMENSIONS row of `unit`'s
+    dimension, or None (dimensionless, or a dimension not listed: not checked)."""
+    if unit in ("", "1", "dimensionless"):
+        return None
+    return _row_of(ureg().Quantity(1.0, unit).dimensionality)
+
+
+def _what(quantity) -> str:
+    """What a pint quantity measures, for messages: 'a length', 'a frequency' ..."""
+    if not quantity.dimensionality:
+        return "a plain number"
+    row = _row_of(quantity.dimensionality)
+    return row[1] if row else f"a quantity in {quantity.to_base_units().units:~}"
+
+
+def _num(x: float) -> str:
+    """A number as a user would write it: 5e9, 2.5e-17, 30."""
+    return re.sub(r"e\+?(-?)0*(\d)", r"e\1\2", f"{x:.6g}")
+
+
+def _expected(unit: str) -> str:
+    """What a quantity field takes, for messages."""
+    if unit in ("", "1", "dimensionless"):
+        return "a plain number"
+    return f'a number (read in {unit}) or a string with a unit such as "1 {unit}"'
+
+
+def plausibility_error(number: float, unit: str, name: str = "value") -> str | None:
+    """Why bare `number` read in `unit` is outside any physical range, or None if it is
+    plausible (see DIMENSIONS); the message gives both readings and the string to write."""
+    row = plausible_range(unit)
+    if row is None or number == 0 or not math.isfinite(number):
+        return None
+    si_unit, what, lo, hi = row
+    reading = abs(number * _factor_to_si(unit)[0] / _factor_to_si(si_unit)[0])
+    if lo <= reading <= hi:
+        return None
+    si = si_unit.replace("*", " ")
+    shown = f"{_num(number)} {unit}" + ("" if unit == si_unit else f" = {_num(reading * math.copysign(1, number))} {si}")
+    msg = (f"{name} = {_num(number)}: read in {unit} this is {shown}, outside any physical range "
+           f"of {what} ({_num(lo)} {si} to {_num(hi)} {si})")
+    meant = abs(number)          # the number read in SI
+    if unit != si_unit and lo <= meant <= hi:
+        msg += (f'; if you meant {_num(number)} {si} write '
+                f'"{_num(number * _factor_to_si(si_unit)[0] / _factor_to_si(unit)[0])} {unit}"')
+    return msg + " (a value written with its unit is taken as given)"
+
+
+def to_si(value: Any, default_unit: str, *, name: str = "value", plausible: bool = True) -> float:
     """Convert a config quantity to a float in SI units.
 
     Parameters
@@ -49,38 +137,62 @@ def to_si(value: Any, default_unit: str, *, name: str = "value") -> float:
         The GUI unit of the field (pint syntax), ``""`` for dimensionless.
     name : str
         Parameter name used in error messages.
+    plausible : bool
+        Refuse a bare number whose reading in `default_unit` is outside any physical
+        range of its dimension (``plausibility_error``); strings with a unit are never
+        checked.
 
     Raises
     ------
     ValueError
-        If the value cannot be parsed or has incompatible dimensions; the message
-        names the parameter, the value and the expected unit.
+        If the value cannot be parsed, has incompatible dimensions or (a bare number) is
+        implausible; the message names the parameter, the value and the expected unit.
     """
     if isinstance(value, bool):
-        raise ValueError(f"{name}: expected a quantity in {default_unit or 'no unit'}, got {value!r}")
-    if isinstance(value, (int, float)):
-        return _clean(float(value) * _factor_to_si(default_unit)[0])
-    if not isinstance(value, str):
-        raise ValueError(f"{name}: expected a number or a string with a unit, got {value!r}")
-    text = value.strip()
+        raise ValueError(f"{name} = {str(value).lower()}: expected {_expected(default_unit)}, "
+                         "not true/false")
+    if not isinstance(value, (numbers.Real, str)):
+        raise ValueError(f"{name} = {_show(value)}: expected {_expected(default_unit)}")
+    text = value.strip() if isinstance(value, str) else value
     try:
-        return _clean(float(text) * _factor_to_si(default_unit)[0])
+        number = float(text)
     except ValueError:
-        pass
+        return _clean(_parse_with_unit(value, default_unit, name))
+    if plausible:
+        problem = plausibility_error(number, default_unit, name)
+        if problem:
+            raise ValueError(problem)
+    return _clean(number * _factor_to_si(default_unit)[0])
+
+
+def _show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _parse_with_unit(value: str, default_unit: str, name: str) -> float:
+    """A string with a unit, in SI; dimensions must match `default_unit`'s."""
     import pint
 
     reg = ureg()
     try:
-        q = reg.Quantity(text)
+        q = reg.Quantity(value.strip())
     except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError, ValueError,
-            AttributeError, TypeError) as exc:
-        raise ValueError(f"{name}: cannot read {value!r} as a quantity ({exc})") from None
+            AttributeError, TypeError, AssertionError) as exc:
+        reason = str(exc).replace("is not defined in the unit registry", "is not a known unit")
+        raise ValueError(f"{name} = {value!r} is not a quantity ({reason}); expected "
+                         f"{_expected(default_unit)}") from None
+    if not isinstance(q, pint.Quantity):
+        return float(q)
     target = reg.Quantity(1.0, default_unit or "dimensionless")
     if q.dimensionality != target.dimensionality:
-        raise ValueError(
-            f"{name}: {value!r} has units of {q.dimensionality}, expected a quantity in "
-            f"{default_unit or 'no unit'} ({target.dimensionality})")
-    return _clean(float(q.to_base_units().magnitude))
+        if not default_unit:
+            raise ValueError(f"{name} = {value!r} is {_what(q)}, but {name} is a plain number; "
+                             "write it without a unit")
+        kind = _what(target) if target.dimensionality else "a value"
+        raise ValueError(f"{name} = {value!r} is {_what(q)}, expected {kind} in "
+                         f'{default_unit} (e.g. "1 {default_unit}")')
+    return float(q.to_base_units().magnitude)
 
 
 def _clean(x: float) -> float:

@@ -368,7 +368,7 @@ def test_indenting_beyond_the_mesh_stops_with_a_message():
 
 
 def test_bad_relaxing_input_names_the_parameter():
-    with pytest.raises(ConfigError, match=r"viscoelastic.prony.relaxation_times: relaxation_times = -1e-06 s"):
+    with pytest.raises(ConfigError, match=r"sample\.viscoelastic\.relaxation_times = -1e-06 s is out of range: allowed > 0 s"):
         _tap_engine({"model": "hertz", "viscoelastic": {
             "model": "prony", "moduli": ["1 GPa"], "relaxation_times": ["-1 us"]}})
     with pytest.raises(ConfigError, match="damping"):

@@ -411,7 +411,7 @@ def test_hertz_kv_loading_minus_elastic_is_viscous_term():
 def test_hertz_kv_zero_viscosity_equals_elastic_rigid_tip():
     k0 = Kernels(params("hertz", viscoelastic=kv(eta=0.0), **HERTZ_KV))
     # the elastic Hertz kernel with the rigid-tip E* = E/(1 - nu^2) (VEDA's assumption)
-    rigid = Kernels(params("hertz", tip_youngs_modulus=1e30, **HERTZ_KV))
+    rigid = Kernels(params("hertz", tip_youngs_modulus="1e30 GPa", **HERTZ_KV))
     for d in GAPS_CONTACT:
         for b, rate in ((1, -0.01), (2, 0.01), (1, 0.0), (2, 0.0)):
             assert close(k0.force(b, d, rate), rigid.force(1, d), 1e-12)
@@ -455,7 +455,7 @@ def test_dmt_kv_is_hertz_kv_below_a0_plus_saturated_vdw():
     # zero viscosity: the elastic DMT model of a rigid tip
     k0 = Kernels(params("dmt", viscoelastic=kv(eta=0.0), hamaker=H, intermolecular_distance=0.2,
                         **HERTZ_KV))
-    rigid = Kernels(params("dmt", hamaker=H, intermolecular_distance=0.2, tip_youngs_modulus=1e30,
+    rigid = Kernels(params("dmt", hamaker=H, intermolecular_distance=0.2, tip_youngs_modulus="1e30 GPa",
                            **HERTZ_KV))
     for d in GAPS_CONTACT + [0.5 * NM, 2 * NM]:
         assert close(k0.f(d, -0.01), rigid.f(d), 1e-12)

@@ -15,7 +15,7 @@ from pydantic import ValidationError
 from ..interactions import ADDITIVE_FORCES, MODELS
 from ..interactions.base import n_internal_states
 from ..registry import did_you_mean
-from .errors import ConfigError, from_validation_error
+from .errors import ConfigError, from_validation_error, show_value
 
 __all__ = ["SampleSpec", "build_sample", "Component"]
 
@@ -76,7 +76,7 @@ def build_sample(raw: dict, prefix: str = "sample") -> SampleSpec:
     if name is None:
         raise ConfigError(f"{prefix}.model is missing; choose one of: {', '.join(MODELS.names())}")
     if name not in MODELS:
-        raise ConfigError(f"{prefix}.model = {name!r} is not a known model"
+        raise ConfigError(f"{prefix}.model = {show_value(name)} is not a known model"
                           f"{did_you_mean(str(name), MODELS.names())}; known: {', '.join(MODELS.names())}")
     additive = []
     for key in list(raw):
@@ -84,6 +84,10 @@ def build_sample(raw: dict, prefix: str = "sample") -> SampleSpec:
             table = raw.pop(key)
             if table is False or table is None:
                 continue
+            if not isinstance(table, dict) and table is not True:
+                raise ConfigError(f"{prefix}.{key} = {show_value(table)}: expected a table such as "
+                                  f"{key} = {{ ... }} (its parameters, or {{}} for the defaults), "
+                                  "or false to leave it out")
             cls = ADDITIVE_FORCES.get(key).params
             try:
                 additive.append((key, cls(**(table if isinstance(table, dict) else {}))))

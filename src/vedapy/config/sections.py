@@ -9,6 +9,7 @@ from typing import Literal, Optional, Union
 
 from pydantic import Field, field_validator, model_validator
 
+from .errors import show_value
 from .fields import Quantity, QuantityList, Strict, quantity
 
 __all__ = ["CantileverConfig", "ExcitationConfig", "ApproachConfig", "SimulationConfig",
@@ -35,11 +36,17 @@ class CantileverConfig(Strict):
     def _lengths(self):
         n = self.modes
         for name in ("k", "f", "Q"):
-            v = getattr(self, name)
-            if len(v) not in (1, n):
-                raise ValueError(f"cantilever.{name}: give 1 or {n} values for modes = {n}, got {len(v)}")
+            got = len(getattr(self, name))
+            if got in (1, n):
+                continue
+            if n == 1:
+                raise ValueError(f"{name}: {got} values given but modes = 1 takes one; give one value "
+                                 f"or set modes = {got} (one value per mode)")
+            raise ValueError(f"{name}: {got} values given for modes = {n}; give one value (higher "
+                             f"modes calculated) or {n} (one per mode)")
         if self.chi is not None and len(self.chi) != n:
-            raise ValueError(f"cantilever.chi: give {n} values for modes = {n}, got {len(self.chi)}")
+            raise ValueError(f"chi: {len(self.chi)} values given for modes = {n}; give "
+                             f"{'one value' if n == 1 else f'{n} values (one per mode)'}")
         return self
 
 
@@ -108,7 +115,9 @@ class TimeHistoryConfig(Strict):
     def _ratios(cls, v):
         items = list(v) if isinstance(v, (list, tuple)) else [v]
         for r in items:
-            if isinstance(r, bool) or not isinstance(r, (int, float)) or not 0 < r <= 1:
+            if isinstance(r, bool) or not isinstance(r, (int, float)):
+                raise ValueError(f"amplitude ratio {show_value(r)} is not a number: allowed 0 < A/A0 <= 1")
+            if not 0 < r <= 1:
                 raise ValueError(f"amplitude ratio {r!r} is out of range: allowed 0 < A/A0 <= 1")
         return tuple(float(r) for r in items)
 

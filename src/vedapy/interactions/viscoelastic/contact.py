@@ -35,7 +35,7 @@ class RelaxingSample:
             return relaxation_spectrum(ve, self.stiffness)
         if ve.model == "prony" and ve.modulus_relaxed is not None and \
                 "youngs_modulus" in self.model_fields_set:
-            raise ValueError("viscoelastic prony: give the relaxed modulus E_inf either as "
+            raise ValueError("viscoelastic: prony takes the relaxed modulus E_inf either as "
                              "youngs_modulus or as modulus_relaxed, not both")
         e_inf, arms, times = relaxation_spectrum(ve, self.youngs_modulus, self.poisson)
         c = 1.0 / (1.0 - self.poisson**2)

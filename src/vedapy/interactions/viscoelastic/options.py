@@ -37,6 +37,7 @@ from typing import Annotated, Any, Literal, Optional, Union
 
 from pydantic import BeforeValidator, Field, model_validator
 
+from ...config.errors import show_value
 from ...config.fields import Quantity, QuantityList, Strict, quantity
 from ...registry import did_you_mean
 
@@ -132,19 +133,27 @@ class Prony(_Mesh):
         arms = self.moduli if self.moduli is not None else self.stiffnesses
         if arms is not None and len(arms) != len(self.relaxation_times):
             name = "moduli" if self.moduli is not None else "stiffnesses"
-            raise ValueError(f"prony: {len(arms)} {name} but {len(self.relaxation_times)} "
+            raise ValueError(f"{name}: {len(arms)} {name} but {len(self.relaxation_times)} "
                              "relaxation_times; give one relaxation time per arm")
         return self
 
 
 def _select_model(value: Any) -> Any:
-    """Reject unknown viscoelastic models by name (with a suggestion)."""
-    if isinstance(value, dict):
-        name = value.get("model", "kelvin-voigt")
-        if name not in IMPLEMENTED:
-            raise ValueError(f"unknown viscoelastic model {name!r}"
-                             f"{did_you_mean(str(name), IMPLEMENTED)}; "
-                             f"implemented: {', '.join(IMPLEMENTED)}")
+    """Reject a table that names no model or an unknown one (with a suggestion), in the
+    config's terms rather than the discriminated union's."""
+    example = '{ model = "kelvin-voigt", viscosity = "500 Pa s" }'
+    if value is None:
+        return value
+    if not isinstance(value, dict):
+        raise ValueError(f"viscoelastic = {show_value(value)}: expected a table such as {example}")
+    if "model" not in value:
+        raise ValueError(f"viscoelastic: the table names no model; set model = one of: "
+                         f"{', '.join(IMPLEMENTED)} (e.g. {example})")
+    name = value["model"]
+    if name not in IMPLEMENTED:
+        raise ValueError(f"viscoelastic.model = {show_value(name)} is not a viscoelastic model"
+                         f"{did_you_mean(str(name), IMPLEMENTED)}; "
+                         f"implemented: {', '.join(IMPLEMENTED)}")
     return value
 
 
@@ -199,18 +208,18 @@ def check_viscoelastic(option, model: str, needs: str, kelvin_voigt: bool = True
             if given == set(form):
                 return
         want = " or ".join(" + ".join(f"{f} (in {_UNITS[f]})" for f in form) for form in forms)
-        raise ValueError(f"viscoelastic {option.model} on model {model!r} takes {want}; "
+        raise ValueError(f"viscoelastic: {option.model} on model {model!r} takes {want}; "
                          f"got {', '.join(sorted(given)) or 'none of them'}")
     if not kelvin_voigt:
-        raise ValueError(f"viscoelastic kelvin-voigt is not available on model {model!r} "
+        raise ValueError(f"viscoelastic: kelvin-voigt is not available on model {model!r} "
                          f"(the relaxing options are: {', '.join(RELAXING)})")
     other = "damping" if needs == "viscosity" else "viscosity"
     unit = {"viscosity": "Pa s", "damping": "N s/m"}
     if getattr(option, other) is not None:
-        raise ValueError(f"viscoelastic kelvin-voigt on model {model!r} takes {needs} "
+        raise ValueError(f"viscoelastic: kelvin-voigt on model {model!r} takes {needs} "
                          f"(in {unit[needs]}), not {other}")
     if getattr(option, needs) is None:
-        raise ValueError(f"viscoelastic kelvin-voigt on model {model!r} needs {needs} "
+        raise ValueError(f"viscoelastic: kelvin-voigt on model {model!r} needs {needs} "
                          f"(in {unit[needs]})")
 
 
@@ -244,7 +253,7 @@ def relaxation_spectrum(option, modulus: float, poisson: float | None = None):
         e_inf = option.relaxed_stiffness if poisson is None else option.relaxed_modulus
         if not e_inf < modulus:
             kind = "relaxed_stiffness" if poisson is None else "relaxed_modulus"
-            raise ValueError(f"viscoelastic three-element: {kind} must be below the instantaneous "
+            raise ValueError(f"viscoelastic: three-element {kind} must be below the instantaneous "
                              f"{'stiffness' if poisson is None else 'youngs_modulus'} "
                              f"({e_inf:.6g} >= {modulus:.6g} in SI)")
         return e_inf, [modulus - e_inf], [option.relaxation_time]
