@@ -129,27 +129,50 @@ def _cmd_models(args) -> int:
 
 
 def _cmd_fit_prony(args) -> int:
+    from .config.errors import ConfigError
     from .prony import fit_prony, fit_quality, plot_fit, read_dma_csv
+    from .results.atomic import atomic_path
     from .units import to_si
-    data = read_dma_csv(args.data)
+    data_path = Path(args.data)
+    stem = data_path.with_suffix("")
+    out = Path(args.output or f"{stem}-prony.toml")
+    png = Path(args.plot or f"{stem}-prony.png")
+    # never write over the input, nor the fragment over the figure
+    for name, path in (("-o", out), ("--plot", png)):
+        if path.resolve() == data_path.resolve():
+            raise ConfigError(f"fit-prony: {name} {path} is the input data file; choose another name")
+    if out.resolve() == png.resolve():
+        raise ConfigError(f"fit-prony: -o and --plot are the same file {out}; choose two names")
+    data = read_dma_csv(data_path)
     tau_min = to_si(args.tau_min, "s", name="--tau-min")
     tau_max = to_si(args.tau_max, "s", name="--tau-max")
     series = fit_prony(data, args.terms, tau_min, tau_max, nonlinear=args.nonlinear)
     q = fit_quality(data, series)
-    stem = Path(args.data).with_suffix("")
-    out = args.output or Path(f"{stem}-prony.toml")
-    png = args.plot or Path(f"{stem}-prony.png")
-    comment = (f"Prony series fitted by `vedapy fit-prony` to {Path(args.data).name}: "
-               f"{args.terms} terms, tau {tau_min:g}-{tau_max:g} s"
-               f"{' (relaxation times refined)' if args.nonlinear else ''}\n"
+    kept = series.moduli.size
+    dropped = args.terms - kept
+    comment = (f"Prony series fitted by `vedapy fit-prony` to {data_path.name}, tau {tau_min:g} to "
+               f"{tau_max:g} s{' (relaxation times refined)' if args.nonlinear else ''}:\n"
+               f"{kept} Maxwell arms kept of {args.terms} fitted"
+               + (f" ({dropped} fitted to zero and dropped)" if dropped else "") + "\n"
                f"relative deviation: storage rms {q['storage_rms']:.3g} (max {q['storage_max']:.3g}), "
-               f"loss rms {q['loss_rms']:.3g} (max {q['loss_max']:.3g})")
+               f"loss rms {q['loss_rms']:.3g} (max {q['loss_max']:.3g})\n"
+               "Paste under [sample] (contact model hertz, dmt or hertz-cone) in place of its\n"
+               "viscoelastic line, and leave out its youngs_modulus: E_inf is modulus_relaxed.\n"
+               "The moduli are read as Young's moduli (for shear data G, E = 2 (1 + nu) G).")
     text = series.to_toml(comment)
-    tmp = Path(f"{out}.part")
-    tmp.write_text(text)
-    tmp.replace(out)
-    plot_fit(data, series, png)
+    try:    # both files or neither
+        with atomic_path(out, suffix=".toml") as tmp_out, \
+                atomic_path(png, suffix=png.suffix or ".png") as tmp_png:
+            tmp_out.write_text(text)
+            try:
+                plot_fit(data, series, tmp_png)
+            except ValueError as exc:       # matplotlib: an unknown figure format
+                raise ConfigError(f"fit-prony: --plot {png}: {exc}") from None
+    except OSError as exc:
+        raise ConfigError(f"fit-prony: cannot write {exc.filename or out}: {exc.strerror}") from None
     print(text, end="")
+    print(f"kept {kept} of {args.terms} Maxwell arms"
+          + (f" ({dropped} fitted to zero and dropped)" if dropped else ""))
     print(f"wrote {out}\nwrote {png}")
     return 0
 
@@ -191,12 +214,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     fp = sub.add_parser("fit-prony", help="fit DMA storage/loss moduli to a Prony series")
     fp.add_argument("data", help="CSV with columns 'frequency [Hz], storage [Pa], loss [Pa]'")
-    fp.add_argument("--terms", type=int, default=7, help="number of Maxwell elements (default 7)")
+    fp.add_argument("--terms", type=int, default=7,
+                    help="number of Maxwell elements fitted (default 7; at most as many as a "
+                    "config's Prony series takes); those that fit to zero are dropped")
     fp.add_argument("--tau-min", default="1e-7", help="shortest relaxation time (s, or with a unit)")
     fp.add_argument("--tau-max", default="2e-3", help="longest relaxation time (s, or with a unit)")
     fp.add_argument("--nonlinear", action="store_true",
                     help="also adjust the relaxation times (within the range)")
-    fp.add_argument("-o", "--output", type=Path, help="TOML fragment (default DATA-prony.toml)")
+    fp.add_argument("-o", "--output", type=Path, help="TOML fragment: the viscoelastic line of "
+                    "[sample] (default DATA-prony.toml)")
     fp.add_argument("--plot", type=Path, help="figure of data and fit (default DATA-prony.png)")
     fp.set_defaults(func=_cmd_fit_prony)
     return p

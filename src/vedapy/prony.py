@@ -17,7 +17,9 @@ of both moduli (DMA data span decades, so each point weighs by its own size).
 range) with scipy.optimize.least_squares, starting from the linear fit.
 
 The moduli are whatever the data are (shear G or Young's E from a tensile DMA); the
-result is written as a TOML table for ``sample.viscoelastic`` (model "prony").
+result is written as a ``viscoelastic = { model = "prony", ... }`` line for a config's
+``[sample]`` table. Arms that fit to zero are dropped (a config takes positive moduli
+only), and at most MAX_PRONY_TERMS arms are fitted: the most a config takes.
 """
 from __future__ import annotations
 
@@ -30,9 +32,14 @@ from pathlib import Path
 import numpy as np
 
 from .config.errors import ConfigError
-from .units import to_si
+from .interactions.viscoelastic.options import MAX_PRONY_TERMS
+from .units import from_si, to_si
 
-__all__ = ["PronySeries", "DMAData", "read_dma_csv", "fit_prony", "prony_moduli"]
+__all__ = ["PronySeries", "DMAData", "read_dma_csv", "fit_prony", "prony_moduli", "MAX_PRONY_TERMS"]
+
+# An arm below this fraction of the instantaneous modulus changes no modulus of the fit
+# by more than that fraction: it "fits to zero" and is dropped.
+NEGLIGIBLE_ARM = 1e-9
 
 _HEADER = re.compile(r"^\s*([A-Za-z_ ]+?)\s*(?:\[(.*)\])?\s*$")
 _COLUMNS = {"frequency": "Hz", "storage": "Pa", "loss": "Pa"}
@@ -72,17 +79,25 @@ class PronySeries:
         return self.modulus_relaxed + (self.moduli * np.exp(-t / self.relaxation_times)).sum(axis=-1)
 
     def to_toml(self, comment: str = "") -> str:
-        """A ``[sample.viscoelastic]`` table with the series, ready to paste."""
-        def fmt(v):
-            return f"{v:.6g}"
+        """The series as the ``viscoelastic`` line of a config's ``[sample]`` table, ready to
+        paste in place of the line there; E_inf is its ``modulus_relaxed``, so the sample's
+        ``youngs_modulus`` is left out (a config that gives both is an error). Moduli are
+        written in the one of GPa, MPa, kPa, Pa that suits the instantaneous modulus."""
+        top = self.modulus_relaxed + float(self.moduli.sum())
+        unit = next(u for u, size in (("GPa", 1e8), ("MPa", 1e5), ("kPa", 1e2), ("Pa", 0.0))
+                    if top >= size)
+
+        def array(values, unit):
+            # an inline table is one line but for newlines inside its arrays (TOML 1.0)
+            items = [f'"{v:.6g} {unit}"' for v in values]
+            return "[\n    " + ",\n    ".join(", ".join(items[i:i + 5])
+                                              for i in range(0, len(items), 5)) + "]"
+        moduli = [from_si(v, unit) for v in self.moduli]
         lines = [f"# {line}" for line in comment.splitlines()] if comment else []
-        lines += [
-            "[sample.viscoelastic]",
-            'model = "prony"',
-            f'modulus_relaxed = "{fmt(self.modulus_relaxed)} Pa"',
-            "moduli = [" + ", ".join(f'"{fmt(g)} Pa"' for g in self.moduli) + "]",
-            "relaxation_times = [" + ", ".join(f'"{fmt(t)} s"' for t in self.relaxation_times) + "]",
-        ]
+        lines.append('viscoelastic = { model = "prony", '
+                     f'modulus_relaxed = "{from_si(self.modulus_relaxed, unit):.6g} {unit}", '
+                     f"moduli = {array(moduli, unit)}, "
+                     f"relaxation_times = {array(self.relaxation_times, 's')} }}")
         return "\n".join(lines) + "\n"
 
 
@@ -115,7 +130,9 @@ def read_dma_csv(path: str | Path) -> DMAData:
         with path.open(newline="") as fh:
             rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
     except OSError as exc:
-        raise ConfigError(f"fit-prony: cannot read {path}: {exc.strerror}") from exc
+        raise ConfigError(f"fit-prony: cannot read {path}: {exc.strerror}") from None
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise ConfigError(f"fit-prony: {path} is not a CSV text file ({exc})") from None
     if not rows:
         raise ConfigError(f"fit-prony: {path} is empty; expected a header "
                           "'frequency [Hz], storage [Pa], loss [Pa]' and data rows")
@@ -126,7 +143,12 @@ def read_dma_csv(path: str | Path) -> DMAData:
         raise ConfigError(f"fit-prony: {path}: header {rows[0]!r} lacks the column(s) "
                           f"{', '.join(missing)} (expected 'frequency [Hz], storage [Pa], loss [Pa]')")
     cols = {c: [] for c in _COLUMNS}
-    scale = {c: to_si(f"1 {unit}", unit, name=c) for c, (i, unit) in where.items()}
+    scale = {}
+    for c, (i, unit) in where.items():
+        try:
+            scale[c] = to_si(f"1 {unit}", _COLUMNS[c], name=f"the unit of column {c}")
+        except ValueError as exc:
+            raise ConfigError(f"fit-prony: {path}: header {rows[0][i].strip()!r}: {exc}") from None
     for k, row in enumerate(rows[1:], start=2):
         for c, (i, unit) in where.items():
             try:
@@ -139,7 +161,7 @@ def read_dma_csv(path: str | Path) -> DMAData:
     e1 = np.asarray(cols["storage"])
     e2 = np.asarray(cols["loss"])
     for name, v, unit in (("frequency", f, "Hz"), ("storage", e1, "Pa"), ("loss", e2, "Pa")):
-        bad = np.flatnonzero(~(v > 0))
+        bad = np.flatnonzero(~(np.isfinite(v) & (v > 0)))
         if bad.size:
             raise ConfigError(f"fit-prony: {path}, row {bad[0] + 2}: {name} = {v[bad[0]]:g} {unit}; "
                               "must be > 0")
@@ -166,18 +188,24 @@ def _linear_fit(data: DMAData, taus: np.ndarray) -> np.ndarray:
     # scale the unknowns to the data's size for a well-conditioned solve
     scale = float(np.median(np.concatenate([data.storage, data.loss])))
     res = lsq_linear(a * scale, b, bounds=(0.0, np.inf), method="bvls")
-    return res.x * scale
+    # bvls leaves the moduli it holds at the bound a rounding error below it (-1e-8 Pa)
+    return np.maximum(res.x, 0.0) * scale
 
 
 def fit_prony(data: DMAData, terms: int, tau_min: float, tau_max: float, *,
               nonlinear: bool = False) -> PronySeries:
     """Fit `terms` Maxwell elements with relaxation times log-spaced in [tau_min, tau_max].
 
-    Raises ConfigError for terms < 1 or a tau range that is not 0 < tau_min < tau_max
-    (tau_min = tau_max is allowed for one term).
+    Arms that fit to zero (below NEGLIGIBLE_ARM of the instantaneous modulus) are dropped:
+    the series returned has only positive moduli, and may have fewer than `terms` arms.
+
+    Raises ConfigError for terms outside 1..MAX_PRONY_TERMS (the most arms a config
+    takes) or a tau range that is not 0 < tau_min < tau_max (tau_min = tau_max is
+    allowed for one term).
     """
-    if not (isinstance(terms, int) and terms >= 1):
-        raise ConfigError(f"fit-prony: --terms = {terms!r}; must be an integer >= 1")
+    if isinstance(terms, bool) or not (isinstance(terms, int) and 1 <= terms <= MAX_PRONY_TERMS):
+        raise ConfigError(f"fit-prony: --terms = {terms!r}; allowed 1 to {MAX_PRONY_TERMS} "
+                          f"(the most Maxwell arms a config's Prony series takes)")
     if not (tau_min > 0 and tau_max > 0):
         raise ConfigError(f"fit-prony: --tau-min = {tau_min:g} s, --tau-max = {tau_max:g} s; "
                           "relaxation times must be > 0 s")
@@ -203,7 +231,13 @@ def fit_prony(data: DMAData, terms: int, tau_min: float, tau_max: float, *,
         order = np.argsort(taus)[::-1]
         x = np.concatenate([x[:1], x[1:][order]])
         taus = taus[order]
-    return PronySeries(float(x[0]), np.asarray(x[1:], float), np.asarray(taus, float))
+    e_inf, arms, taus = float(x[0]), np.asarray(x[1:], float), np.asarray(taus, float)
+    kept = arms > NEGLIGIBLE_ARM * (e_inf + arms.sum())
+    if not kept.any():
+        raise ConfigError(f"fit-prony: every one of the {terms} Maxwell arms fits to zero: the "
+                          f"data show no relaxation between --tau-min = {tau_min:g} s and "
+                          f"--tau-max = {tau_max:g} s")
+    return PronySeries(e_inf, arms[kept], taus[kept])
 
 
 def fit_quality(data: DMAData, series: PronySeries) -> dict:

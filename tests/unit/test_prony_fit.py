@@ -11,6 +11,7 @@ import pytest
 from vedapy.cli import main
 from vedapy.config.errors import ConfigError
 from vedapy.prony import DMAData, PronySeries, fit_prony, fit_quality, read_dma_csv
+from vedapy.units import to_si
 
 TAUS = np.geomspace(2e-3, 1e-7, 7)
 TRUE = PronySeries(1.5e9, np.array([0.1, 0.3, 0.2, 0.5, 0.4, 0.25, 0.6]) * 1e9, TAUS)
@@ -61,12 +62,12 @@ def test_polypropylene_example_recovers_vedas_series(tmp_path):
     out, png = tmp_path / "fit.toml", tmp_path / "fit.png"
     assert main(["fit-prony", str(src), "--terms", "7", "--tau-min", "0.1 us",
                  "--tau-max", "2 ms", "-o", str(out), "--plot", str(png)]) == 0
-    table = tomllib.loads(out.read_text())["sample"]["viscoelastic"]
+    table = tomllib.loads(out.read_text())["viscoelastic"]
     assert table["model"] == "prony"
     veda = np.array([1.49e-01, 1.05e-01, 4.17e-01, 2.55e-01, 5.37e-01, 3.44e-01, 5.77e-01]) * 1e9
-    got = np.array([float(v.split()[0]) for v in table["moduli"]])
+    got = np.array([to_si(v, "GPa") for v in table["moduli"]])
     np.testing.assert_allclose(got, veda, rtol=0.1)
-    assert float(table["modulus_relaxed"].split()[0]) == pytest.approx(1.8585e9, rel=0.02)
+    assert to_si(table["modulus_relaxed"], "GPa") == pytest.approx(1.8585e9, rel=0.02)
     assert png.stat().st_size > 10_000
 
 
@@ -96,6 +97,7 @@ def test_unsorted_data_is_sorted_and_units_are_read(tmp_path):
 
 @pytest.mark.parametrize("terms, lo, hi, message", [
     (0, 1e-7, 1e-3, "--terms = 0"),
+    (51, 1e-7, 1e-3, "--terms = 51; allowed 1 to 50"),
     (3, -1e-7, 1e-3, "must be > 0 s"),
     (3, 1e-3, 1e-7, "must be below"),
 ])
@@ -103,3 +105,129 @@ def test_bad_fit_settings(terms, lo, hi, message):
     with pytest.raises(ConfigError) as exc:
         fit_prony(_data(), terms, lo, hi)
     assert message in str(exc.value)
+
+
+# --- what fit-prony writes: positive moduli only, a config that runs ----------------------
+
+PP = resources.files("vedapy.examples") / "data" / "polypropylene-dma.csv"
+
+
+def _fit_cli(tmp_path, capsys, data, *options):
+    out, png = tmp_path / "fit.toml", tmp_path / "fit.png"
+    assert main(["fit-prony", str(data), "-o", str(out), "--plot", str(png), *options]) == 0
+    printed = capsys.readouterr().out
+    return tomllib.loads(out.read_text())["viscoelastic"], out.read_text(), printed
+
+
+def _pasted_into_example_3(fragment: str) -> dict:
+    """am-approach-basic/3 with the fragment in place of its viscoelastic line and without
+    its youngs_modulus, as the fragment's comment says."""
+    import vedapy
+    lines = []
+    for line in vedapy.examples.text("am-approach-basic/3").splitlines():
+        if line.startswith("viscoelastic ="):
+            lines.append(fragment)
+        elif not line.startswith("youngs_modulus ="):
+            lines.append(line)
+    return tomllib.loads("\n".join(lines))
+
+
+def test_arms_that_fit_to_zero_are_dropped():
+    """Exact data of a 2-arm series fitted with 30 log-spaced times that miss both: the
+    least squares holds all but the neighbours of the two times at zero; those are
+    dropped, the rest are positive and the kept arms alone still match the data (the
+    relative deviations of a 30-term grid, 0.6 % and 2.5 %)."""
+    true = PronySeries(1e9, np.array([0.8e9, 0.5e9]), np.array([3.3e-4, 2.2e-6]))
+    data = _data(true)
+    fit = fit_prony(data, 30, 1e-7, 1e-2)
+    assert 2 <= fit.moduli.size <= 6
+    assert np.all(fit.moduli > 0) and fit.modulus_relaxed > 0
+    assert fit.relaxation_times.size == fit.moduli.size
+    q = fit_quality(data, fit)
+    assert q["storage_max"] < 0.01 and q["loss_max"] < 0.03
+
+
+@pytest.mark.parametrize("options", [["--terms", "50"], ["--terms", "50", "--nonlinear"],
+                                     ["--terms", "7", "--tau-min", "0.1 us", "--tau-max", "2 ms"]])
+def test_output_has_positive_moduli_reports_the_count_and_pastes_into_a_config(tmp_path, capsys, options):
+    """50 arms on the polypropylene data: most fit to zero (the linear solver left them a
+    rounding error below zero before). What is written has only positive moduli, as many
+    as reported, and pasted into am-approach-basic/3 the config parses and runs."""
+    import vedapy
+    table, text, printed = _fit_cli(tmp_path, capsys, PP, *options)
+    moduli = [to_si(v, "GPa") for v in table["moduli"]]
+    assert all(m > 0 for m in moduli) and to_si(table["modulus_relaxed"], "GPa") > 0
+    assert len(table["relaxation_times"]) == len(moduli)
+    terms = int(options[1])
+    assert f"kept {len(moduli)} of {terms} Maxwell arms" in printed
+    assert f"{len(moduli)} Maxwell arms kept of {terms} fitted" in text
+    if terms == 50:
+        assert len(moduli) < 50 and f"({50 - len(moduli)} fitted to zero and dropped)" in printed
+    cfg = _pasted_into_example_3(text)
+    parsed = vedapy.parse(cfg)
+    ve = parsed.sample.params.viscoelastic
+    assert ve.model == "prony" and len(ve.moduli) == len(moduli)
+    np.testing.assert_allclose(ve.moduli, moduli, rtol=1e-12)
+    if options[-1] == "2 ms":      # and runs: a short approach that taps the sample
+        cfg["approach"] = {"z_start": "58 nm", "z_end": "57.5 nm", "velocity": "1e5 nm/s"}
+        cfg["simulation"].update(points=3, transient_cycles=20)
+        cfg["output"] = {"x_axis": "z"}
+        ds = vedapy.run(cfg)
+        assert ds.attrs["status"] == "complete"
+        assert float(ds.amplitude.max()) < 59e-9                          # in contact
+        assert float(ds.dissipated_energy.max()) > 0                     # a relaxing sample
+
+
+def test_fit_and_config_take_the_same_number_of_arms():
+    from pydantic import ValidationError
+
+    from vedapy.interactions.viscoelastic import options
+    from vedapy import prony
+    n = options.MAX_PRONY_TERMS
+    assert prony.MAX_PRONY_TERMS is n
+    options.Prony(moduli=["1 GPa"] * n, relaxation_times=["1 us"] * n)
+    with pytest.raises(ValidationError, match=f"1 to {n} values"):
+        options.Prony(moduli=["1 GPa"] * (n + 1), relaxation_times=["1 us"] * (n + 1))
+    assert fit_prony(_data(), n, 1e-8, 1e-1).moduli.size <= n
+    with pytest.raises(ConfigError, match=f"allowed 1 to {n}"):
+        fit_prony(_data(), n + 1, 1e-8, 1e-1)
+
+
+@pytest.mark.parametrize("setup, args, message", [
+    (None, ["missing.csv"], "cannot read"),
+    ("frequency [Hz],storage [Pa]\n1,2\n", ["d.csv"], "lacks the column(s) loss"),
+    ("frequency [Hz],storage [Hz],loss [Pa]\n1,2,3\n2,3,4\n", ["d.csv"], "is a frequency"),
+    ("frequency [Hz],storage [Pa],loss [Pa]\n1,2,3\n2,nan,4\n", ["d.csv"], "must be > 0"),
+    (b"\x89PNG\r\n\x1a\n\x00\x00", ["d.csv"], "not a CSV text file"),
+    ("pp", ["d.csv", "--terms", "0"], "--terms = 0; allowed 1 to 50"),
+    ("pp", ["d.csv", "--terms", "1000"], "--terms = 1000; allowed 1 to 50"),
+    ("pp", ["d.csv", "--tau-min", "1 ms", "--tau-max", "1 us"], "must be below --tau-max"),
+    ("pp", ["d.csv", "--tau-min", "abc"], "--tau-min = 'abc' is not a quantity"),
+    ("pp", ["d.csv", "-o", "d.csv"], "is the input data file"),
+    ("pp", ["d.csv", "--plot", "d.csv"], "is the input data file"),
+    ("pp", ["d.csv", "--plot", "fit.xyz"], "--plot fit.xyz: Format 'xyz' is not supported"),
+])
+def test_cli_errors_are_one_line_and_write_nothing(tmp_path, monkeypatch, capsys, setup, args, message):
+    monkeypatch.chdir(tmp_path)
+    data = tmp_path / "d.csv"
+    if setup == "pp":
+        data.write_bytes(PP.read_bytes())
+    elif isinstance(setup, bytes):
+        data.write_bytes(setup)
+    elif setup is not None:
+        data.write_text(setup)
+    before = data.read_bytes() if data.exists() else None
+    assert main(["fit-prony", *args]) != 0
+    err = capsys.readouterr().err
+    assert err.startswith("vedapy: error: fit-prony: ") or err.startswith("vedapy: error: --tau")
+    assert err.count("\n") == 1 and "Traceback" not in err and message in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == (["d.csv"] if setup else [])
+    assert (data.read_bytes() if data.exists() else None) == before
+
+
+def test_writes_no_temporary_file_beside_the_outputs(tmp_path, capsys):
+    data = tmp_path / "pp.csv"
+    data.write_bytes(PP.read_bytes())
+    assert main(["fit-prony", str(data)]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["pp-prony.png", "pp-prony.toml", "pp.csv"]
+    assert data.read_bytes() == PP.read_bytes()
