@@ -1,7 +1,7 @@
 """The manual's worked examples as TOML configs, by name ``<tool>/<n>``.
 
-Each file carries its provenance (manual section and table, VEDA reference folder)
-in its leading comments; ``vedapy examples show NAME`` prints it.
+Each file carries its provenance (manual section and table, the inputs of VEDA's own
+run of it) in its leading comments; ``vedapy examples show NAME`` prints it.
 """
 from __future__ import annotations
 
