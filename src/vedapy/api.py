@@ -7,7 +7,7 @@ import xarray as xr
 
 from . import __version__
 from .config.load import apply_overrides, dumps_toml, load_raw
-from .config.errors import ConfigError
+from .config.errors import ConfigError, show_value
 from .registry import did_you_mean
 from .tools import TOOLS, ParsedConfig, Progress
 
@@ -25,9 +25,9 @@ def parse(config: Any, overrides=()) -> ParsedConfig:
     name = raw.get("tool")
     if name is None:
         raise ConfigError(f"the config names no tool; set tool = one of: {', '.join(TOOLS.names())}")
-    if name not in TOOLS:
-        raise ConfigError(f"tool = {name!r} is not a known tool{did_you_mean(str(name), TOOLS.names())}; "
-                          f"known: {', '.join(TOOLS.names())}")
+    if not isinstance(name, str) or name not in TOOLS:
+        raise ConfigError(f"tool = {show_value(name)} is not a known tool"
+                          f"{did_you_mean(str(name), TOOLS.names())}; known: {', '.join(TOOLS.names())}")
     return TOOLS.get(name).parse(raw)
 
 

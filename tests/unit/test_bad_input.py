@@ -235,6 +235,7 @@ HOSTILE = [   # (dotted key, value, what the message must say besides the key)
     ("output.x_axis", "zz", ["'z' or 'amplitude_ratio'"]),
     ("output.harmonics", "2", ["a list"]),
     ("output.harmonics", [2.5], ["output.harmonics[0] = 2.5", "whole number"]),
+    ("output.harmonics", [2, True], ["not true/false"]),
     ("output.lockin_order", 3, ["1, 2 or 4"]),
     ("output.poincare", "yes", ["true or false"]),
     ("output.time_histories", 5, ["a table"]),
@@ -244,6 +245,9 @@ HOSTILE = [   # (dotted key, value, what the message must say besides the key)
     ("sample.youngs_modulus", [1, 2], ["GPa"]),
     ("sample.poisson", "x", ["'x' is not a quantity", "plain number"]),
     ("sample.model", "dmtt", ["did you mean 'dmt'"]),
+    ("sample.model", ["dmt"], ["is not a known model", "known: "]),
+    ("tool", ["am-approach-basic"], ["is not a known tool"]),
+    ("cantilever.z_drag", 1e9, ["1e9 N*s/m, outside any physical range of a damping coefficient"]),
     ("sample.viscoelastic", {"viscosity": "500 Pa s"}, ["names no model", "kelvin-voigt, three-element"]),
     ("sample.viscoelastic", {"model": "maxwel", "viscosity": "1 Pa s"},
      ["sample.viscoelastic.model = 'maxwel'", "did you mean 'maxwell'"]),
@@ -277,3 +281,32 @@ def test_hostile_input_gets_a_message_in_the_configs_terms(key, value, needles):
         assert text in msg
     for phrase in PYDANTIC_PHRASES:
         assert phrase not in msg
+
+
+FUZZ_VALUES = [None, True, "x", [], {}, [1, 2, 3], -1, 1e300, "1e999", "3 kHz", {"model": "x"}]
+
+
+@pytest.mark.parametrize("example", ["am-approach-basic/3", "am-approach-advanced/2", "force-distance/3",
+                                     "force-viewer/2", "force-viewer/3"])
+def test_any_wrong_value_of_any_key_is_a_config_error_in_the_configs_terms(example):
+    """Every key of an example (each tool, sample models with viscoelastic options) given
+    each of a set of wrong values: parse accepts it or raises ConfigError naming the
+    section, never another exception, never in pydantic's words."""
+    import copy
+    base = vedapy.examples.load(example)
+    tried = 0
+    for section, table in base.items():
+        if not isinstance(table, dict):
+            continue
+        for key in table:
+            for value in FUZZ_VALUES:
+                cfg = copy.deepcopy(base)
+                cfg[section][key] = value
+                try:
+                    vedapy.parse(cfg)
+                except ConfigError as err:
+                    msg = str(err)
+                    assert section in msg, (key, value, msg)
+                    assert not [p for p in PYDANTIC_PHRASES if p in msg], (key, value, msg)
+                tried += 1
+    assert tried > 100

@@ -13,6 +13,7 @@ from typing import Annotated, Any, Literal, get_args, get_origin
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationInfo, model_validator
 
 from ..units import check_range, to_si
+from .errors import show_value
 
 __all__ = ["Quantity", "QuantityList", "quantity", "Strict"]
 
@@ -44,8 +45,11 @@ class Strict(BaseModel):
             if field is None or value is None or (isinstance(extra, dict) and "unit" in extra):
                 continue        # unknown keys are reported later; quantities check themselves
             kinds = _scalar_kinds(field.annotation) - {type(None)}
-            if isinstance(value, bool) and bool not in kinds and kinds & {int, float}:
+            numbers_only = bool not in kinds and kinds & {int, float}
+            if isinstance(value, bool) and numbers_only:
                 raise ValueError(f"{key} = {str(value).lower()}: expected a number, not true/false")
+            if isinstance(value, (list, tuple)) and numbers_only and any(isinstance(v, bool) for v in value):
+                raise ValueError(f"{key} = {show_value(value)}: expected numbers, not true/false")
             if kinds == {bool} and not isinstance(value, bool):
                 raise ValueError(f"{key} = {value!r}: expected true or false")
         return data

@@ -75,7 +75,7 @@ def build_sample(raw: dict, prefix: str = "sample") -> SampleSpec:
     name = raw.pop("model", None)
     if name is None:
         raise ConfigError(f"{prefix}.model is missing; choose one of: {', '.join(MODELS.names())}")
-    if name not in MODELS:
+    if not isinstance(name, str) or name not in MODELS:
         raise ConfigError(f"{prefix}.model = {show_value(name)} is not a known model"
                           f"{did_you_mean(str(name), MODELS.names())}; known: {', '.join(MODELS.names())}")
     additive = []
