@@ -35,6 +35,7 @@ class CantileverConfig(Strict):
     @model_validator(mode="after")
     def _lengths(self):
         n = self.modes
+        one = {"k": "higher modes calculated", "f": "higher modes calculated", "Q": "for every mode"}
         for name in ("k", "f", "Q"):
             got = len(getattr(self, name))
             if got in (1, n):
@@ -42,8 +43,8 @@ class CantileverConfig(Strict):
             if n == 1:
                 raise ValueError(f"{name}: {got} values given but modes = 1 takes one; give one value "
                                  f"or set modes = {got} (one value per mode)")
-            raise ValueError(f"{name}: {got} values given for modes = {n}; give one value (higher "
-                             f"modes calculated) or {n} (one per mode)")
+            raise ValueError(f"{name}: {got} values given for modes = {n}; give one value "
+                             f"({one[name]}) or {n} (one per mode)")
         if self.chi is not None and len(self.chi) != n:
             raise ValueError(f"chi: {len(self.chi)} values given for modes = {n}; give "
                              f"{'one value' if n == 1 else f'{n} values (one per mode)'}")
