@@ -21,6 +21,14 @@ __all__ = ["ConfigError", "from_validation_error", "show_value"]
 class ConfigError(ValueError):
     """An invalid configuration; the message names every offending key."""
 
+    @classmethod
+    def listing(cls, problems) -> "ConfigError":
+        """One error for several problems, a line each (one problem: one line)."""
+        problems = list(problems)
+        if len(problems) == 1:
+            return cls(f"invalid configuration: {problems[0]}")
+        return cls("invalid configuration:\n  " + "\n  ".join(problems))
+
 
 def show_value(value: Any) -> str:
     """A value as a config writes it (true/false, quoted strings), long ones cut short."""
@@ -201,4 +209,4 @@ def from_validation_error(exc: ValidationError, prefix: str, model_cls=None) -> 
         key = f"{prefix}.{loc}" if prefix and loc else (prefix or loc)
         groups.setdefault(key, (owner, field, inner, []))[3].append(err)
     lines = [_group(key, errs, owner, field, inner) for key, (owner, field, inner, errs) in groups.items()]
-    return ConfigError("invalid configuration:\n  " + "\n  ".join(lines))
+    return ConfigError.listing(lines)

@@ -107,9 +107,8 @@ def build_sample(raw: dict, prefix: str = "sample") -> SampleSpec:
         known = list(cls.model_fields) + ADDITIVE_FORCES.names()
         hints = "; ".join(f"{prefix}.{k}: not a parameter of model {name!r}{did_you_mean(k, known)}"
                           for k in unknown)
-        raise ConfigError(f"invalid configuration:\n  {hints}\n  parameters of {name!r}: "
-                          f"{', '.join(cls.model_fields)}; additive forces: "
-                          f"{', '.join(ADDITIVE_FORCES.names())}")
+        raise ConfigError.listing([f"{hints}; parameters of {name!r}: {', '.join(cls.model_fields)}; "
+                                   f"additive forces: {', '.join(ADDITIVE_FORCES.names())}"])
     try:
         params = cls(**raw)
     except ValidationError as exc:

@@ -77,7 +77,7 @@ class Tool:
                for name, keys in self.unused.items() if isinstance(raw.get(name), dict)
                for k, why in keys.items() if k in raw[name]]
         if bad:
-            raise ConfigError("invalid configuration:\n  " + "\n  ".join(bad))
+            raise ConfigError.listing(bad)
 
     def parse(self, raw: dict) -> ParsedConfig:
         raw = dict(raw)
@@ -87,9 +87,9 @@ class Tool:
         allowed = set(self.sections) | ({"sample"} if self.needs_sample else set())
         unknown = [k for k in raw if k not in allowed]
         if unknown:
-            raise ConfigError("invalid configuration:\n  " + "\n  ".join(
+            raise ConfigError.listing(
                 f"{k}: unknown section for tool {self.name!r}{did_you_mean(k, allowed)}; "
-                f"sections: {', '.join(sorted(allowed))}" for k in unknown))
+                f"sections: {', '.join(sorted(allowed))}" for k in unknown)
         self._reject_unused(raw)
         sections = {}
         for name, cls in self.sections.items():
