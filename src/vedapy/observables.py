@@ -1,7 +1,7 @@
 """Cycle-averaged observables from the engine's exact per-period integrals.
 
 Every quantity here is computed once, from the quadratures and monitors the engine
-records per drive period (engine.system Q_* and MON_*), over a window of whole
+records per drive period (read by name through the setup's layout), over a window of whole
 periods. All results are SI.
 
 References
@@ -15,7 +15,6 @@ import math
 
 import numpy as np
 
-from .engine import system as S
 from .engine.build import EngineSetup
 
 __all__ = ["window_observables", "fourier_amplitude_phase", "anczykowski_dissipation"]
@@ -73,30 +72,33 @@ def window_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
     lam = setup.length_scale
     duration = n_per * drive_period          # nondim
     tot = quad.sum(axis=0)
-    n = setup.n_modes
-    hq = S.Q_MODES + 3 * n
+
+    def q(name):
+        return setup.layout.get("quad", tot, name)
+
+    def m(name):
+        return setup.layout.get("monitor", mon, name)
     harm = []
-    for h in range(setup.harmonic_frequencies.size):
-        amp, ph = fourier_amplitude_phase(tot[hq + 2 * h], tot[hq + 2 * h + 1], duration)
+    for a, b in zip(q("fourier_cos"), q("fourier_sin")):
+        amp, ph = fourier_amplitude_phase(a, b, duration)
         harm.append((amp * lam, ph))
     has_contact = setup.n_components > 0
-    modes = np.arange(n)
     per_cycle = 1.0 / (om * n_per)
     out = {
         "harmonics": harm,
-        "mean_force": tot[S.Q_FORCE] / duration,
-        "peak_force_repulsive": float(mon[:, S.MON_FMAX].max()) if has_contact else 0.0,
-        "peak_force_attractive": float(mon[:, S.MON_FMIN].min()) if has_contact else 0.0,
-        "indentation": float(mon[:, S.MON_INDENT].max()),
-        "contact_time": tot[S.Q_CONTACT] * per_cycle,
-        "dissipated_energy": -tot[S.Q_ETS] * per_cycle,
-        "virial": -tot[S.Q_VIRIAL] / duration,
-        "impacts": float(mon[:, S.MON_IMPACTS].sum()) / n_per,
-        "min_gap": float(mon[:, S.MON_GAPMIN].min()),
-        "energy_medium": tot[S.Q_MODES + 3 * modes + S.QM_MED] * per_cycle,
-        "energy_drive": tot[S.Q_MODES + 3 * modes + S.QM_DRIVE] * per_cycle,
-        "energy_propagated": tot[S.Q_MODES + 3 * modes + S.QM_PROP] * per_cycle,
-        "energy_base": tot[S.Q_EBS] * per_cycle,
+        "mean_force": q("force") / duration,
+        "peak_force_repulsive": float(m("force_max").max()) if has_contact else 0.0,
+        "peak_force_attractive": float(m("force_min").min()) if has_contact else 0.0,
+        "indentation": float(m("indentation_max").max()),
+        "contact_time": q("contact") * per_cycle,
+        "dissipated_energy": -q("force_rate") * per_cycle,
+        "virial": -q("force_deflection") / duration,
+        "impacts": float(m("impacts").sum()) / n_per,
+        "min_gap": float(m("gap_min").min()),
+        "energy_medium": q("energy_medium") * per_cycle,
+        "energy_drive": q("energy_drive") * per_cycle,
+        "energy_propagated": q("energy_propagated") * per_cycle,
+        "energy_base": q("force_base_rate") * per_cycle,
     }
     if not setup.has_contact:
         for name in ("indentation", "contact_time", "impacts"):

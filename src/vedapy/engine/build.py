@@ -10,6 +10,7 @@ from ..cantilever import ModalForcing, ModalProperties, steady_state_initial_con
 from ..config.sample import SampleSpec
 from ..interactions.kernels import aux_entry_address, entry_address
 from . import system as S
+from .layout import Layout
 
 __all__ = ["ZProgram", "EngineSetup", "build_engine"]
 
@@ -49,6 +50,7 @@ class EngineSetup:
     harmonic_frequencies: np.ndarray   # [Hz] of each Fourier quadrature pair
     component_names: list = field(default_factory=list)
     atol_scale: np.ndarray = None      # per controlled state: 1, or a model state's typical size [SI]
+    layout: "Layout" = None            # where each named quantity is (engine.layout)
     has_contact: bool = True           # the contact model has a contact branch (SampleSpec.has_contact)
 
     @property
@@ -78,10 +80,11 @@ class EngineSetup:
     def lockin(self, y: np.ndarray) -> list[tuple[float, float]]:
         """(amplitude [m], phase [deg]) of every lock-in channel for the state y."""
         out = []
-        order, k = int(self.ip[S.IP_LORDER]), int(self.ip[S.IP_LOFF])
+        order = int(self.ip[S.IP_LORDER])
+        filters = self.layout.get("state", y, "lockin")    # per drive: X's states, Y's states
         for j in range(int(self.ip[S.IP_NLOCKIN])):
-            x = y[k + 2 * j * order]
-            yq = y[k + (2 * j + 1) * order]
+            x = filters[2 * j * order]
+            yq = filters[(2 * j + 1) * order]
             out.append((math.hypot(x, yq) * self.length_scale, math.degrees(math.atan2(yq, x))))
         return out
 
@@ -240,7 +243,10 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
             if lockin_order == 4:
                 y0[loff + 2 * j * lockin_order + 2] = resp[j].real / lam
                 y0[loff + (2 * j + 1) * lockin_order + 2] = -resp[j].imag / lam
+    layout = S.system_layout(n, n_drives, [len(c.aux_initial) for c in comps], n_lockin, lockin_order,
+                             harm.size)
     setup = EngineSetup(fp, ip, y0, lam, om, n, harm, [c.name for c in comps], atol_scale,
+                        layout=layout,
                         has_contact=sample.has_contact() if sample is not None else True)
     setup.branches[:] = initial_branches(setup, 0.0, y0)
     return setup

@@ -63,7 +63,7 @@ class Integrator:
         self.y = setup.y0.copy()
         self.h = self.period / 50.0
         self.stats = np.zeros(4, dtype=np.int64)
-        self.mon = np.zeros(S.n_monitors(setup.n_modes))
+        self.mon = np.zeros(setup.layout.size("monitor"))
         self.work = work_array(setup.n_state, setup.n_components + 1, step_memory=repeating)
         self.method = METHODS[method]
         self.stiff = (stiff_work(setup.n_state, setup.quad_start) if self.method == METHOD_RADAU
@@ -97,7 +97,7 @@ class Integrator:
                        self.atol_states, self.h, self.max_steps, self.ev_tol,
                        np.zeros((1, s.n_state - s.quad_start)), self.mon.copy(),
                        np.zeros((1, self.mon.shape[0])), -np.ones(1, dtype=np.int64), 1,
-                       np.zeros((1, 1, S.history_width(s.n_modes))), self.stats.copy(),
+                       np.zeros((1, 1, s.layout.size("history"))), self.stats.copy(),
                        self.work.copy(), self.stiff.copy())
         finally:
             if timer is not None:
@@ -112,11 +112,11 @@ class Integrator:
         s = self.setup
         nq = s.n_state - s.quad_start
         quad = np.zeros((n_periods, nq))
-        mon = np.zeros((n_periods, S.n_monitors(s.n_modes)))
+        mon = np.zeros((n_periods, s.layout.size("monitor")))
         hist_index = -np.ones(n_periods, dtype=np.int64)
         nh = min(history_periods, n_periods)
         hist_index[:nh] = np.arange(nh)
-        width = S.history_width(s.n_modes)
+        width = s.layout.size("history")
         hist = np.zeros((max(nh, 1), samples_per_period, width))
         reported = 0.0
         while True:      # calls of at most self.budget steps each, until the periods are done

@@ -29,10 +29,13 @@ from __future__ import annotations
 import math
 
 
+import numpy as np
+
 from ..interactions.kernels import model_force, model_next_branch, model_switch
 from ..numerics.fnptr import call_aux_entry
 from ..numerics.status import OK, TIP_THROUGH_SAMPLE
 from ..numerics.jit import kernel
+from .layout import Layout
 
 # ---- float parameters fp ---------------------------------------------------------
 FP_LAMBDA = 0      # length scale [m]
@@ -107,6 +110,71 @@ N_MON = MON_STROBE_MODES   # per-mode entries follow; see n_monitors
 def n_monitors(n_modes: int) -> int:
     """Length of the per-period monitor record."""
     return MON_STROBE_MODES + 2 * n_modes
+
+
+def system_layout(n_modes: int, n_drives: int, aux_sizes: list, n_lockin: int, lockin_order: int,
+                  n_harmonics: int) -> Layout:
+    """The names of every position this system writes (engine.layout), in the one place
+    that also holds the positions the kernels below use. ``aux_sizes``: the number of
+    internal states of each force component, the contact model first."""
+    n = n_modes
+    n_aux = sum(aux_sizes)
+    lay = Layout()
+    st = lay.add
+    st("state", "q", n, doc="modal coordinates q_i / Lambda")
+    st("state", "v", n, doc="modal velocities dq_i/dtau / Lambda")
+    st("state", "drive_trig", 2 * n_drives, doc="cos, sin of each drive phase")
+    aoff = 2 * n + 2 * n_drives
+    st("state", "aux", n_aux, doc="the force models' internal states (SI)")
+    for c, size in enumerate(aux_sizes):
+        first = aoff + sum(aux_sizes[:c])
+        st("state", "aux.contact" if c == 0 else f"aux.{c}", at=np.arange(first, first + size),
+           doc="internal states of the contact model" if c == 0 else f"of force component {c}")
+    st("state", "lockin", 2 * lockin_order * n_lockin,
+       doc="lock-in filter states: per drive, the X channel's then the Y channel's")
+    qs = 2 * n + 2 * n_drives + n_aux + 2 * lockin_order * n_lockin
+    st("state", "quadratures", n_quadratures(n, n_harmonics), doc="the quadratures below")
+    modes = np.arange(n)
+    q = lay.add
+    q("quad", "force", at=Q_FORCE, units="N", doc="int F dtau")
+    q("quad", "force_rate", at=Q_ETS, units="W", doc="int F d_dot dtau (minus the tip-sample work)")
+    q("quad", "force_deflection", at=Q_VIRIAL, units="J", doc="int F Lambda sum q dtau (virial)")
+    q("quad", "contact", at=Q_CONTACT, doc="int [in contact] dtau")
+    q("quad", "force_base_rate", at=Q_EBS, units="W", doc="int F y_dot dtau (base-sample work)")
+    q("quad", "energy_medium", at=Q_MODES + 3 * modes + QM_MED, units="W",
+      doc="per mode, int of the medium's damping power")
+    q("quad", "energy_drive", at=Q_MODES + 3 * modes + QM_DRIVE, units="W",
+      doc="per mode, int of the drive's power")
+    q("quad", "energy_propagated", at=Q_MODES + 3 * modes + QM_PROP, units="W",
+      doc="per mode, int of the tip-sample force's power")
+    harm = Q_MODES + 3 * n + 2 * np.arange(n_harmonics)
+    q("quad", "fourier_cos", at=harm, doc="per Fourier frequency, int u cos(w tau) dtau")
+    q("quad", "fourier_sin", at=harm + 1, doc="per Fourier frequency, int u sin(w tau) dtau")
+    m = lay.add
+    m("monitor", "force_max", at=MON_FMAX, units="N", doc="largest tip-sample force")
+    m("monitor", "force_min", at=MON_FMIN, units="N", doc="smallest tip-sample force")
+    m("monitor", "gap_min", at=MON_GAPMIN, units="m", doc="smallest gap")
+    m("monitor", "indentation_max", at=MON_INDENT, units="m", doc="largest indentation in contact")
+    m("monitor", "impacts", at=MON_IMPACTS, doc="entries into contact")
+    m("monitor", "gap_max", at=MON_GAPMAX, units="m", doc="largest gap")
+    m("monitor", "strobe_gap", at=MON_STROBE_GAP, units="m", doc="gap at the period start")
+    m("monitor", "strobe_gap_rate", at=MON_STROBE_RATE, units="m/s", doc="gap rate at the period start")
+    m("monitor", "impact_time", at=MON_IMPACT_T, doc="tau of the period's first impact (NaN: none)")
+    m("monitor", "impact_rate", at=MON_IMPACT_RATE, units="m/s", doc="gap rate at that impact")
+    m("monitor", "strobe_q", at=MON_STROBE_MODES + 2 * modes, units="m", doc="q_i at the period start")
+    m("monitor", "strobe_v", at=MON_STROBE_MODES + 2 * modes + 1, units="m/s",
+      doc="dq_i/dt at the period start")
+    h = lay.add
+    h("history", "time", at=H_TIME, doc="tau")
+    h("history", "gap", at=H_GAP, units="m")
+    h("history", "gap_rate", at=H_RATE, units="m/s")
+    h("history", "force", at=H_FORCE, units="N", doc="tip-sample force")
+    h("history", "signal", at=H_SIGNAL, units="m", doc="observed deflection (photodiode or true)")
+    h("history", "branch", at=H_BRANCH, doc="the contact model's branch")
+    h("history", "z", at=H_Z, units="m", doc="Z position")
+    h("history", "q", at=H_MODES + modes, units="m", doc="modal coordinates")
+    assert lay.index("state", "quadratures")[0] == qs
+    return lay
 
 
 @kernel(inline=True)

@@ -6,7 +6,6 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from ..engine import system as S
 
 __all__ = ["VARIABLES", "point_variables", "History", "history_dataset", "variable", "surface_variables"]
 
@@ -147,14 +146,15 @@ def history_dataset(histories: list, setup, drive_frequency: float, samples_per_
     shorter than the longest is padded with NaN (``history_cycles`` says how many it has)."""
     n_max = max(h.samples.shape[0] * h.samples.shape[1] for h in histories)
     nh = len(histories)
-    fields = {"deflection": S.H_SIGNAL, "force": S.H_FORCE, "gap": S.H_GAP, "gap_rate": S.H_RATE}
+    fields = {"deflection": "signal", "force": "force", "gap": "gap", "gap_rate": "gap_rate"}
     arrays = {k: np.full((nh, n_max), np.nan) for k in fields}
     modes = np.full((nh, setup.n_modes, n_max), np.nan)
+    lay = setup.layout
     for j, h in enumerate(histories):
         flat = h.samples.reshape(-1, h.samples.shape[-1])
         for k, col in fields.items():
-            arrays[k][j, :flat.shape[0]] = flat[:, col]
-        modes[j, :, :flat.shape[0]] = flat[:, S.H_MODES:S.H_MODES + setup.n_modes].T
+            arrays[k][j, :flat.shape[0]] = lay.get("history", flat, col)
+        modes[j, :, :flat.shape[0]] = lay.get("history", flat, "q").T
     time = np.arange(n_max) / (samples_per_period * drive_frequency)
     data = {k: variable(k, ("history", "time"), v) for k, v in arrays.items()}
     data["mode_displacement"] = variable("mode_displacement", ("history", "mode", "time"), modes)
@@ -176,17 +176,16 @@ def history_dataset(histories: list, setup, drive_frequency: float, samples_per_
 def poincare_dataset(mon: np.ndarray, setup, cycle_start_tau: np.ndarray, cycle_z: np.ndarray,
                      period: float) -> xr.Dataset:
     """Stroboscopic and impact Poincare sections, one entry per drive cycle (dim `cycle`)."""
-    n = setup.n_modes
-    k = S.MON_STROBE_MODES
-    phase = (mon[:, S.MON_IMPACT_T] - cycle_start_tau) * (360.0 / period)
+    def m(name):
+        return setup.layout.get("monitor", mon, name)
+    phase = (m("impact_time") - cycle_start_tau) * (360.0 / period)
     data = {
-        "strobe_gap": variable("strobe_gap", "cycle", mon[:, S.MON_STROBE_GAP]),
-        "strobe_gap_rate": variable("strobe_gap_rate", "cycle", mon[:, S.MON_STROBE_RATE]),
-        "strobe_mode_displacement": variable("strobe_mode_displacement", ("cycle", "mode"),
-                                             mon[:, k:k + 2 * n:2]),
-        "strobe_mode_velocity": variable("strobe_mode_velocity", ("cycle", "mode"), mon[:, k + 1:k + 2 * n:2]),
+        "strobe_gap": variable("strobe_gap", "cycle", m("strobe_gap")),
+        "strobe_gap_rate": variable("strobe_gap_rate", "cycle", m("strobe_gap_rate")),
+        "strobe_mode_displacement": variable("strobe_mode_displacement", ("cycle", "mode"), m("strobe_q")),
+        "strobe_mode_velocity": variable("strobe_mode_velocity", ("cycle", "mode"), m("strobe_v")),
         "impact_phase": variable("impact_phase", "cycle", phase),
-        "impact_velocity": variable("impact_velocity", "cycle", mon[:, S.MON_IMPACT_RATE]),
+        "impact_velocity": variable("impact_velocity", "cycle", m("impact_rate")),
     }
     coords = {"cycle": xr.Variable("cycle", np.arange(mon.shape[0]), {"units": "1", "long_name": "drive cycle"}),
               "cycle_z": variable("cycle_z", "cycle", cycle_z)}

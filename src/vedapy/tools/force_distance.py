@@ -238,17 +238,20 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
         integ.period = 2.0 * math.pi * n_trans          # the transient as one long period
         integ.advance(1)
         integ.period = period
-    row = np.zeros(S.history_width(setup.n_modes))
+    lay = setup.layout
+    row = np.zeros(lay.size("history"))
     rows = [_sample(integ, row)]
     # the contact model's internal states at every sample (a resolved surface: Attard)
-    ao, na = int(setup.ip[S.IP_COMP + S.C_AOFF]), int(setup.ip[S.IP_COMP + S.C_NAUX])
-    aux = [integ.y[ao:ao + na].copy()]
+    surface = lay.index("state", "aux.contact")
+    na = surface.size
+    aux = [integ.y[surface].copy()]
     if plan.triggered:
         setup.fp[S.FP_TRIGGERED] = 1.0
-        if rows[0][S.H_SIGNAL] >= plan.trigger:
+        u0 = lay.get("history", rows[0], "signal")
+        if u0 >= plan.trigger:
             raise ConfigError(
                 f"the observed deflection at curve.z_start = {nm(plan.z0)} is already "
-                f"{nm(rows[0][S.H_SIGNAL])}, above curve.trigger_deflection = "
+                f"{nm(u0)}, above curve.trigger_deflection = "
                 f"{nm(plan.trigger)}: raise the trigger or start farther from the sample")
     mon = []
     # a triggered curve runs until Z is back at z0; bound its length generously
@@ -259,11 +262,11 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
         rec = integ.advance(1)
         mon.append(rec.mon[0].copy())
         rows.append(_sample(integ, row))
-        aux.append(integ.y[ao:ao + na].copy())
+        aux.append(integ.y[surface].copy())
         if plan.triggered:
             z = integ.z_now()
             if integ.z_phase == 0 and z <= plan.zf:
-                umax = max(r[S.H_SIGNAL] for r in rows)
+                umax = max(lay.get("history", r, "signal") for r in rows)
                 raise ConfigError(
                     f"curve.trigger_deflection = {nm(plan.trigger)} was not reached before Z "
                     f"passed curve.z_end = {nm(plan.zf)} (largest observed deflection "
@@ -310,10 +313,17 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
 def _dataset(plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray, t_z: float) -> xr.Dataset:
     """Samples (rows of engine.system's history layout) and per-interval monitors -> Dataset."""
     n = setup.n_modes
-    z = hist[:, S.H_Z]
-    u = hist[:, S.H_SIGNAL]
-    gap = hist[:, S.H_GAP]
-    branch = hist[:, S.H_BRANCH]
+    lay = setup.layout
+
+    def h(name):
+        return lay.get("history", hist, name)
+
+    def m(name):
+        return lay.get("monitor", mon, name)
+    z = h("z")
+    u = h("signal")
+    gap = h("gap")
+    branch = h("branch")
     contact = branch >= 1
     contact_gap = float(setup.fp[S.FP_CONTACT_GAP])
     # undefined (NaN) for a model without a contact branch (Attard's)
@@ -327,15 +337,15 @@ def _dataset(plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray, t_z: flo
     # intervals k (between samples k and k+1) after the apex belong to the retract
     k = np.arange(mon.shape[0])
     ret_int = (k >= apex) & (plan.program != "approach")
-    pull_off = float(mon[ret_int, S.MON_FMIN].min()) if ret_int.any() else math.nan
+    pull_off = float(m("force_min")[ret_int].min()) if ret_int.any() else math.nan
     mid = 0.5 * (z[:-1] + z[1:])
     snap = math.nan
-    entries = np.nonzero((k < apex) & (mon[:, S.MON_IMPACTS] > 0))[0]
+    entries = np.nonzero((k < apex) & (m("impacts") > 0))[0]
     if entries.size and not contact[0]:
         j = int(entries[0])
         if u[j + 1] < u[j]:
             # Z at the located contact event (the engine's time of the first impact)
-            t_hit = float(mon[j, S.MON_IMPACT_T]) / setup.time_scale - t_z
+            t_hit = float(m("impact_time")[j]) / setup.time_scale - t_z
             snap = plan.z_approach(t_hit) if math.isfinite(t_hit) else float(mid[j])
     pull_z = math.nan
     leaves = np.nonzero(ret_int & contact[:-1] & ~contact[1:])[0]
@@ -344,8 +354,7 @@ def _dataset(plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray, t_z: flo
 
     dim = "time"
     coords = {
-        "time": variable("time", dim, hist[:, S.H_TIME] / setup.time_scale
-                         - hist[0, S.H_TIME] / setup.time_scale,
+        "time": variable("time", dim, h("time") / setup.time_scale - h("time")[0] / setup.time_scale,
                          long_name="time since the start of the Z program"),
         "z": variable("z", dim, z),
         "direction": xr.Variable(dim, direction.astype(str), {
@@ -354,15 +363,14 @@ def _dataset(plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray, t_z: flo
     }
     data = {
         "deflection": variable("deflection", dim, u),
-        "force": variable("force", dim, hist[:, S.H_FORCE]),
+        "force": variable("force", dim, h("force")),
         "gap": variable("gap", dim, gap),
-        "gap_rate": variable("gap_rate", dim, hist[:, S.H_RATE]),
+        "gap_rate": variable("gap_rate", dim, h("gap_rate")),
         "indentation": variable("indentation", dim, indentation,
                                 long_name="indentation: contact gap - gap in contact, else 0 "
                                           "(negative on a stretched JKR neck; NaN for a model "
                                           "without contact, e.g. attard)"),
-        "mode_displacement": variable("mode_displacement", ("mode", dim),
-                                      hist[:, S.H_MODES:S.H_MODES + n].T),
+        "mode_displacement": variable("mode_displacement", ("mode", dim), h("q").T),
         "pull_off_force": variable("pull_off_force", (), pull_off),
         "snap_in_z": variable("snap_in_z", (), snap),
         "pull_off_z": variable("pull_off_z", (), pull_z),
