@@ -50,6 +50,7 @@ def osc_on_event(t, y, sys, c, mon):
         log[k + 1] = t
         log[0] = k + 1
     mon[1] += 1
+    return 0
 
 
 @nb.njit
@@ -512,3 +513,72 @@ def test_paused_calls_reproduce_one_call_exactly(method, step_memory):
     assert paused[0] == whole[0] == OK
     for a, b in zip(whole[1:], paused[1:]):
         assert np.array_equal(a, b)
+
+
+@nb.njit
+def osc_on_event_acting(t, y, sys, c, mon):
+    """osc_on_event, then the action in fp[2] (numerics.integrate ACT_*)."""
+    osc_on_event(t, y, sys, c, mon)
+    return int(sys[0][2])
+
+
+def _run_acting(action, n_periods, on_stop=None):
+    """The free oscillator (x = cos t) against a zero-stiffness wall at x = -0.5, whose
+    events return `action`; on EVENT_STOP, on_stop(fp, t) is called and the loop resumed."""
+    from vedapy.numerics.integrate import ACT_CONTINUE  # noqa: F401  (documents the codes)
+    from vedapy.numerics.status import EVENT_STOP
+    y = np.array([1.0, 0.0, 0.0, 0.0])
+    fp = np.array([0.0, 0.5, float(action)])
+    br = np.zeros(1, dtype=np.int64)
+    log = np.zeros(64)
+    quad = np.zeros((n_periods, 2))
+    mon_out = np.zeros((n_periods, 2))
+    stats = np.zeros(4, dtype=np.int64)
+    work = work_array(4, 1)
+    stops = []
+    status = PAUSED
+    while status in (PAUSED, EVENT_STOP):
+        status, t, h = integrate_periods_explicit(
+            osc_rhs, osc_switches, osc_on_event_acting, osc_period_start, osc_monitor, osc_sample,
+            osc_period_end, y, 0.0, 2 * math.pi, n_periods, (fp, br, log), 2, 2, 1, 2, 1e-10,
+            np.full(2, 1e-13), 0.1, 10**7, 0.0, quad, np.zeros(2), mon_out,
+            -np.ones(n_periods, dtype=np.int64), 8, np.zeros((1, 8, 2)), stats, work, np.zeros(1))
+        if status == EVENT_STOP:
+            stops.append(t)
+            on_stop(fp, t)
+    return status, y, quad, log[1:int(log[0]) + 1], stops
+
+
+def test_an_event_can_end_the_period():
+    """ACT_END_PERIOD: each period ends at the wall's first event, the next starts there and
+    lasts a full period unless an event ends it earlier: the periods' quadratures of the
+    time spent on the wall side (x < -c) are then exact functions of the event times."""
+    from vedapy.numerics.integrate import ACT_END_PERIOD
+    status, y, quad, events, _ = _run_acting(ACT_END_PERIOD, 3)
+    assert status == OK
+    t1 = math.acos(-0.5)                 # x = cos t reaches -0.5 (entering the wall branch)
+    # period 0 ends at t1 (no time in branch 1), period 1 at the exit 2 pi - t1 (all of it
+    # in branch 1), period 2 at the next entry 2 pi + t1
+    assert np.allclose(events, [t1, 2 * math.pi - t1, 2 * math.pi + t1], atol=1e-10)
+    assert np.allclose(quad[:, 1], [0.0, 2 * math.pi - 2 * t1, 0.0], atol=1e-9)
+    # the x cos t quadrature of each period: int cos^2 over its span
+    spans = [(0.0, t1), (t1, 2 * math.pi - t1), (2 * math.pi - t1, 2 * math.pi + t1)]
+    exact = [0.5 * (b - a) + 0.25 * (math.sin(2 * b) - math.sin(2 * a)) for a, b in spans]
+    assert np.allclose(quad[:, 0], exact, atol=1e-9)
+
+
+def test_a_stopped_event_lets_the_caller_change_the_system():
+    """ACT_STOP: the loop returns EVENT_STOP at the event; the caller stiffens the wall
+    (fp[0]) and calls again: the run goes on from the event, with the new wall."""
+    from vedapy.numerics.integrate import ACT_CONTINUE, ACT_STOP
+
+    def stiffen(fp, t):
+        fp[0] = 50.0
+        fp[2] = ACT_CONTINUE     # (only the first event stops)
+    status, y, quad, events, stops = _run_acting(ACT_STOP, 2, on_stop=stiffen)
+    assert status == OK
+    assert stops == pytest.approx([math.acos(-0.5)], abs=1e-10)
+    # the same as a run whose wall is stiff from the start (the first entry is the same)
+    ref = run_osc(0.5, 50.0, 2, 1e-10)
+    assert np.allclose(quad, ref[2], atol=1e-8)
+    assert np.allclose(events, ref[4], atol=1e-9)

@@ -11,30 +11,9 @@ from ..config.sample import SampleSpec
 from ..interactions.kernels import aux_entry_address, entry_address
 from . import system as S
 from .layout import Layout
+from .zstage import ZProgram, pack_program
 
 __all__ = ["ZProgram", "EngineSetup", "build_engine"]
-
-
-@dataclass(frozen=True)
-class ZProgram:
-    """The Z (base) program [m, m/s, s].
-
-    kind 'ramp': Z = z0 + velocity (t - t_start) after t_start.
-    kind 'triangle': the ramp until the reversal, at ``reverse_at`` [s] or when the
-    observed deflection exceeds ``trigger`` [m]; then back at -velocity, through a
-    parabolic turnaround of ``rounding`` [s] (0: instant).
-    kind 'sine': Z = z0 + amplitude sin(pi rate (t - t_start)), rate [curves/s].
-    """
-
-    z0: float
-    velocity: float = 0.0
-    t_start: float = 0.0
-    kind: str = "ramp"
-    reverse_at: float = math.inf
-    trigger: float | None = None
-    rounding: float = 0.0
-    amplitude: float = 0.0
-    rate: float = 0.0
 
 
 @dataclass
@@ -133,16 +112,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     fp = np.zeros(S.harmonic_offset(n, n_drives) + harm.size)
     fp[S.FP_LAMBDA] = lam
     fp[S.FP_OMEGA] = om
-    fp[S.FP_Z0] = z.z0 / lam
-    fp[S.FP_VZ] = z.velocity / (lam * om)
-    fp[S.FP_TZ] = z.t_start * om
-    fp[S.FP_ZKIND] = {"ramp": S.ZK_RAMP, "triangle": S.ZK_TRIANGLE, "sine": S.ZK_SINE}[z.kind]
-    fp[S.FP_TREV] = z.reverse_at * om if math.isfinite(z.reverse_at) else 1e300
-    fp[S.FP_TROUND] = z.rounding * om
-    fp[S.FP_ZAMP] = z.amplitude / lam
-    fp[S.FP_ZRATE] = math.pi * z.rate / om
-    fp[S.FP_TRIGGERED] = 1.0 if z.trigger is not None else 0.0
-    fp[S.FP_TRIGGER] = (z.trigger / lam) if z.trigger is not None else 0.0
+    pack_program(fp, z.segments(lam, om), None if z.trigger is None else z.trigger / lam)
     contact_gap = sample.contact_gap() if sample is not None else 0.0
     fp[S.FP_CONTACT_GAP] = contact_gap
     if max_indentation is None:

@@ -27,6 +27,7 @@ import numpy as np
 from ..interactions.kernels import (aux_entry_address, entry_address, model_force,
                                     model_next_branch, model_switch, model_initial_branch)
 from ..numerics.fnptr import call_aux_entry
+from ..numerics.integrate import ACT_CONTINUE
 from ..numerics.jit import kernel
 from ..numerics.status import OK
 
@@ -133,7 +134,7 @@ def path_on_event(t, y, sys, c, mon):
     fp, ip, ev = sys
     if c == 1:
         ip[I_KNOT] += 1
-        return
+        return ACT_CONTINUE
     gap, rate = _gap_rate(t, fp)
     n = ip[I_NAUX]
     before = ip[I_BRANCH]
@@ -147,6 +148,7 @@ def path_on_event(t, y, sys, c, mon):
         ev[j, 3] = f_before
         ev[j, 4] = _force(gap, rate, y, fp, ip)
     ip[I_NEV] = j + 1
+    return ACT_CONTINUE
 
 
 @kernel

@@ -7,13 +7,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..numerics.integrate import (METHOD_DOP853, METHOD_RADAU, R_PERIOD, R_T, ST_EVENTS, ST_REJECTED,
+from ..numerics.integrate import (METHOD_DOP853, METHOD_RADAU, R_EVENT, R_PERIOD, R_T, ST_EVENTS,
+                                  ST_REJECTED,
                                   ST_RHS, ST_STEPS, set_step_budget, work_array)
 from ..numerics.radau import stiff_work
 from .loop import afm_integrate_explicit, afm_integrate_implicit
-from ..numerics.status import PAUSED, check
+from ..numerics.status import EVENT_STOP, PAUSED, check
 from . import system as S
 from .build import EngineSetup
+from .zstage import z_position
 
 __all__ = ["Integrator", "PeriodRecord"]
 
@@ -50,7 +52,7 @@ class Integrator:
 
     def __init__(self, setup: EngineSetup, period: float, *, rtol: float = 1e-8,
                  atol: float | None = None, max_steps: int = 10**9, t0: float = 0.0,
-                 method: str = "dop853", repeating: bool = True, progress=None):
+                 method: str = "dop853", repeating: bool = True, progress=None, on_stop=None):
         self.setup = setup
         self.period = float(period)
         self.rtol = float(rtol)
@@ -72,6 +74,9 @@ class Integrator:
         self.ev_tol = 1e-12 * 1e-9   # ignore penetrations below 1e-12 nm
         self.periods_done = 0
         self.progress = progress     # receives update(periods), fractions included
+        # on_stop(integrator, tau, component): the tool's part of an event that the system
+        # hands back (ACT_STOP: a trigger); it may change the setup's parameters
+        self.on_stop = on_stop
         self.budget = FIRST_BUDGET
         self._loop = afm_integrate_implicit if self.method == METHOD_RADAU else afm_integrate_explicit
         self._compile()
@@ -129,6 +134,10 @@ class Integrator:
                 quad, self.mon, mon, hist_index, samples_per_period, hist, self.stats, self.work,
                 self.stiff)
             self._tune_budget(time.perf_counter() - start)
+            if status == EVENT_STOP and self.on_stop is not None:
+                # an event for the tool (a trigger): it acts, the loop goes on from there
+                self.on_stop(self, t, int(self.work[-1, R_EVENT]))
+                continue
             if status != PAUSED:
                 break
             k = self.work[-1, R_PERIOD]
@@ -153,14 +162,9 @@ class Integrator:
             self.progress.update(done - reported)
         return max(done, reported)
 
-    @property
-    def z_phase(self) -> int:
-        """Phase of a triangle Z program: 0 approach, 1 turnaround, 2 retract."""
-        return int(self.setup.fp[S.FP_ZPHASE])
-
     def z_now(self) -> float:
         """Z [m] at the current time."""
-        return float(S.z_position(self.t, self.setup.fp)[0]) * self.setup.length_scale
+        return float(z_position(self.t, self.setup.fp)[0]) * self.setup.length_scale
 
     def counters(self) -> dict:
         return {"rhs_evaluations": int(self.stats[ST_RHS]), "steps": int(self.stats[ST_STEPS]),

@@ -15,7 +15,7 @@ Equations of motion (manual eq. 101, drive eq. 103-111, Z drag eq. 113-114):
 with g_i = Omega_i^2 / (k_i Lambda) [1/N]. The gap, in metres, is
     d = Lambda (Z(tau) + sum_i q_i + sum_j y_j cos(Omega_dj tau))
 where y_j is the base amplitude of an acoustic drive (base motion moves the tip;
-zero for magnetic drives) and Z(tau) = Z0 + vz * max(tau - tau_z, 0). The observed
+zero for magnetic drives) and Z(tau) the Z stage's program (engine.zstage). The observed
 signal is u = sum_i w_i q_i (w = chi for the photodiode, eq. 102, or 1 for the true
 deflection).
 
@@ -34,30 +34,19 @@ import numpy as np
 from ..interactions.kernels import model_force, model_next_branch, model_switch
 from ..numerics.fnptr import call_aux_entry
 from ..numerics.status import OK, TIP_THROUGH_SAMPLE
+from ..numerics.integrate import ACT_CONTINUE, ACT_STOP
 from ..numerics.jit import kernel
 from .layout import Layout
+from .zstage import Z_END, z_on_event, z_position, z_switch
 
 # ---- float parameters fp ---------------------------------------------------------
 FP_LAMBDA = 0      # length scale [m]
 FP_OMEGA = 1       # time scale [rad/s]
-FP_Z0 = 2          # Z at tau_z (nondim)
-FP_VZ = 3          # dZ/dtau after tau_z (nondim; negative approaches)
-FP_TZ = 4          # tau at which the Z motion starts
-FP_MAX_INDENT = 5  # indentation [m] beyond which the tip counts as through the sample
-FP_CONTACT_GAP = 6  # gap [m] at which contact begins (contact model)
-# Z program (see z_position): kind, reversal, rounding, sine, trigger
-FP_ZKIND = 7       # ZK_RAMP | ZK_TRIANGLE | ZK_SINE
-FP_TREV = 8        # tau of the reversal (fixed, or set by the trigger event)
-FP_ZREV = 9        # Z at the reversal (nondim)
-FP_TROUND = 10     # duration of the rounded turnaround (0: instant reversal)
-FP_ZAMP = 11       # sine program: Zf - Z0 (nondim)
-FP_ZRATE = 12      # sine program: pi * curves per unit tau
-FP_TRIGGER = 13    # triangle: reverse when the observed deflection exceeds this (nondim)
-FP_TRIGGERED = 14  # 1.0: reversal by the trigger, 0.0: at FP_TREV
-FP_ZPHASE = 15     # triangle phase: 0 approach, 1 turnaround, 2 retract (set by events)
-FP_LTAU = 16       # lock-in low-pass RC time constant (nondim)
-FP_MODES = 17
-ZK_RAMP, ZK_TRIANGLE, ZK_SINE = 0, 1, 2
+# fp[Z_FP:Z_END]: the Z stage's program and trigger (engine.zstage)
+FP_MAX_INDENT = Z_END      # indentation [m] beyond which the tip counts as through the sample
+FP_CONTACT_GAP = Z_END + 1  # gap [m] at which contact begins (contact model)
+FP_LTAU = Z_END + 2        # lock-in low-pass RC time constant (nondim)
+FP_MODES = Z_END + 3
 MODE_STRIDE = 6    # per mode: Omega_i, damping Omega_i/Q_i, g_i, w_i, drag gain, k_i/(omega_i Q_i) [kg/s]
 M_OMEGA, M_DAMP, M_GAIN, M_WEIGHT, M_DRAG, M_MEDIUM = 0, 1, 2, 3, 4, 5
 
@@ -196,45 +185,6 @@ def harmonic_offset(n_modes: int, n_drives: int) -> int:
 
 def n_quadratures(n_modes: int, n_harmonics: int) -> int:
     return Q_MODES + 3 * n_modes + 2 * n_harmonics
-
-
-@kernel(inline=True)
-def z_position(t, fp):
-    """Z(tau) and dZ/dtau (nondim) of the Z program.
-
-    ramp: Z0 + vz (tau - tau_z) after tau_z. triangle: the ramp until the reversal at
-    tau_rev (fixed or set by the trigger), then, over the turnaround T (0: instant),
-    the speed goes linearly from vz to -vz (a parabola in Z), then back at -vz.
-    sine: Z0 + A sin(rate (tau - tau_z)).
-    """
-    s = t - fp[FP_TZ]
-    if s <= 0.0:
-        return fp[FP_Z0], 0.0
-    kind = fp[FP_ZKIND]
-    v = fp[FP_VZ]
-    if kind == ZK_SINE:
-        w = fp[FP_ZRATE]
-        return fp[FP_Z0] + fp[FP_ZAMP] * math.sin(w * s), fp[FP_ZAMP] * w * math.cos(w * s)
-    if kind == ZK_TRIANGLE and fp[FP_ZPHASE] > 0.0:
-        r = t - fp[FP_TREV]
-        T = fp[FP_TROUND]
-        if fp[FP_ZPHASE] == 1.0 and r < T:
-            return fp[FP_ZREV] + v * r - v * r * r / T, v - 2.0 * v * r / T
-        return fp[FP_ZREV] - v * (r - T), -v
-    return fp[FP_Z0] + v * s, v
-
-
-@kernel(inline=True)
-def protocol_switch(t, u, fp):
-    """Switching function of the Z program (>= 0 until its next discrete change)."""
-    if fp[FP_ZKIND] != ZK_TRIANGLE or fp[FP_ZPHASE] == 2.0:
-        return 1.0
-    if fp[FP_ZPHASE] == 1.0:
-        return fp[FP_TREV] + fp[FP_TROUND] - t
-    if fp[FP_TRIGGERED] == 1.0:
-        # the trigger is armed only once Z moves (not during the transient hold)
-        return max(fp[FP_TZ] - t, fp[FP_TRIGGER] - u)
-    return fp[FP_TREV] - t
 
 
 @kernel(inline=True)
@@ -487,7 +437,7 @@ def afm_switches(t, ys, sys, g):
         ao = ip[b + C_AOFF]
         g[c] = model_switch(ip[b + C_ENTRY], ip[b + C_BRANCH], gap, rate, ys[ao:ao + ip[b + C_NAUX]],
                             fp[ip[b + C_POFF]:])
-    g[nc] = protocol_switch(t, observed_signal(ys, fp, ip), fp)
+    g[nc] = z_switch(t, observed_signal(ys, fp, ip), fp)
     g[nc + 1] = rate
 
 
@@ -495,15 +445,8 @@ def afm_switches(t, ys, sys, g):
 def afm_on_event(t, y, sys, c, mon):
     fp, ip = sys
     if c == ip[IP_NCOMP]:
-        # the Z program: reversal (instant or into the turnaround), end of the turnaround
-        if fp[FP_ZPHASE] == 0.0:
-            z, _ = z_position(t, fp)
-            fp[FP_TREV] = t
-            fp[FP_ZREV] = z
-            fp[FP_ZPHASE] = 1.0 if fp[FP_TROUND] > 0.0 else 2.0
-        else:
-            fp[FP_ZPHASE] = 2.0
-        return
+        # the Z program's next knot, or its trigger (the tool acts on it: ACT_STOP)
+        return ACT_STOP if z_on_event(t, observed_signal(y, fp, ip), fp) else ACT_CONTINUE
     gap, rate = gap_rate_called(t, y, fp, ip)
     b = IP_COMP + c * COMP_STRIDE
     ao = ip[b + C_AOFF]
@@ -515,6 +458,7 @@ def afm_on_event(t, y, sys, c, mon):
         if mon[MON_IMPACT_T] != mon[MON_IMPACT_T]:   # NaN: first impact of this period
             mon[MON_IMPACT_T] = t
             mon[MON_IMPACT_RATE] = rate
+    return ACT_CONTINUE
 
 
 @kernel

@@ -12,8 +12,11 @@ Physics-free. A *system* is seven jitted functions sharing an opaque ``sys`` tup
     current branch; ``g[n_comp]`` is a *watch* scalar whose zero crossings are located
     and handed to ``monitor`` (e.g. the gap rate: turning points, peak force). ``ys`` is
     the first ``n_sw`` state components.
-``on_event(t, y, sys, c, mon)``
-    Discrete update at a located zero of g[c] (changes the branch in ``sys``).
+``on_event(t, y, sys, c, mon) -> int``
+    Discrete update at a located zero of g[c] (changes the branch in ``sys``); returns
+    an action: ACT_CONTINUE, ACT_END_PERIOD (a period that ends at an event: a
+    trigger, a drive phase) or ACT_STOP (the caller acts on the event, e.g. changes the
+    protocol's parameters in ``sys``, and calls again to go on, as after a pause).
 ``on_period_start(t, ys, sys, mon)``
     Resets the per-period monitors at the start of every period.
 ``monitor(t, ys, sys, mon) -> int``
@@ -54,7 +57,7 @@ from .dop853 import (N_STAGES_EXTENDED, dense_coefficients, dense_eval, dense_ev
                      error_norm, rk_step)
 from .jit import generic, kernel
 from .radau import RADAU_ERROR_EXPONENT, radau_step, stiff_invalidate
-from .status import CHATTER, MAX_STEPS, NON_FINITE, OK, PAUSED, STEP_TOO_SMALL
+from .status import CHATTER, EVENT_STOP, MAX_STEPS, NON_FINITE, OK, PAUSED, STEP_TOO_SMALL
 from .step_memory import MEMORY_MISS, STEP_MEMORY, memory_cap, memory_new_period, memory_record
 
 N_SAMPLES = 4          # interpolant samples per step at theta = j/4, j = 1..4
@@ -74,8 +77,13 @@ ST_RHS, ST_STEPS, ST_REJECTED, ST_EVENTS = 0, 1, 2, 3
 # columns of the resume row (the work array's last row): a call that has taken its step
 # budget pauses at a step boundary and keeps there what the next call needs to go on
 (R_BUDGET, R_PAUSED, R_PERIOD, R_T, R_H, R_NEXT_HIST, R_J_MEM, R_TRUST, R_CAPPED, R_ZERO_EVENTS,
- R_RETRIED, R_N_REJ, R_H_REJ, R_ERR_REJ, R_G_START_VALID) = range(15)
-RESUME_WIDTH = 16
+ R_RETRIED, R_N_REJ, R_H_REJ, R_ERR_REJ, R_G_START_VALID, R_T_BASE, R_K_BASE, R_EVENT) = range(18)
+RESUME_WIDTH = 18
+# what on_event asks of the loop after a discrete update
+ACT_CONTINUE = 0       # go on
+ACT_END_PERIOD = 1     # the current period ends here (its quadratures are stored; the next
+#                        starts now and lasts a period unless an event ends it earlier)
+ACT_STOP = 2           # return EVENT_STOP to the caller now; called again, the loop goes on
 
 
 def work_array(n_state: int, n_comp: int, step_memory: bool = False) -> np.ndarray:
@@ -288,6 +296,30 @@ def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g, F
 
 
 @kernel
+def _save_resume(resume, k, t, h, next_hist, j_mem, trust, capped, zero_events, retried, n_rej,
+                 h_rej, err_rej, g_start_valid, t_base, k_base):
+    """Keep in the resume row what the next call of the loop needs to go on from the top
+    of a step in period k (see set_step_budget)."""
+    resume[R_PAUSED] = 1.0
+    resume[R_PERIOD] = k
+    resume[R_T] = t
+    resume[R_H] = h
+    resume[R_NEXT_HIST] = next_hist
+    resume[R_J_MEM] = j_mem
+    resume[R_TRUST] = 1.0 if trust else 0.0
+    resume[R_CAPPED] = 1.0 if capped else 0.0
+    resume[R_ZERO_EVENTS] = zero_events
+    resume[R_RETRIED] = 1.0 if retried else 0.0
+    resume[R_N_REJ] = n_rej
+    resume[R_H_REJ] = h_rej
+    resume[R_ERR_REJ] = err_rej
+    resume[R_G_START_VALID] = 1.0 if g_start_valid else 0.0
+    resume[R_T_BASE] = t_base
+    resume[R_K_BASE] = k_base
+    resume[R_EVENT] = -1.0        # (a stop at an event sets its component)
+
+
+@kernel
 def _observed_order_step(h, err, h_prev, err_prev, h_proposed):
     """The step after a second rejection in a row at the same point, from the order the
     error estimate showed between the two trials.
@@ -354,6 +386,8 @@ def _build_loop(implicit: bool):
         capped = False
         if resuming:      # go on where the last call paused (f0 and gs[:, 0] kept in work)
             k_first = np.int64(resume[R_PERIOD])
+            t_base = resume[R_T_BASE]
+            k_base = np.int64(resume[R_K_BASE])
             t = resume[R_T]
             h = resume[R_H]
             zero_events = np.int64(resume[R_ZERO_EVENTS])
@@ -362,8 +396,16 @@ def _build_loop(implicit: bool):
             h_rej = resume[R_H_REJ]
             err_rej = resume[R_ERR_REJ]
             g_start_valid = resume[R_G_START_VALID] != 0.0
+            if resume[R_EVENT] >= 0.0:
+                # after a stop at an event the caller may have changed the system: its
+                # derivative at the restart anew
+                rhs(t, y, sys, f0)
+                stats[ST_RHS] += 1
+                resume[R_EVENT] = -1.0
         else:
             k_first = np.int64(0)
+            t_base = t0        # periods run from t_base + (k - k_base) period (an event moves it)
+            k_base = np.int64(0)
             t = t0
             h = h0
             rhs(t, y, sys, f0)
@@ -375,8 +417,8 @@ def _build_loop(implicit: bool):
             err_rej = 0.0
             g_start_valid = False
         for k in range(k_first, n_periods):
-            t_start = t0 + k * period
-            t_end = t0 + (k + 1) * period
+            t_start = t_base + (k - k_base) * period
+            t_end = t_base + (k - k_base + 1) * period
             slot = hist_index[k]
             if resuming:
                 resuming = False
@@ -401,20 +443,9 @@ def _build_loop(implicit: bool):
                 if stats[ST_STEPS] + stats[ST_REJECTED] >= max_steps:
                     return MAX_STEPS, t, h
                 if budget > 0 and stats[ST_STEPS] + stats[ST_REJECTED] >= pause_at:
-                    resume[R_PAUSED] = 1.0
-                    resume[R_PERIOD] = k
-                    resume[R_T] = t
-                    resume[R_H] = h
-                    resume[R_NEXT_HIST] = next_hist
-                    resume[R_J_MEM] = j_mem
-                    resume[R_TRUST] = 1.0 if trust else 0.0
-                    resume[R_CAPPED] = 1.0 if capped else 0.0
-                    resume[R_ZERO_EVENTS] = zero_events
-                    resume[R_RETRIED] = 1.0 if retried_crossing else 0.0
-                    resume[R_N_REJ] = n_rej_here
-                    resume[R_H_REJ] = h_rej
-                    resume[R_ERR_REJ] = err_rej
-                    resume[R_G_START_VALID] = 1.0 if g_start_valid else 0.0
+                    _save_resume(resume, k, t, h, next_hist, j_mem, trust, capped, zero_events,
+                                 retried_crossing, n_rej_here, h_rej, err_rej, g_start_valid,
+                                 t_base, k_base)
                     return PAUSED, t, h
                 if t + h >= t_end - 1e-9 * period:
                     h = t_end - t
@@ -572,10 +603,12 @@ def _build_loop(implicit: bool):
                     st = monitor(t, ys, sys, mon)
                     if st != OK:
                         return st, t, h
-                    on_event(t, y, sys, c_ev, mon)
+                    act = on_event(t, y, sys, c_ev, mon)
                     st = monitor(t, ys, sys, mon)
                     if st != OK:
                         return st, t, h
+                    if act == ACT_END_PERIOD:
+                        t_end = t            # (the while ends: the period is complete here)
                     rhs(t, y, sys, f0)
                     stats[ST_RHS] += 1
                     g_start_valid = False
@@ -584,6 +617,12 @@ def _build_loop(implicit: bool):
                     if trust:
                         h, j_mem, capped = memory_cap(mem, (t - t_start) / period, h, period, j_mem)
                     h = max(h, hmin * 10)
+                    if act == ACT_STOP:       # hand the event to the caller, resumable here
+                        _save_resume(resume, k, t, h, next_hist, j_mem, trust, capped, zero_events,
+                                     retried_crossing, n_rej_here, h_rej, err_rej, g_start_valid,
+                                     t_base, k_base)
+                        resume[R_EVENT] = c_ev
+                        return EVENT_STOP, t, h
                 else:
                     zero_events = 0
                     t = t + h
@@ -623,6 +662,9 @@ def _build_loop(implicit: bool):
                     if not np.isfinite(y[i]):
                         return NON_FINITE, t, h
             # ---- period complete ----------------------------------------------------------
+            if t_end != t_base + (k - k_base + 1) * period:   # (ended at an event)
+                t_base = t_end
+                k_base = k + 1
             t = t_end
             on_period_end(t, y, sys)
             rhs(t, y, sys, f0)

@@ -7,6 +7,7 @@ NON_FINITE = 2
 STEP_TOO_SMALL = 3
 CHATTER = 4
 PAUSED = 5      # not a failure: the call took its step budget; call again to go on
+EVENT_STOP = 6  # not a failure: an event asked for the caller (on_event's ACT_STOP); call again
 # codes >= 10 come from the physical system (see engine.system)
 TIP_THROUGH_SAMPLE = 10
 CANCELLED = 20

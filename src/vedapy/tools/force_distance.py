@@ -76,6 +76,7 @@ from ..config.errors import ConfigError
 from ..config.fields import Quantity, Strict, quantity
 from ..config.sections import CantileverConfig, SimulationConfig
 from ..engine import system as S
+from ..engine import zstage
 from ..engine.build import ZProgram, build_engine
 from ..engine.run import Integrator
 from ..results.dataset import surface_variables, variable
@@ -226,14 +227,19 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
                          length_scale=LENGTH_SCALE, z_drag=cfg.cantilever.z_drag)
     period = plan.interval * omega
     # (a "period" here is an output interval, not a repeating motion)
+    reversal = {}          # tau and Z (nondim) of the reversal, once there is one
+
+    def reverse_at_trigger(integ, tau, component):
+        """The trigger fired (the engine located the moment): reverse Z from there."""
+        reversal["tau"], reversal["z"] = zstage.reverse_at(setup.fp, tau, plan.rounding_time * omega)
+
     integ = Integrator(setup, period, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps,
-                       method=sim.method, repeating=False, progress=progress)
+                       method=sim.method, repeating=False, progress=progress,
+                       on_stop=reverse_at_trigger)
     total = plan.n_intervals if plan.n_intervals is not None else sim.points
     progress.start(total + 1, cfg.tool)
-    if plan.triggered:
-        # the trigger is disarmed while Z is held: fired there, the engine's triangle would
-        # reverse before the ramp starts and Z would jump at its start
-        setup.fp[S.FP_TRIGGERED] = 0.0
+    # (the trigger is armed after the transient: fired while Z is held, Z would reverse
+    # before the ramp starts)
     if n_trans:
         integ.period = 2.0 * math.pi * n_trans          # the transient as one long period
         integ.advance(1)
@@ -246,7 +252,7 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
     na = surface.size
     aux = [integ.y[surface].copy()]
     if plan.triggered:
-        setup.fp[S.FP_TRIGGERED] = 1.0
+        zstage.arm_trigger(setup.fp)
         u0 = lay.get("history", rows[0], "signal")
         if u0 >= plan.trigger:
             raise ConfigError(
@@ -265,13 +271,14 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
         aux.append(integ.y[surface].copy())
         if plan.triggered:
             z = integ.z_now()
-            if integ.z_phase == 0 and z <= plan.zf:
+            if not reversal and z <= plan.zf:
                 umax = max(lay.get("history", r, "signal") for r in rows)
                 raise ConfigError(
                     f"curve.trigger_deflection = {nm(plan.trigger)} was not reached before Z "
                     f"passed curve.z_end = {nm(plan.zf)} (largest observed deflection "
                     f"{nm(umax)}): lower curve.z_end or curve.trigger_deflection")
-            if integ.z_phase == 2 and z >= plan.z0 - 1e-6 * lam:
+            retracting = reversal and zstage.current_segment(setup.fp) == zstage.last_segment(setup.fp)
+            if retracting and z >= plan.z0 - 1e-6 * lam:
                 break
     else:
         if plan.triggered:
@@ -284,11 +291,12 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
     coords, data, attrs = surface_variables(cfg.sample.params, np.array(aux) if na else None, "time")
     ds = ds.assign_coords(coords).assign(data)
     ds.attrs.update(attrs)
-    reversal = {}
-    if plan.program == "triangle":
-        fp = setup.fp
-        reversal = {"reversal_time_s": float(fp[S.FP_TREV]) / omega - t_z,
-                    "reversal_z_m": float(fp[S.FP_ZREV]) * lam}
+    if plan.program == "triangle" and not plan.triggered:
+        reversal["tau"], _, reversal["z"], _, _ = zstage.segment(setup.fp, 2)   # hold, ramp, reversal
+    reversal_attrs = {}
+    if reversal:
+        reversal_attrs = {"reversal_time_s": reversal["tau"] / omega - t_z,
+                          "reversal_z_m": reversal["z"] * lam}
     ds.attrs.update({
         "tool": cfg.tool,
         "title": f"force-distance: {cfg.sample.model}, {plan.program}"
@@ -304,7 +312,7 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
         "output_interval_s": plan.interval,
         "transient_cycles": n_trans,
         "natural_frequency_hz": f1,
-        **reversal,
+        **reversal_attrs,
         **{f"integrator_{k}": v for k, v in integ.counters().items()},
     })
     return ds
