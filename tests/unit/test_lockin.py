@@ -134,3 +134,11 @@ def test_time_constant_is_vedas_rc_convention():
     assert rc == pytest.approx(tc / (2 * math.pi), rel=1e-14)
     h = signal.freqs(*signal.butter(2, 1.0 / rc, analog=True), worN=[2 * math.pi / tc])[1][0]
     assert abs(h) == pytest.approx(1 / math.sqrt(2), rel=1e-12)      # -3 dB at 1/TC Hz
+
+
+def test_lockin_config_auto_is_ten_drive_periods():
+    """VEDA's automatic time constant: RC = 10 / omega_d (no 2 pi), i.e. TC = 10 / f_d."""
+    from vedapy.config.instruments import LockinConfig
+
+    assert LockinConfig().seconds(150e3) == pytest.approx(10 / 150e3)
+    assert LockinConfig(time_constant=50).seconds(150e3) == pytest.approx(50e-6)

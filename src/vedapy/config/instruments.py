@@ -8,7 +8,6 @@ gains are VEDA's (see vedapy.instruments.pi for how they enter eq. 117).
 """
 from __future__ import annotations
 
-import math
 from typing import Literal, Optional, Union
 
 from pydantic import Field, field_validator
@@ -65,11 +64,12 @@ class LockinConfig(Strict):
         "auto", "lock-in time constant TC: the filter's cutoff is 1/TC in Hz (RC = TC / 2 pi, "
         "VEDA's convention); 'auto' = 10 drive periods (VEDA's automatic value)")
 
-    def rc(self, drive_frequency: float) -> float:
-        """The filter's RC constant [s] = 1 / cutoff [rad/s] at this drive frequency [Hz]."""
-        tc = (AUTO_TIME_CONSTANT_CYCLES / drive_frequency if self.time_constant == "auto"
-              else self.time_constant)
-        return tc / (2.0 * math.pi)
+    def seconds(self, drive_frequency: float) -> float:
+        """TC [s] at this drive frequency [Hz] ('auto' resolved), what engine.build_engine
+        takes as lockin_time_constant (it sets RC = TC / 2 pi)."""
+        if self.time_constant == "auto":
+            return AUTO_TIME_CONSTANT_CYCLES / drive_frequency
+        return self.time_constant
 
 
 class NoiseConfig(Strict):

@@ -24,9 +24,10 @@ is a pure function of (seed, k)::
 
 A counter-based generator needs no state but the index: a sample is the same whatever
 the integrator's steps, restarts or chunking were, and a chunked run reproduces a
-one-piece run exactly. Sample k of a stream is ``noise_value(seed, k, ...)``; the
-stateful form ``noise_next(state, ...)`` keeps ``[seed, next index]`` in a 2-element
-int64 array for a compiled loop that draws in order.
+one-piece run exactly. Sample k of a stream is ``noise_value(seed, k, ...)``;
+``noise_fill`` writes samples start, start + 1, ... into an array; the stateful form
+``noise_next(state, ...)`` keeps ``[seed, next index]`` in a 2-element int64 array for a
+compiled loop that draws in order.
 
 From 64 bits to a number: u_k = (x_k >> 11) 2^-53, uniform on [0, 1) with 53 random bits.
 Uniform noise (VEDA's): a (2 u_k - 1), on [-a, a), RMS a / sqrt(3). Gaussian noise
