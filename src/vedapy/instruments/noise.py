@@ -9,8 +9,9 @@ Fourier integrals; the tip-sample observables use the clean signal. Its generato
 compiler's ``rand()``, unseeded: every run draws the same numbers, on that compiler only.
 
 vedapy keeps the distribution and the amplitude convention and replaces the generator by
-one with a documented algorithm, identical on every platform, chosen by a seed ("same
-seed, same image"):
+one with a documented algorithm, chosen by a seed ("same seed, same image"): integer
+arithmetic, so the uniform values are identical on every platform (the Gaussian ones to
+the last bit of the platform's log and cos):
 
 Generator: SplitMix64 (Steele, Lea & Flood, "Fast splittable pseudorandom number
 generators", OOPSLA 2014; the seeding generator of xoshiro256**). Its state after k
