@@ -10,7 +10,8 @@ from scipy import optimize
 
 from vedapy.config.errors import ConfigError, from_validation_error
 from vedapy.topography import (FeatureConfig, HeightMap, HeightMapConfig, Profile, check_within,
-                               feature_profile, height, load_height_map, material_at, read_map_file)
+                               feature_profile, feature_surface, height, load_height_map, material_at,
+                               read_map_file)
 from vedapy.topography.profile import Line, Wave
 
 from ..conftest import REFERENCE, veda_curve
@@ -219,6 +220,45 @@ def test_sinusoid_valleys_clipped_when_sharper_than_the_tip(curvature):
     assert depth < 2 * a * (1 - 1e-3)           # the apparent depth is short of the true one
 
 
+def test_sinusoids_against_brute_force_maximisation():
+    """Random raised cosines (1-7 periods, sharp crests included) under tips of 0.5-30 nm:
+    the convolution is never below a dense brute-force maximisation (it finds the true
+    maximum) and above it by no more than that grid's own error."""
+    rng = np.random.default_rng(7)
+    t = np.linspace(-1, 1, 100001)
+    cases = [(18.0, 6.0, 3, 7.8 * NM, 120)]   # crests sharper than the grid, several under the tip
+    cases += [(rng.uniform(-30, 30), rng.uniform(1, 60), int(rng.integers(1, 8)), rng.uniform(0.5, 30) * NM, 8)
+              for _ in range(12)]
+    for H, w, n, tip, count in cases:
+        p = feature_profile(parse(shape="sinusoid", height=H, width=w, periods=n), 100 * NM)
+        x = rng.uniform(50 - w / 2 - tip / NM, 50 + w / 2 + tip / NM, count) * NM
+        ours = p.convolved(x, tip).height
+        xs = x[:, None] + tip * t[None, :]
+        brute = (p.height(xs) + tip * np.sqrt(1 - t * t) - tip).max(axis=1)
+        assert np.all(ours >= brute - 1e-13 * tip)
+        assert np.all(ours <= brute + 1e-4 * tip)
+
+
+def test_scanned_surface_and_the_material_the_tip_rests_on():
+    size = 40 * NM
+    mat = {"model": "hertz", "youngs_modulus": "1 GPa"}
+    bump = parse(shape="step", height=3, width=10, sample=mat)                  # 15 .. 25 nm
+    x = np.array([5.0, 14.0, 20.0, 26.0]) * NM
+    plain = feature_surface(bump, x, size, R)
+    np.testing.assert_array_equal(plain.contact, x)
+    np.testing.assert_array_equal(plain.height, height(bump, x, size))
+    assert plain.material.tolist() == [False, False, True, False]
+    seen = feature_surface(bump.model_copy(update={"convolution": True}), x, size, R)
+    a, b = bump.extent(size)
+    np.testing.assert_array_equal(seen.contact, [5 * NM, a, 20 * NM, b])
+    assert seen.material.tolist() == [False, True, True, True]    # resting on the step's corners
+    hole = parse(shape="step", height=-3, width=10, sample=mat, convolution=True)
+    inside = feature_surface(hole, np.array([16.0, 20.0]) * NM, size, R)
+    assert inside.material.tolist() == [False, False]              # bridged: on the substrate's rims
+    with pytest.raises(ValueError, match="needs the tip radius"):
+        feature_surface(hole, x, size, None)
+
+
 def test_convolution_is_vectorised_over_any_shape():
     p = feature_profile(parse(shape="sinusoid", height=30, width=35), 40 * NM)
     x = np.linspace(0, 40, 60).reshape(3, 4, 5) * NM
@@ -253,7 +293,8 @@ def veda_feature(folder):
         return phases[phase].find(f"{kind}[@id='{key}']/current").text
 
     shape = VEDA_SHAPES[value("feature", "choice", "FeatureType")]
-    table = dict(shape=shape, width=float(value("feature", "number", "LF")))
+    table = dict(shape=shape, width=float(value("feature", "number", "LF")),
+                 convolution=value("feature", "boolean", "WantTSCON") == "yes")
     if shape != "cylinder":
         table["height"] = float(value("feature", "number", "HF"))        # bare numbers: nm
     if shape == "trapezoid":
@@ -293,7 +334,8 @@ def test_veda_contact_scan_images_the_convolved_surface(folder):
     profile = feature_profile(feature, size)
     surface = topog - deflection_error
     fine = np.linspace(0, size / 2, 20001)
-    imaged = profile.convolved(fine, tip).height / NM
+    assert feature.convolution
+    imaged = feature_surface(feature, fine, size, tip).height / NM
     plain = profile.height(fine) / NM
     for level in (5.0, 15.0):
         veda = _rising_through(xt, surface, level)
@@ -319,6 +361,8 @@ def test_extruded_map_line_and_convolution_match_the_profile():
     three_d = hm.convolved_line(7.3 * NM, xs, 4 * NM)
     np.testing.assert_allclose(three_d.height, two_d.height, atol=1e-15)
     assert np.all(three_d.contact_y == 7.3 * NM)
+    np.testing.assert_array_equal(three_d.material, line.surface(xs, 4 * NM).material)
+    assert three_d.material.any() and not three_d.material.all()
 
 
 def test_map_of_a_sphere_images_as_a_sphere_of_radius_r_plus_R():

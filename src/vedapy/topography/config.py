@@ -16,7 +16,9 @@ there and beyond both ends of the scan. ``position`` (the feature's centre) move
 * ``none``: a flat sample (no feature).
 
 ``[feature.sample]`` is the feature's own material, a complete ``[sample]`` table; without
-it the feature is of the substrate's material.
+it the feature is of the substrate's material. ``convolution = true`` (VEDA's "Include
+geometric convolution") makes the scan meet the surface a spherical tip images instead
+of the true one (``features.feature_surface``; manual IV H).
 """
 from __future__ import annotations
 
@@ -83,6 +85,9 @@ class FeatureConfig(Strict):
         "required for shape = trapezoid")
     periods: int = Field(1, ge=1, le=10000, description="number of sinusoid periods across the "
                          "width (VEDA: 1)")
+    convolution: bool = Field(
+        False, description="image the sample as the tip's sphere (radius sample.tip_radius) rests "
+        "on it, not its true height (VEDA: Include geometric convolution; manual IV H)")
     sample: Optional[dict] = Field(
         None, description="the feature's own material: a complete [sample] table "
         "([feature.sample]); none = the substrate's material")

@@ -13,9 +13,9 @@ import math
 import numpy as np
 
 from .config import FeatureConfig
-from .profile import Arc, Line, Profile, Wave
+from .profile import Arc, Line, Profile, Surface, Wave
 
-__all__ = ["feature_profile", "height", "material_at"]
+__all__ = ["feature_profile", "feature_surface", "height", "material_at"]
 
 INF = math.inf
 
@@ -62,3 +62,16 @@ def height(feature: FeatureConfig, x, scan_size: float) -> np.ndarray:
 def material_at(feature: FeatureConfig, x, scan_size: float) -> np.ndarray:
     """True where x [m] is on the feature (its material), False on the substrate."""
     return feature_profile(feature, scan_size).material_at(x)
+
+
+def feature_surface(feature: FeatureConfig, x, scan_size: float, tip_radius: float | None) -> Surface:
+    """What a scan over the feature meets at x [m]: ``Surface(height, contact, material)``,
+    convolved with the tip (radius `tip_radius` [m], the sample's) if ``feature.convolution``
+    is set, else the true height at x (and the material there)."""
+    profile = feature_profile(feature, scan_size)
+    if feature.convolution:
+        if tip_radius is None:
+            raise ValueError("feature.convolution = true needs the tip radius (sample.tip_radius); "
+                             "the sample model has none")
+        return profile.surface(x, tip_radius)
+    return profile.surface(x)

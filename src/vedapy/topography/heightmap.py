@@ -173,11 +173,13 @@ def read_map_file(path, name: str = "file") -> np.ndarray:
 
 
 class LineConvolution(NamedTuple):
-    """A spherical tip's image along a scan line of a map, and where it touches."""
+    """A spherical tip's image along a scan line of a map, where it touches, and whether
+    the feature's material is there."""
 
     height: np.ndarray       # h*(x) [m]
     contact_x: np.ndarray    # x* [m]
     contact_y: np.ndarray    # y* [m]
+    material: np.ndarray     # bool
 
 
 @dataclass(frozen=True)
@@ -266,19 +268,21 @@ class HeightMap:
         the edge row continues (it then dominates, so nothing is lost)."""
         R = float(tip_radius)
         x = np.asarray(x, dtype=float)
-        here = self.line(y).convolved(x, R)
-        best, cx, cy = here.height.copy(), here.contact.copy(), np.full(x.shape, float(y))
+        here = self.line(y).surface(x, R)
+        best, cx, mat = here.height.copy(), here.contact.copy(), here.material.copy()
+        cy = np.full(x.shape, float(y))
         for j, yj in enumerate(self.y):
             dy = yj - float(y)
             if abs(dy) >= R or dy == 0.0:
                 continue
             Rj = math.sqrt(R * R - dy * dy)
-            mat = None if self.material is None else self.material[j]
-            c = self._profile(self.heights[j], mat).convolved(x, Rj)
+            row_material = None if self.material is None else self.material[j]
+            c = self._profile(self.heights[j], row_material).surface(x, Rj)
             value = c.height + Rj - R
             better = value > best
-            best[better], cx[better], cy[better] = value[better], c.contact[better], yj
-        return LineConvolution(best, cx, cy)
+            best[better], cx[better], cy[better], mat[better] = (
+                value[better], c.contact[better], yj, c.material[better])
+        return LineConvolution(best, cx, cy, mat)
 
 
 def _pixel(pixel_size, size, nx: int) -> float:

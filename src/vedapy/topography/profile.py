@@ -13,11 +13,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Union
+from typing import NamedTuple, Union
 
 import numpy as np
 
-__all__ = ["Line", "Arc", "Wave", "Piece", "Profile"]
+__all__ = ["Line", "Arc", "Wave", "Piece", "Profile", "Surface"]
+
+
+class Surface(NamedTuple):
+    """What a scan meets at each position x: the height, where the tip touches, and
+    whether the feature's material is there."""
+
+    height: np.ndarray       # [m]: h(x), or the convolved h*(x)
+    contact: np.ndarray      # [m]: x, or the contact point x*
+    material: np.ndarray     # bool: the feature's material at the contact point
 
 
 @dataclass(frozen=True)
@@ -157,7 +166,7 @@ class Profile:
 
     # ---- evaluation ----------------------------------------------------------------------
     def height(self, x) -> np.ndarray:
-        """h(x) [m] (vectorised; at a jump, the value of the piece to the right)."""
+        """h(x) [m] (vectorised; exactly at a jump, the value of the piece to the right)."""
         x = np.asarray(x, dtype=float)
         which = np.searchsorted(self._starts, x, side="right") - 1
         out = np.empty(x.shape)
@@ -182,3 +191,14 @@ class Profile:
         touches: ``Convolution(height, contact)`` at each x (manual IV H, fig. 94)."""
         from .convolution import convolve
         return convolve(self, x, tip_radius)
+
+    def surface(self, x, tip_radius: float | None = None) -> Surface:
+        """``Surface(height, contact, material)`` at x [m]: the profile itself, or with a
+        `tip_radius` [m] the convolved surface, its contact points and the material there
+        (VEDA's "Include geometric convolution")."""
+        x = np.asarray(x, dtype=float)
+        if tip_radius is None:
+            return Surface(self.height(x), x.copy(), self.material_at(x))
+        from .convolution import convolve_with_probe
+        h, contact, probe = convolve_with_probe(self, x, tip_radius)
+        return Surface(h, contact, self.material_at(probe))
