@@ -67,7 +67,7 @@ def _child(args) -> None:
     y = integ.y.copy()
     ns = setup.n_switch_states
     d = np.zeros_like(y)
-    g = np.zeros(setup.n_components + 2)
+    g = np.zeros(setup.n_switches + 1)
     mon = integ.mon.copy()
     K = np.zeros((16, y.size))
     y_new, f_new, tmp = np.zeros_like(y), np.zeros_like(y), np.zeros_like(y)

@@ -11,6 +11,7 @@ from ..config.sample import SampleSpec
 from ..interactions.kernels import aux_entry_address, entry_address
 from . import system as S
 from .layout import Layout
+from .clock import SampleClock, pack_clock
 from .zstage import ZProgram, pack_program
 
 __all__ = ["ZProgram", "EngineSetup", "build_engine"]
@@ -71,6 +72,11 @@ class EngineSetup:
     def n_components(self) -> int:
         return int(self.ip[S.IP_NCOMP])
 
+    @property
+    def n_switches(self) -> int:
+        """Switching functions: the components', the Z stage's and the sample clock's."""
+        return self.n_components + 2
+
     def period(self, drive_frequency: float) -> float:
         """A drive period in nondimensional time."""
         return 2.0 * math.pi * self.time_scale / (2.0 * math.pi * drive_frequency)
@@ -80,7 +86,8 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
                  z: ZProgram, *, time_scale: float, length_scale: float,
                  harmonic_frequencies=(), z_drag: float = 0.0,
                  max_indentation: float | None = None,
-                 lockin_time_constant: float | None = None, lockin_order: int = 2) -> EngineSetup:
+                 lockin_time_constant: float | None = None, lockin_order: int = 2,
+                 clock: SampleClock | None = None) -> EngineSetup:
     """Pack modal, drive, Z-program and sample data into fp/ip/pp arrays.
 
     Parameters
@@ -103,6 +110,8 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         Lock-in amplifier (manual IV D) on every drive frequency: VEDA's time constant
         TC [s] (about 1/cutoff: the RC constant is TC / 2 pi) and the Butterworth order
         1, 2 or 4; None for no lock-in.
+    clock
+        The sample clock (engine.clock: noise, sample height, PI controller), or None.
     """
     n = modes.n_modes
     om, lam = float(time_scale), float(length_scale)
@@ -189,7 +198,12 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         ip[b + S.C_NAUX] = len(comp.aux_initial)
         offset += comp.params.size
         a += len(comp.aux_initial)
-    fp = np.ascontiguousarray(np.concatenate([fp] + [c.params for c in comps]), dtype=np.float64)
+    heights = pack_clock(fp, clock, lam, om) if clock is not None else np.zeros(0)
+    ip[S.IP_HTAB] = offset
+    ip[S.IP_HTAB_N] = heights.size
+    ip[S.IP_SEED] = clock.seed if clock is not None else 0
+    fp = np.ascontiguousarray(np.concatenate([fp] + [c.params for c in comps] + [heights]),
+                              dtype=np.float64)
 
     q0, v0 = steady_state_initial_conditions(forcing, 0.0)
     y0 = np.zeros(qs + nq)

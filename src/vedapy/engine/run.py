@@ -66,7 +66,7 @@ class Integrator:
         self.h = self.period / 50.0
         self.stats = np.zeros(4, dtype=np.int64)
         self.mon = np.zeros(setup.layout.size("monitor"))
-        self.work = work_array(setup.n_state, setup.n_components + 1, step_memory=repeating)
+        self.work = work_array(setup.n_state, setup.n_switches, step_memory=repeating)
         self.method = METHODS[method]
         self.stiff = (stiff_work(setup.n_state, setup.quad_start) if self.method == METHOD_RADAU
                       else np.zeros(1))
@@ -98,7 +98,7 @@ class Integrator:
         start = time.perf_counter()
         try:
             self._loop(self.y.copy(), self.t, self.period, 0, self.sys, s.quad_start,
-                       s.n_switch_states, s.n_components + 1, s.quad_start, self.rtol,
+                       s.n_switch_states, s.n_switches, s.quad_start, self.rtol,
                        self.atol_states, self.h, self.max_steps, self.ev_tol,
                        np.zeros((1, s.n_state - s.quad_start)), self.mon.copy(),
                        np.zeros((1, self.mon.shape[0])), -np.ones(1, dtype=np.int64), 1,
@@ -129,7 +129,7 @@ class Integrator:
             start = time.perf_counter()
             status, t, h = self._loop(
                 self.y, self.t, self.period, n_periods, self.sys,
-                s.quad_start, s.n_switch_states, s.n_components + 1, s.quad_start,
+                s.quad_start, s.n_switch_states, s.n_switches, s.quad_start,
                 self.rtol, self.atol_states, self.h, self.max_steps, self.ev_tol,
                 quad, self.mon, mon, hist_index, samples_per_period, hist, self.stats, self.work,
                 self.stiff)

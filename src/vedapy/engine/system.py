@@ -37,6 +37,7 @@ from ..numerics.status import OK, TIP_THROUGH_SAMPLE
 from ..numerics.integrate import ACT_CONTINUE, ACT_STOP
 from ..numerics.jit import kernel
 from .layout import Layout
+from .clock import CK_END, CK_HEIGHT, CK_NOISE, clock_error, clock_switch, clock_tick
 from .zstage import Z_END, z_on_event, z_position, z_switch
 
 # ---- float parameters fp ---------------------------------------------------------
@@ -46,7 +47,8 @@ FP_OMEGA = 1       # time scale [rad/s]
 FP_MAX_INDENT = Z_END      # indentation [m] beyond which the tip counts as through the sample
 FP_CONTACT_GAP = Z_END + 1  # gap [m] at which contact begins (contact model)
 FP_LTAU = Z_END + 2        # lock-in low-pass RC time constant (nondim)
-FP_MODES = Z_END + 3
+# fp[CK_FP:CK_END]: the sample clock, noise, height and controller (engine.clock)
+FP_MODES = CK_END
 MODE_STRIDE = 6    # per mode: Omega_i, damping Omega_i/Q_i, g_i, w_i, drag gain, k_i/(omega_i Q_i) [kg/s]
 M_OMEGA, M_DAMP, M_GAIN, M_WEIGHT, M_DRAG, M_MEDIUM = 0, 1, 2, 3, 4, 5
 
@@ -62,7 +64,10 @@ IP_LOFF = 7        # first lock-in filter state
 IP_HARM = 8        # per Fourier frequency: integer multiple of the first drive, or 0
 IP_MAX_HARM = 24
 IP_NAUX = IP_HARM + IP_MAX_HARM   # internal states of all models (after the drive phases)
-IP_COMP = IP_NAUX + 1
+IP_SEED = IP_NAUX + 1      # the noise stream's seed (engine.clock)
+IP_HTAB = IP_NAUX + 2      # the sample height table's first position in fp (engine.clock)
+IP_HTAB_N = IP_NAUX + 3    # its length (0: a flat sample)
+IP_COMP = IP_NAUX + 4
 COMP_STRIDE = 6    # per component: kernel entry address, parameter offset in fp, aux offset,
 C_ENTRY, C_POFF, C_AOFF, C_NAUX, C_AUXENTRY, C_BRANCH = 0, 1, 2, 3, 4, 5
 # n aux, derivative entry (0: none), and the component's current branch. The system is
@@ -75,7 +80,9 @@ Q_ETS = 1          # int F d_dot dtau                  [W]
 Q_VIRIAL = 2       # int F (Lambda sum q) dtau          [J]
 Q_CONTACT = 3      # int [in contact] dtau
 Q_EBS = 4          # int F y_dot dtau (base-sample)    [W]
-Q_MODES = 5        # per mode: E_med, E_drive, E_prop integrands [W]
+Q_Z = 5            # int Z dtau (the Z stage, the controller's offset included; nondim)
+Q_HEIGHT = 6       # int h dtau (the sample height under the tip; nondim)
+Q_MODES = 7        # per mode: E_med, E_drive, E_prop integrands [W]
 QM_MED, QM_DRIVE, QM_PROP = 0, 1, 2
 # then per harmonic h: int u cos(w_h tau) dtau, int u sin(w_h tau) dtau
 
@@ -92,7 +99,8 @@ MON_STROBE_GAP = 6     # gap [m] at the period start
 MON_STROBE_RATE = 7    # gap rate [m/s] at the period start
 MON_IMPACT_T = 8       # tau of the first impact in the period
 MON_IMPACT_RATE = 9    # gap rate [m/s] at that impact
-MON_STROBE_MODES = 10  # then q_i [m], q_i' [m/s] of every mode at the period start
+MON_CTRL_ERROR = 10    # largest |controller error| (eq. 116) at the period's samples
+MON_STROBE_MODES = 11  # then q_i [m], q_i' [m/s] of every mode at the period start
 N_MON = MON_STROBE_MODES   # per-mode entries follow; see n_monitors
 
 
@@ -130,6 +138,8 @@ def system_layout(n_modes: int, n_drives: int, aux_sizes: list, n_lockin: int, l
     q("quad", "force_deflection", at=Q_VIRIAL, units="J", doc="int F Lambda sum q dtau (virial)")
     q("quad", "contact", at=Q_CONTACT, doc="int [in contact] dtau")
     q("quad", "force_base_rate", at=Q_EBS, units="W", doc="int F y_dot dtau (base-sample work)")
+    q("quad", "z", at=Q_Z, doc="int Z dtau / Lambda (the controller's offset included)")
+    q("quad", "height", at=Q_HEIGHT, doc="int h dtau / Lambda (the sample height under the tip)")
     q("quad", "energy_medium", at=Q_MODES + 3 * modes + QM_MED, units="W",
       doc="per mode, int of the medium's damping power")
     q("quad", "energy_drive", at=Q_MODES + 3 * modes + QM_DRIVE, units="W",
@@ -150,6 +160,7 @@ def system_layout(n_modes: int, n_drives: int, aux_sizes: list, n_lockin: int, l
     m("monitor", "strobe_gap_rate", at=MON_STROBE_RATE, units="m/s", doc="gap rate at the period start")
     m("monitor", "impact_time", at=MON_IMPACT_T, doc="tau of the period's first impact (NaN: none)")
     m("monitor", "impact_rate", at=MON_IMPACT_RATE, units="m/s", doc="gap rate at that impact")
+    m("monitor", "controller_error", at=MON_CTRL_ERROR, doc="largest |e| (eq. 116) at the samples")
     m("monitor", "strobe_q", at=MON_STROBE_MODES + 2 * modes, units="m", doc="q_i at the period start")
     m("monitor", "strobe_v", at=MON_STROBE_MODES + 2 * modes + 1, units="m/s",
       doc="dq_i/dt at the period start")
@@ -222,7 +233,7 @@ def gap_and_rate_trig(t, ys, fp, ip, c1, s1, c2, s2):
     """Gap [m], gap rate [m/s] and base displacement rate (nondim), given drive_trig."""
     n = ip[IP_NMODES]
     z, vz = z_position(t, fp)
-    d = z
+    d = z - fp[CK_HEIGHT]          # (the sample's height under the tip: engine.clock)
     dd = vz
     for i in range(n):
         d += ys[i]
@@ -396,6 +407,7 @@ def afm_rhs(t, y, sys, dydt):
             dydt[qm + QM_MED] = fp[m + M_MEDIUM] * v_si * v_si
             dydt[qm + QM_DRIVE] = fdrive * v_si
             dydt[qm + QM_PROP] = fts * v_si
+    u += fp[CK_NOISE]       # the measured signal: the deflection plus its noise (IV D)
     if ip[IP_NLOCKIN] > 0:
         lockin_rhs(y, dydt, u, c1, s1, c2, s2, fp, ip)
     if not quads:
@@ -405,6 +417,8 @@ def afm_rhs(t, y, sys, dydt):
     dydt[qs + Q_VIRIAL] = fts * lam * sum_q
     dydt[qs + Q_CONTACT] = 1.0 if (ip[IP_NCOMP] > 0 and ip[IP_COMP + C_BRANCH] >= 1) else 0.0
     dydt[qs + Q_EBS] = fts * vscale * yb_rate
+    dydt[qs + Q_Z] = z
+    dydt[qs + Q_HEIGHT] = fp[CK_HEIGHT]
     hq = qs + Q_MODES + 3 * n
     for h in range(ip[IP_NHARM]):
         c, s = harmonic_trig(h, t, fp, ip, c1, s1)
@@ -426,8 +440,9 @@ def afm_on_period_end(t, y, sys):
 
 @kernel
 def afm_switches(t, ys, sys, g):
-    """Switching functions of the force components, then of the Z program (g[n_comp]),
-    and the gap rate as the watch (g[n_comp + 1]): its zeros are the turning points
+    """Switching functions of the force components, then of the Z program (g[n_comp])
+    and of the sample clock (g[n_comp + 1]), and the gap rate as the watch
+    (g[n_comp + 2]): its zeros are the turning points
     (minimum gap, peak force)."""
     fp, ip = sys
     gap, rate = gap_rate_called(t, ys, fp, ip)
@@ -438,7 +453,8 @@ def afm_switches(t, ys, sys, g):
         g[c] = model_switch(ip[b + C_ENTRY], ip[b + C_BRANCH], gap, rate, ys[ao:ao + ip[b + C_NAUX]],
                             fp[ip[b + C_POFF]:])
     g[nc] = z_switch(t, observed_signal(ys, fp, ip), fp)
-    g[nc + 1] = rate
+    g[nc + 1] = clock_switch(t, fp)
+    g[nc + 2] = rate
 
 
 @kernel
@@ -447,6 +463,9 @@ def afm_on_event(t, y, sys, c, mon):
     if c == ip[IP_NCOMP]:
         # the Z program's next knot, or its trigger (the tool acts on it: ACT_STOP)
         return ACT_STOP if z_on_event(t, observed_signal(y, fp, ip), fp) else ACT_CONTINUE
+    if c == ip[IP_NCOMP] + 1:
+        sample_clock(t, y, fp, ip, mon)
+        return ACT_CONTINUE
     gap, rate = gap_rate_called(t, y, fp, ip)
     b = IP_COMP + c * COMP_STRIDE
     ao = ip[b + C_AOFF]
@@ -462,9 +481,34 @@ def afm_on_event(t, y, sys, c, mon):
 
 
 @kernel
+def sample_clock(t, y, fp, ip, mon):
+    """A sample of the clock (engine.clock): noise, height, controller; then the force
+    components' branches for the gap the new height and Z make (it jumps at a sample)."""
+    k = ip[IP_LOFF]
+    order = ip[IP_LORDER]
+    amplitude = math.hypot(y[k], y[k + order]) if ip[IP_NLOCKIN] > 0 else 0.0
+    h0 = ip[IP_HTAB]
+    clock_tick(t, amplitude, ip[IP_SEED], fp[h0:h0 + ip[IP_HTAB_N]], fp)
+    err = abs(clock_error(fp))
+    if err > mon[MON_CTRL_ERROR]:
+        mon[MON_CTRL_ERROR] = err
+    gap, rate = gap_rate_called(t, y, fp, ip)
+    for c in range(ip[IP_NCOMP]):
+        b = IP_COMP + c * COMP_STRIDE
+        ao = ip[b + C_AOFF]
+        aux = y[ao:ao + ip[b + C_NAUX]]
+        p = fp[ip[b + C_POFF]:]
+        for _ in range(4):       # (a jump may cross more than one boundary)
+            if model_switch(ip[b + C_ENTRY], ip[b + C_BRANCH], gap, rate, aux, p) >= 0.0:
+                break
+            ip[b + C_BRANCH] = model_next_branch(ip[b + C_ENTRY], ip[b + C_BRANCH], gap, rate, aux, p)
+
+
+@kernel
 def afm_on_period_start(t, ys, sys, mon):
     """Reset the monitors; record the stroboscopic Poincare section."""
     fp, ip = sys
+    mon[MON_CTRL_ERROR] = 0.0
     mon[MON_FMAX] = -1e300
     mon[MON_FMIN] = 1e300
     mon[MON_GAPMIN] = 1e300
