@@ -82,3 +82,7 @@ class NoiseConfig(Strict):
                       "(SplitMix64): the same seed gives the same noise, on every platform")
     distribution: Literal["uniform", "gaussian"] = Field(
         "uniform", description="uniform on [-a, a] (VEDA's), or Gaussian of the same RMS a/sqrt(3)")
+    samples_per_cycle: int = Field(
+        1000, ge=16, le=100000, description="noise values per drive cycle, each held for its "
+        "interval (the noise's bandwidth; VEDA draws one per integration step: 750 to 1000 per "
+        "cycle); the scatter of the lock-in's output depends on it")

@@ -57,20 +57,28 @@ class EngineSetup:
         models' internal states."""
         return 2 * self.n_modes + 2 * int(self.ip[S.IP_NDRIVES]) + int(self.ip[S.IP_NAUX])
 
-    def lockin(self, y: np.ndarray) -> list[tuple[float, float]]:
-        """(amplitude [m], phase [deg]) of every lock-in channel for the state y."""
+    def lockin(self, y: np.ndarray, noise=()) -> list[tuple[float, float]]:
+        """(amplitude [m], phase [deg]) of every lock-in channel for the state y; `noise`:
+        per channel, the (X, Y) the measurement noise adds (nondim; instruments.noise_response)."""
         out = []
         order = int(self.ip[S.IP_LORDER])
         filters = self.layout.get("state", y, "lockin")    # per drive: X's states, Y's states
         for j in range(int(self.ip[S.IP_NLOCKIN])):
-            x = filters[2 * j * order]
-            yq = filters[(2 * j + 1) * order]
+            dx, dy = noise[j] if j < len(noise) else (0.0, 0.0)
+            x = filters[2 * j * order] + dx
+            yq = filters[(2 * j + 1) * order] + dy
             out.append((math.hypot(x, yq) * self.length_scale, math.degrees(math.atan2(yq, x))))
         return out
 
     @property
     def n_components(self) -> int:
         return int(self.ip[S.IP_NCOMP])
+
+    @property
+    def clock_table(self) -> np.ndarray:
+        """The sample clock's table in fp (a view, nondim: rows of engine.clock.TABLE_WIDTH)."""
+        a = int(self.ip[S.IP_HTAB])
+        return self.fp[a:a + int(self.ip[S.IP_HTAB_N])]
 
     @property
     def n_switches(self) -> int:
@@ -198,11 +206,10 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         ip[b + S.C_NAUX] = len(comp.aux_initial)
         offset += comp.params.size
         a += len(comp.aux_initial)
-    heights = pack_clock(fp, clock, lam, om) if clock is not None else np.zeros(0)
+    table = pack_clock(fp, clock, lam, om) if clock is not None else np.zeros(0)
     ip[S.IP_HTAB] = offset
-    ip[S.IP_HTAB_N] = heights.size
-    ip[S.IP_SEED] = clock.seed if clock is not None else 0
-    fp = np.ascontiguousarray(np.concatenate([fp] + [c.params for c in comps] + [heights]),
+    ip[S.IP_HTAB_N] = table.size
+    fp = np.ascontiguousarray(np.concatenate([fp] + [c.params for c in comps] + [table]),
                               dtype=np.float64)
 
     q0, v0 = steady_state_initial_conditions(forcing, 0.0)

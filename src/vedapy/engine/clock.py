@@ -5,34 +5,36 @@ samples t_n = n / f_s). The clock is a switching function of the engine
 (``tau_next - tau``), so every sample is located exactly and no integration step
 spans one. At each sample:
 
-* the noise of the deflection signal takes its next value (instruments.noise; held
-  until the next sample, and added to the observed signal before the lock-in and the
-  Fourier integrals, as VEDA adds it: manual IV D);
-* the sample height under the tip takes the next value of its table (a scan's
-  topography, geometrically convolved or not, tabulated per sample by the tool);
+* the sample height under the tip takes the next value of the tool's table (a scan's
+  topography, geometrically convolved or not, tabulated per sample);
 * the PI controller (instruments.pi, eq. 116-117), when engaged, reads the lock-in
   amplitude of the first drive and sets the Z stage's offset (held until the next
-  sample: VEDA's Z is piecewise constant);
+  sample: VEDA's Z is piecewise constant). The lock-in it reads is the engine's, plus
+  the response of the lock-in to the measurement noise at that sample, from the same
+  table (instruments.noise_response: the noise enters only the measurements, linearly,
+  so its part is computed apart, without events);
 * the per-period monitor of the controller's error is updated.
 
 The gap jumps with the height and the offset at a sample; the tip-sample components'
 branches are then re-decided from their switching functions (the engine's on_event).
 
-Everything the block keeps is in fp from CK_FP on; the noise seed is in ip (IP_SEED of
-engine.system) and the height table at the end of fp (IP_HTAB, IP_HTAB_N).
+Everything the block keeps is in fp from CK_FP on; the table is at the end of fp
+(engine.system IP_HTAB, IP_HTAB_N): per sample, the height, and the noise's X and Y.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..instruments.noise import noise_value
 from ..instruments.pi import PI_PARAM_SIZE, PI_SCALE, PI_STATE_SIZE, pi_error, pi_update
 from ..numerics.jit import kernel
-from .zstage import Z_END, Z_OFFSET
+from .zstage import SEG_WIDTH, Z_END, Z_OFFSET, Z_SEGS, current_segment
 
-__all__ = ["CK_FP", "CK_END", "SampleClock", "pack_clock", "engage", "controller_offset"]
+__all__ = ["CK_FP", "CK_END", "TABLE_WIDTH", "SampleClock", "pack_clock", "engage", "recenter",
+           "start_table", "write_table", "samples_taken", "next_sample_time", "sample_period",
+           "controller_offset"]
 
 CK_FP = Z_END + 3          # (after engine.system's FP_MAX_INDENT, FP_CONTACT_GAP, FP_LTAU)
 CK_ON = CK_FP              # 1.0: the clock runs
@@ -40,13 +42,11 @@ CK_PERIOD = CK_FP + 1      # sample period (nondim)
 CK_NEXT = CK_FP + 2        # tau of the next sample
 CK_INDEX = CK_FP + 3       # samples taken
 CK_ENGAGED = CK_FP + 4     # 1.0: the controller sets Z
-CK_NOISE_HALF = CK_FP + 5  # noise half width (nondim; 0: no noise)
-CK_NOISE_DIST = CK_FP + 6  # instruments.noise NOISE_UNIFORM | NOISE_GAUSSIAN
-CK_NOISE = CK_FP + 7       # the noise value held now (nondim)
 CK_HEIGHT = CK_FP + 8      # the sample height under the tip held now (nondim)
 CK_MEASURED = CK_FP + 9    # the controller's input at the last sample (A/A0)
 CK_INV_A0 = CK_FP + 10     # Lambda / A0: the lock-in amplitude (nondim) -> A/A0
-CK_PI_PAR = CK_FP + 11     # the PI's parameters (instruments.pi), output in units of Lambda
+CK_TAB0 = CK_FP + 11       # the sample whose height is the table's first entry
+CK_PI_PAR = CK_FP + 12     # the PI's parameters (instruments.pi), output in units of Lambda
 CK_PI_STATE = CK_PI_PAR + PI_PARAM_SIZE
 CK_END = CK_PI_STATE + PI_STATE_SIZE
 
@@ -57,17 +57,22 @@ def clock_switch(t, fp):
     return fp[CK_NEXT] - t if fp[CK_ON] == 1.0 else 1.0
 
 
+TABLE_WIDTH = 3            # per sample: height, noise X, noise Y (nondim)
+
+
 @kernel(inline=True)
-def clock_tick(t, amplitude, seed, table, fp):
-    """The sample at tau t: noise, height, controller (see the module docstring).
-    `amplitude` is the lock-in amplitude (nondim), `table` the
-    sample heights per sample (nondim; empty: a flat sample)."""
+def clock_tick(t, x, y, table, fp):
+    """The sample at tau t: height, controller (see the module docstring). `x`, `y`: the
+    engine's lock-in outputs (nondim); `table`: TABLE_WIDTH values per sample (nondim;
+    empty: a flat sample without noise)."""
     n = int(fp[CK_INDEX])
-    if fp[CK_NOISE_HALF] > 0.0:
-        fp[CK_NOISE] = noise_value(seed, n, fp[CK_NOISE_HALF], int(fp[CK_NOISE_DIST]))
-    if table.shape[0] > 0:
-        fp[CK_HEIGHT] = table[min(n, table.shape[0] - 1)]
-    ratio = amplitude * fp[CK_INV_A0]
+    rows = table.shape[0] // TABLE_WIDTH
+    if rows > 0:     # (before its first sample: its first row; after: its last)
+        j = TABLE_WIDTH * max(0, min(n - int(fp[CK_TAB0]), rows - 1))
+        fp[CK_HEIGHT] = table[j]
+        x += table[j + 1]
+        y += table[j + 2]
+    ratio = math.hypot(x, y) * fp[CK_INV_A0]
     fp[CK_MEASURED] = ratio
     if fp[CK_ENGAGED] == 1.0:
         fp[Z_OFFSET] = pi_update(fp[CK_PI_STATE:CK_END], ratio, fp[CK_PI_PAR:CK_PI_STATE])
@@ -88,19 +93,15 @@ class SampleClock:
 
     sampling_frequency [Hz]; ``pi``: the PI's parameter array (instruments.pi, its output
     in metres) or None for no controller; ``free_amplitude`` [m]: the A0 that the
-    controller's input is divided by; ``noise_half_width`` [m] (0: no noise) and
-    ``noise_distribution``, ``seed`` (instruments.noise); ``heights`` [m]: the sample
-    height under the tip at each sample (empty: flat); ``first_sample`` [s]: the time of
-    sample 0.
+    controller's input is divided by; ``table`` [m]: per sample, the sample height under
+    the tip and the noise's part of the lock-in's X and Y (shape (samples, 3); empty:
+    flat, no noise); ``first_sample`` [s]: the time of sample 0.
     """
 
     sampling_frequency: float
     free_amplitude: float
     pi: np.ndarray | None = None
-    noise_half_width: float = 0.0
-    noise_distribution: int = 0
-    seed: int = 0
-    heights: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    table: np.ndarray = field(default_factory=lambda: np.zeros((0, TABLE_WIDTH)))
     first_sample: float = 0.0
 
 
@@ -112,17 +113,56 @@ def pack_clock(fp: np.ndarray, clock: SampleClock, length_scale: float, time_sca
     fp[CK_ON] = 1.0
     fp[CK_PERIOD] = om / clock.sampling_frequency
     fp[CK_NEXT] = clock.first_sample * om
-    fp[CK_NOISE_HALF] = clock.noise_half_width / lam
-    fp[CK_NOISE_DIST] = clock.noise_distribution
     fp[CK_INV_A0] = lam / clock.free_amplitude
     if clock.pi is not None:
         par = np.array(clock.pi, dtype=float)
         par[PI_SCALE] /= lam                     # (Z in units of Lambda)
         fp[CK_PI_PAR:CK_PI_STATE] = par
-    heights = np.asarray(clock.heights, dtype=float) / lam
-    if heights.size:
-        fp[CK_HEIGHT] = heights[0]
-    return heights
+    table = np.ascontiguousarray(clock.table, dtype=float).reshape(-1, TABLE_WIDTH) / lam
+    if table.size:
+        fp[CK_HEIGHT] = table[0, 0]
+    return table.ravel()
+
+
+def write_table(setup, table: np.ndarray, first_sample: int) -> None:
+    """Fill the clock's table (allocated at build time, engine.build_engine) with `table`
+    [m] (rows: height, noise X, noise Y; at most as many as were allocated), its first row
+    being clock sample `first_sample`."""
+    view = setup.clock_table
+    flat = np.ascontiguousarray(table, dtype=float).ravel() / setup.length_scale
+    if flat.size > view.size:
+        raise ValueError(f"the clock's table holds {view.size // TABLE_WIDTH} samples, got "
+                         f"{flat.size // TABLE_WIDTH}")
+    view[:flat.size] = flat
+    setup.fp[CK_TAB0] = first_sample
+
+
+def next_sample_time(fp: np.ndarray) -> float:
+    """tau of the clock's next sample."""
+    return float(fp[CK_NEXT])
+
+
+def sample_period(fp: np.ndarray) -> float:
+    return float(fp[CK_PERIOD])
+
+
+def start_table(fp: np.ndarray, sample: int) -> None:
+    """Let the height table's first entry be the height at clock sample `sample`."""
+    fp[CK_TAB0] = sample
+
+
+def samples_taken(fp: np.ndarray) -> int:
+    return int(fp[CK_INDEX])
+
+
+def recenter(fp: np.ndarray) -> None:
+    """VEDA's end of the engage transient: the Z the controller reached becomes the Z
+    program's hold value, the controller's offset and its integral start again from 0
+    (the topography is then measured from there)."""
+    b = Z_SEGS + SEG_WIDTH * current_segment(fp)
+    fp[b + 2] += fp[Z_OFFSET]
+    fp[Z_OFFSET] = 0.0
+    fp[CK_PI_STATE:CK_END] = 0.0
 
 
 def engage(fp: np.ndarray, on: bool = True) -> None:

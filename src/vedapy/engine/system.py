@@ -37,7 +37,7 @@ from ..numerics.status import OK, TIP_THROUGH_SAMPLE
 from ..numerics.integrate import ACT_CONTINUE, ACT_STOP
 from ..numerics.jit import kernel
 from .layout import Layout
-from .clock import CK_END, CK_HEIGHT, CK_NOISE, clock_error, clock_switch, clock_tick
+from .clock import CK_END, CK_HEIGHT, clock_error, clock_switch, clock_tick
 from .zstage import Z_END, z_on_event, z_position, z_switch
 
 # ---- float parameters fp ---------------------------------------------------------
@@ -64,10 +64,9 @@ IP_LOFF = 7        # first lock-in filter state
 IP_HARM = 8        # per Fourier frequency: integer multiple of the first drive, or 0
 IP_MAX_HARM = 24
 IP_NAUX = IP_HARM + IP_MAX_HARM   # internal states of all models (after the drive phases)
-IP_SEED = IP_NAUX + 1      # the noise stream's seed (engine.clock)
-IP_HTAB = IP_NAUX + 2      # the sample height table's first position in fp (engine.clock)
-IP_HTAB_N = IP_NAUX + 3    # its length (0: a flat sample)
-IP_COMP = IP_NAUX + 4
+IP_HTAB = IP_NAUX + 1      # the sample clock's table: its first position in fp (engine.clock)
+IP_HTAB_N = IP_NAUX + 2    # its length (0: a flat sample, no noise)
+IP_COMP = IP_NAUX + 3
 COMP_STRIDE = 6    # per component: kernel entry address, parameter offset in fp, aux offset,
 C_ENTRY, C_POFF, C_AOFF, C_NAUX, C_AUXENTRY, C_BRANCH = 0, 1, 2, 3, 4, 5
 # n aux, derivative entry (0: none), and the component's current branch. The system is
@@ -407,7 +406,6 @@ def afm_rhs(t, y, sys, dydt):
             dydt[qm + QM_MED] = fp[m + M_MEDIUM] * v_si * v_si
             dydt[qm + QM_DRIVE] = fdrive * v_si
             dydt[qm + QM_PROP] = fts * v_si
-    u += fp[CK_NOISE]       # the measured signal: the deflection plus its noise (IV D)
     if ip[IP_NLOCKIN] > 0:
         lockin_rhs(y, dydt, u, c1, s1, c2, s2, fp, ip)
     if not quads:
@@ -486,9 +484,9 @@ def sample_clock(t, y, fp, ip, mon):
     components' branches for the gap the new height and Z make (it jumps at a sample)."""
     k = ip[IP_LOFF]
     order = ip[IP_LORDER]
-    amplitude = math.hypot(y[k], y[k + order]) if ip[IP_NLOCKIN] > 0 else 0.0
+    x, yq = (y[k], y[k + order]) if ip[IP_NLOCKIN] > 0 else (0.0, 0.0)
     h0 = ip[IP_HTAB]
-    clock_tick(t, amplitude, ip[IP_SEED], fp[h0:h0 + ip[IP_HTAB_N]], fp)
+    clock_tick(t, x, yq, fp[h0:h0 + ip[IP_HTAB_N]], fp)
     err = abs(clock_error(fp))
     if err > mon[MON_CTRL_ERROR]:
         mon[MON_CTRL_ERROR] = err

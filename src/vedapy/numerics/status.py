@@ -10,6 +10,7 @@ PAUSED = 5      # not a failure: the call took its step budget; call again to go
 EVENT_STOP = 6  # not a failure: an event asked for the caller (on_event's ACT_STOP); call again
 # codes >= 10 come from the physical system (see engine.system)
 TIP_THROUGH_SAMPLE = 10
+CONTROLLER_NOT_SETTLED = 11
 CANCELLED = 20
 
 MESSAGES = {
@@ -27,6 +28,7 @@ MESSAGES = {
                          "stop the tip, or beyond a relaxing sample's element mesh, "
                          "sample.viscoelastic.max_indentation); use a stiffer sample, raise "
                          "max_indentation or check the model parameters"),
+    CONTROLLER_NOT_SETTLED: "the Z controller did not settle",
     CANCELLED: "cancelled by the user",
 }
 

@@ -61,6 +61,11 @@ VARIABLES = {
     "surface_profile": ("m", "sample surface displacement u(r), positive towards the tip"),
     "surface_displacement": ("m", "sample surface displacement under the tip apex u(0)"),
     "pull_off_z": ("m", "Z at which the tip leaves contact on retract"),
+    "x": ("m", "scan position (lateral)"),
+    "topography": ("m", "measured topography: the Z the controller set, mean over the point"),
+    "sample_height": ("m", "true sample height under the tip"),
+    "measurement_error": ("m", "topography - sample height"),
+    "amplitude_error": ("m", "Fourier amplitude - setpoint amplitude (Asp A0)"),
 }
 
 

@@ -141,6 +141,30 @@ def force_viewer_figure(ds):
     return fig
 
 
+SCAN_PANELS = (
+    (("topography", "sample_height"), ("topography", "sample height")), (("measurement_error",), ()),
+    (("amplitude", "lockin_amplitude"), ("Fourier", "lock-in")), (("phase", "lockin_phase"), ("Fourier", "lock-in")),
+    (("mean_force",), ()),
+    (("peak_force_repulsive", "peak_force_attractive"), ("repulsive", "attractive")),
+    (("indentation",), ()), (("contact_time",), ()),
+    (("dissipated_energy",), ()), (("virial",), ()),
+)
+
+
+def scan_figure(ds):
+    """Topography and sample height, the measurement error, amplitude and phase (Fourier
+    and lock-in), forces, indentation, contact time, dissipation and virial vs x
+    (manual III B, figs 18-24)."""
+    panels = [(names, legends) for names, legends in SCAN_PANELS
+              if all(n in ds and np.isfinite(ds[n].values).any() for n in names)]
+    fig, axes = _grid(len(panels))
+    for ax, (names, legends) in zip(axes, panels):
+        draw_variables(ax, ds, names, "x", legends=legends,
+                       ylabel="peak force" if names[0].startswith("peak") else "")
+    _suptitle(fig, _title(ds, "AM scan"), 10)
+    return fig
+
+
 def force_distance_figure(ds):
     """Deflection and force vs Z, approach and retract in two colours (manual figs 59-60,
     63); force vs gap and indentation vs Z beside them (figs 61-62), or, for a model that

@@ -3,3 +3,4 @@ from .base import TOOLS, ParsedConfig, Progress, Tool  # noqa: F401
 from . import approach, single_point  # noqa: F401  (registration)
 from . import force_viewer  # noqa: F401  (registration)
 from . import force_distance  # noqa: F401  (registration)
+from . import scan  # noqa: F401  (registration)
