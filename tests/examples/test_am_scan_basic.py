@@ -157,9 +157,21 @@ def test_a_controller_that_cannot_settle_stops_with_hints():
     ("scan", "lines_per_second", 1e5, "scan.lines_per_second"),
     ("feature", "width", "40 nm", "feature.width"),
     ("simulation", "transient_cycles", 10, "simulation.transient_cycles"),
+    ("feature", "sample", {"model": "dmt", "hamaker": "3e-20 J"}, "feature.sample"),
 ])
 def test_bad_scan_inputs_are_named(section, key, value, needle):
     cfg = vedapy.examples.load("am-scan-basic/4")
     cfg[section][key] = value
     with pytest.raises(vedapy.ConfigError, match=needle.replace(".", r"\.")):
         vedapy.parse(cfg)
+
+
+def test_settings_without_effect_are_warned():
+    from vedapy.notices import UnusedSettingWarning
+    cfg = vedapy.examples.load("am-scan-basic/4")
+    cfg["noise"] = {"seed": 3}
+    cfg["cantilever"]["z_drag"] = 1e-6
+    with pytest.warns(UnusedSettingWarning) as caught:
+        vedapy.parse(cfg)
+    text = " ".join(str(w.message) for w in caught)
+    assert "noise.seed = 3 has no effect" in text and "cantilever.z_drag" in text

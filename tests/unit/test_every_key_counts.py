@@ -7,9 +7,7 @@ tool, so a new key cannot be added without saying what it does."""
 import copy
 import warnings
 
-import numpy as np
 import pytest
-import xarray as xr
 
 import vedapy
 from vedapy.config.errors import ConfigError

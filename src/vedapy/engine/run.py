@@ -13,7 +13,6 @@ from ..numerics.integrate import (METHOD_DOP853, METHOD_RADAU, R_EVENT, R_PERIOD
 from ..numerics.radau import stiff_work
 from .loop import afm_integrate_explicit, afm_integrate_implicit
 from ..numerics.status import EVENT_STOP, PAUSED, check
-from . import system as S
 from .build import EngineSetup
 from .zstage import z_position
 

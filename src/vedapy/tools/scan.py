@@ -24,7 +24,6 @@ import math
 
 import numpy as np
 import xarray as xr
-from pydantic import Field
 
 from ..config.errors import ConfigError
 from ..config.fields import Quantity, Strict, quantity
@@ -40,7 +39,7 @@ from ..numerics.status import CONTROLLER_NOT_SETTLED, SimulationError
 from ..observables import window_observables
 from ..results.dataset import point_variables, variable
 from ..topography import FeatureConfig, check_within, feature_surface
-from .base import TOOLS, ParsedConfig, Progress, Tool
+from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
 from .common import cantilever_and_drive, whole_cycles
 from .size import RunSize
 
@@ -68,6 +67,14 @@ def _check(cfg: ParsedConfig) -> None:
         raise ConfigError("am-scan-basic is single-mode and single-frequency (manual III B); "
                           "use am-scan-advanced for several eigenmodes or a bimodal drive")
     check_within(cfg.feature, cfg.scan.size)
+    if cfg.feature.sample is not None:
+        raise ConfigError("feature.sample: the feature's own material is not supported by "
+                          "am-scan-basic yet (the whole scan uses [sample]); remove the table")
+    unused_setting(cfg, "cantilever.z_drag", "Z moves in steps at the controller's samples; VEDA "
+                   "neglects the drag of the Z motion while scanning (manual III B, assumption 5)")
+    if cfg.noise.signal_to_noise is None:
+        for key in ("seed", "distribution", "samples_per_cycle"):
+            unused_setting(cfg, f"noise.{key}", "there is no noise (noise.signal_to_noise is not set)")
     fd = cfg.excitation.frequency[0]
     cycles_per_sample = fd / cfg.controller.sampling_frequency
     if cycles_per_sample > 1.0:
