@@ -26,11 +26,10 @@ import math
 
 import numpy as np
 
-from .noise import noise_fill
+from ..numerics.jit import kernel
+from .noise import noise_value
 
 __all__ = ["NoiseResponse", "noise_response"]
-
-CHUNK = 1 << 20           # noise values per chunk (memory stays bounded on long scans)
 
 
 class NoiseResponse:
@@ -43,11 +42,72 @@ class NoiseResponse:
 
 
 def _discrete_filter(order: int, rc: float, dt: float):
-    """The engine's Butterworth low-pass (cutoff 1/rc) discretised by zero-order hold."""
+    """The engine's Butterworth low-pass (cutoff 1/rc) in state-space form, discretised
+    exactly for an input held over each step (zero-order hold): x' = A x + B u, y = C x."""
     from scipy import signal
     b, a = signal.butter(order, 1.0 / rc, analog=True)
-    bd, ad, _ = signal.cont2discrete((b, a), dt, method="zoh")
-    return np.ravel(bd), np.ravel(ad)
+    A, B, C, D = signal.tf2ss(b, a)
+    Ad, Bd, Cd, _, _ = signal.cont2discrete((A, B, C, D), dt, method="zoh")
+    return np.ascontiguousarray(Ad), np.ascontiguousarray(Bd[:, 0]), np.ascontiguousarray(Cd[0])
+
+
+RENORMALISE = 1024        # steps between exact cos/sin (the rotation recurrence in between)
+
+
+@kernel
+def _respond(seed, half_width, distribution, t0, d, n_total, Ad, Bd, Cd, at, x_out, y_out,
+             edges, cos_out, sin_out, sx, sy, tmp):
+    """One pass over the noise values: the filter's states sx, sy (X and Y channels) and
+    the running Fourier integrals; outputs at the sorted step indices `at` and at the
+    sorted window edges (in steps, fractional)."""
+    m = sx.shape[0]
+    ia = 0
+    ie = 0
+    cum_c = 0.0
+    cum_s = 0.0
+    cr = math.cos(d)
+    sr = math.sin(d)
+    c = 0.0
+    s = 0.0
+    for k in range(n_total):
+        if k % RENORMALISE == 0:
+            ph = t0 + (k + 0.5) * d
+            c = math.cos(ph)
+            s = math.sin(ph)
+        while ia < at.shape[0] and at[ia] == k:     # the filter's value at t0 + k d
+            vx = 0.0
+            vy = 0.0
+            for i in range(m):
+                vx += Cd[i] * sx[i]
+                vy += Cd[i] * sy[i]
+            x_out[ia] = vx
+            y_out[ia] = vy
+            ia += 1
+        n = noise_value(seed, k, half_width, distribution)
+        nc = n * c
+        ns = n * s
+        while ie < edges.shape[0] and edges[ie] < k + 1.0:   # an edge inside step k
+            frac = edges[ie] - k
+            cos_out[ie] = cum_c + frac * nc * d
+            sin_out[ie] = cum_s + frac * ns * d
+            ie += 1
+        cum_c += nc * d
+        cum_s += ns * d
+        for i in range(m):                     # x <- Ad x + Bd u, for both channels
+            acc = Bd[i] * 2.0 * nc
+            for j in range(m):
+                acc += Ad[i, j] * sx[j]
+            tmp[i] = acc
+        for i in range(m):
+            sx[i] = tmp[i]
+        for i in range(m):
+            acc = Bd[i] * 2.0 * ns
+            for j in range(m):
+                acc += Ad[i, j] * sy[j]
+            tmp[i] = acc
+        for i in range(m):
+            sy[i] = tmp[i]
+        c, s = c * cr - s * sr, s * cr + c * sr   # the phase of the next step's middle
 
 
 def noise_response(*, seed: int, half_width: float, distribution: int, samples_per_cycle: int,
@@ -58,48 +118,23 @@ def noise_response(*, seed: int, half_width: float, distribution: int, samples_p
     stream `seed`, instruments.noise).
 
     ``sample_times`` (>= t0): where the lock-in's X and Y are wanted (the value at the
-    end of the last whole interval before each time); ``window_edges``
-    (increasing, n_windows + 1 values): the Fourier windows.
+    end of the last whole interval before each time); ``window_edges`` (increasing,
+    n_windows + 1 values): the Fourier windows.
     """
-    from scipy import signal
     d = 2.0 * math.pi / samples_per_cycle
-    t_end = max(float(sample_times[-1]) if len(sample_times) else t0, float(window_edges[-1]))
+    times = np.asarray(sample_times, dtype=float)
+    edges = (np.asarray(window_edges, dtype=float) - t0) / d
+    t_end = max(float(times.max()) if times.size else t0, float(window_edges[-1]))
     n_total = int(math.ceil((t_end - t0) / d)) + 1
-    bd, ad = _discrete_filter(order, rc, d)
-    zx = np.zeros(max(len(ad), len(bd)) - 1)
-    zy = zx.copy()
-    # the filter's output k is its value at t0 + k d (the discretised filter is strictly
-    # proper: output k has seen the values before interval k), the last one at or before
-    # each sample time; the interval each window edge cuts
-    last = np.floor((np.asarray(sample_times) - t0) / d).astype(np.int64)
-    edges = (np.asarray(window_edges) - t0) / d
-    x_at = np.zeros(len(last))
-    y_at = np.zeros(len(last))
-    cos_cum = np.zeros(len(edges))
-    sin_cum = np.zeros(len(edges))
-    run_c = run_s = 0.0
-    buf = np.empty(CHUNK)
-    for start in range(0, n_total, CHUNK):
-        n = min(CHUNK, n_total - start)
-        noise = buf[:n]
-        noise_fill(noise, seed, start, half_width, distribution)
-        k = np.arange(start, start + n)
-        phase = t0 + (k + 0.5) * d
-        c, s = noise * np.cos(phase), noise * np.sin(phase)
-        xf, zx = signal.lfilter(bd, ad, 2.0 * c, zi=zx)
-        yf, zy = signal.lfilter(bd, ad, 2.0 * s, zi=zy)
-        sel = (last >= start) & (last < start + n)
-        x_at[sel] = xf[last[sel] - start]
-        y_at[sel] = yf[last[sel] - start]
-        # cumulative integrals at the window edges (the interval an edge cuts: pro rata)
-        cc = run_c + np.cumsum(c) * d
-        ss = run_s + np.cumsum(s) * d
-        sel = (edges >= start) & (edges < start + n)
-        j = np.floor(edges[sel]).astype(np.int64) - start
-        frac = edges[sel] - np.floor(edges[sel])
-        before_c = np.where(j > 0, cc[np.maximum(j - 1, 0)], run_c)
-        before_s = np.where(j > 0, ss[np.maximum(j - 1, 0)], run_s)
-        cos_cum[sel] = before_c + frac * c[j] * d
-        sin_cum[sel] = before_s + frac * s[j] * d
-        run_c, run_s = cc[-1], ss[-1]
+    Ad, Bd, Cd = _discrete_filter(order, rc, d)
+    steps = np.floor((times - t0) / d).astype(np.int64)
+    order_ = np.argsort(steps, kind="stable")
+    x_sorted, y_sorted = np.zeros(times.size), np.zeros(times.size)
+    cos_cum, sin_cum = np.zeros(edges.size), np.zeros(edges.size)
+    m = Ad.shape[0]
+    _respond(int(seed), float(half_width), int(distribution), float(t0), d, n_total, Ad, Bd, Cd,
+             np.ascontiguousarray(steps[order_]), x_sorted, y_sorted, edges, cos_cum, sin_cum,
+             np.zeros(m), np.zeros(m), np.zeros(m))
+    x_at, y_at = np.empty(times.size), np.empty(times.size)
+    x_at[order_], y_at[order_] = x_sorted, y_sorted
     return NoiseResponse(x_at, y_at, np.diff(cos_cum), np.diff(sin_cum))
