@@ -54,6 +54,19 @@ def _discrete_filter(order: int, rc: float, dt: float):
 RENORMALISE = 1024        # steps between exact cos/sin (the rotation recurrence in between)
 
 
+@kernel(inline=True)
+def _filter_step(Ad, Bd, state, u, tmp):
+    """state <- Ad state + Bd u (one step of the discretised filter)."""
+    m = state.shape[0]
+    for i in range(m):
+        acc = Bd[i] * u
+        for j in range(m):
+            acc += Ad[i, j] * state[j]
+        tmp[i] = acc
+    for i in range(m):
+        state[i] = tmp[i]
+
+
 @kernel
 def _respond(seed, half_width, distribution, t0, d, n_total, Ad, Bd, Cd, at, x_out, y_out,
              edges, cos_out, sin_out, sx, sy, tmp):
@@ -93,20 +106,8 @@ def _respond(seed, half_width, distribution, t0, d, n_total, Ad, Bd, Cd, at, x_o
             ie += 1
         cum_c += nc * d
         cum_s += ns * d
-        for i in range(m):                     # x <- Ad x + Bd u, for both channels
-            acc = Bd[i] * 2.0 * nc
-            for j in range(m):
-                acc += Ad[i, j] * sx[j]
-            tmp[i] = acc
-        for i in range(m):
-            sx[i] = tmp[i]
-        for i in range(m):
-            acc = Bd[i] * 2.0 * ns
-            for j in range(m):
-                acc += Ad[i, j] * sy[j]
-            tmp[i] = acc
-        for i in range(m):
-            sy[i] = tmp[i]
+        _filter_step(Ad, Bd, sx, 2.0 * nc, tmp)      # the X channel's input: 2 n cos(phase)
+        _filter_step(Ad, Bd, sy, 2.0 * ns, tmp)      # the Y channel's: 2 n sin(phase)
         c, s = c * cr - s * sr, s * cr + c * sr   # the phase of the next step's middle
 
 
