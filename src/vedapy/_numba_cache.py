@@ -3,7 +3,7 @@
 numba invalidates a cached function only when its own source file changes, not when a
 function it inlines (in another module) does. vedapy's engine inlines the models and
 the system into one cached loop, so the cache lives in a folder named after a hash of
-the source files of the compiled layers (numerics, engine, interactions): any change to
+the source files of the compiled layers (numerics, engine, interactions, instruments): any change to
 any kernel starts a fresh cache, while edits elsewhere (CLI, tools, docs) keep it.
 Set NUMBA_CACHE_DIR to override the location.
 
@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 
-COMPILED_PACKAGES = ("numerics", "engine", "interactions")
+COMPILED_PACKAGES = ("numerics", "engine", "interactions", "instruments")
 COMPILED_MODULES = ("constants.py",)   # read by kernels as compile-time constants
 
 

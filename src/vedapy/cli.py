@@ -47,6 +47,10 @@ def _cmd_run(args) -> int:
     bar = ProgressBar(auto=False, file=sys.stderr, leave=False) if (
         not args.quiet and sys.stderr.isatty()) else None
     ds = run(parsed, progress=bar, allow_long_run=args.yes)
+    if _INTERRUPTED:
+        # a Ctrl-C that landed where a library swallowed it (numba's compiler): the user
+        # asked to stop, so nothing is written
+        raise KeyboardInterrupt
     if args.example:
         ds.attrs["example"] = args.example
     if out is not None:
@@ -110,14 +114,28 @@ def _cmd_examples(args) -> int:
 def _cmd_plot(args) -> int:
     from .results.overlay import overlay_figure
     from .results.io import read_result
+    from .results.targets import check_target
     datasets = [read_result(f) for f in args.files]
     stems = [Path(f).stem for f in args.files]
     labels = stems if len(set(stems)) == len(stems) else [str(f) for f in args.files]
+    out, note = _output(args.output, Path(args.files[0]).with_name(Path(args.files[0]).stem + "-overlay.png"),
+                        args.files)
+    check_target("-o", out, "figure", args.files)
     fig = overlay_figure(datasets, labels, args.var, args.x)
-    out = args.output or Path(args.files[0]).with_name(Path(args.files[0]).stem + "-overlay.png")
     _save_figure(fig, out)
-    print(f"wrote {out}")
+    print(f"wrote {out}{note}")
     return 0
+
+
+def _output(given, default, inputs):
+    """The output path: the one given (it may replace a file), or the default name, moved
+    to the next free name if a file has it (a default never replaces a file); and a note
+    saying so."""
+    from .results.targets import free_name
+    if given is not None:
+        return Path(given), ""
+    out = free_name(default, inputs)
+    return out, (f" ({default} exists and is kept; -o {default} replaces it)" if out != Path(default) else "")
 
 
 def _cmd_models(args) -> int:
@@ -148,16 +166,15 @@ def _cmd_fit_prony(args) -> int:
     from .prony import fit_prony, fit_quality, plot_fit, read_dma_csv
     from .results.atomic import atomic_path
     from .units import to_si
+    from .results.targets import check_distinct, check_target
     data_path = Path(args.data)
     stem = data_path.with_suffix("")
-    out = Path(args.output or f"{stem}-prony.toml")
-    png = Path(args.plot or f"{stem}-prony.png")
-    # never write over the input, nor the fragment over the figure
-    for name, path in (("-o", out), ("--plot", png)):
-        if path.resolve() == data_path.resolve():
-            raise ConfigError(f"fit-prony: {name} {path} is the input data file; choose another name")
-    if out.resolve() == png.resolve():
-        raise ConfigError(f"fit-prony: -o and --plot are the same file {out}; choose two names")
+    out, note_out = _output(args.output, Path(f"{stem}-prony.toml"), [data_path])
+    png, note_png = _output(args.plot, Path(f"{stem}-prony.png"), [data_path])
+    # never write over the input, nor the fragment over the figure; checked before the fit
+    check_target("-o", out, "toml", [data_path])
+    check_target("--plot", png, "figure", [data_path])
+    check_distinct({"-o": out, "--plot": png})
     data = read_dma_csv(data_path)
     tau_min = to_si(args.tau_min, "s", name="--tau-min")
     tau_max = to_si(args.tau_max, "s", name="--tau-max")
@@ -188,7 +205,7 @@ def _cmd_fit_prony(args) -> int:
     print(text, end="")
     print(f"kept {kept} of {args.terms} Maxwell arms"
           + (f" ({dropped} fitted to zero and dropped)" if dropped else ""))
-    print(f"wrote {out}\nwrote {png}")
+    print(f"wrote {out}{note_out}\nwrote {png}{note_png}")
     return 0
 
 
@@ -274,6 +291,15 @@ class UsageError(ValueError):
     """A command used wrongly (the message says how to use it)."""
 
 
+_INTERRUPTED = []      # set by the Ctrl-C handler (see _on_interrupt)
+
+
+def _on_interrupt(signum, frame):
+    """Ctrl-C: remember it, then interrupt as Python does."""
+    _INTERRUPTED.append(signum)
+    raise KeyboardInterrupt
+
+
 def main(argv=None) -> int:
     """Run the command line; returns the exit status.
 
@@ -281,6 +307,11 @@ def main(argv=None) -> int:
     Ctrl-C, which may come at any moment, start-up included), never a traceback; set
     VEDAPY_TRACEBACK=1 to see the traceback of an unexpected error.
     """
+    import signal
+    import threading
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, _on_interrupt)
+    _INTERRUPTED.clear()
     try:
         args = build_parser().parse_args(argv)
         _show_vedapy_warnings()

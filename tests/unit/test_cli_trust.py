@@ -275,3 +275,13 @@ def test_models_with_a_name_shows_that_model_only(capsys):
     status, out, _ = run_cli(capsys, "models", "hertz")
     assert status == 0 and "youngs_modulus" in out
     assert "  dmt " not in out and "capillary" not in out
+
+
+def test_default_names_of_plot_and_fit_prony_never_replace_a_file(short_toml, capsys):
+    assert run_cli(capsys, "run", short_toml, "-q", "-o", "r.nc")[0] == 0
+    Path("r-overlay.png").write_bytes(b"kept")
+    status, out, _ = run_cli(capsys, "plot", "r.nc")
+    assert status == 0 and "wrote r-overlay-2.png" in out and "r-overlay.png exists and is kept" in out
+    assert Path("r-overlay.png").read_bytes() == b"kept"
+    status, _, err = run_cli(capsys, "plot", "r.nc", "-o", "r.nc")     # the input: refused
+    assert status == 2 and "figure needs the extension" in err

@@ -203,9 +203,10 @@ def test_fit_and_config_take_the_same_number_of_arms():
     ("pp", ["d.csv", "--terms", "1000"], "--terms = 1000; allowed 1 to 50"),
     ("pp", ["d.csv", "--tau-min", "1 ms", "--tau-max", "1 us"], "must be below --tau-max"),
     ("pp", ["d.csv", "--tau-min", "abc"], "--tau-min = 'abc' is not a quantity"),
-    ("pp", ["d.csv", "-o", "d.csv"], "is the input data file"),
-    ("pp", ["d.csv", "--plot", "d.csv"], "is the input data file"),
-    ("pp", ["d.csv", "--plot", "fit.xyz"], "--plot fit.xyz: Format 'xyz' is not supported"),
+    ("pp", ["d.csv", "-o", "d.csv"], "-o d.csv: a TOML config needs the extension .toml"),
+    ("pp", ["d.csv", "--plot", "d.csv"], "--plot d.csv: a figure needs the extension .png"),
+    ("pp", ["d.csv", "--plot", "fit.xyz"], "--plot fit.xyz: a figure needs the extension .png"),
+    ("pp", ["d.csv", "-o", "f.toml", "--plot", "missing/f.png"], "the folder 'missing' does not exist"),
 ])
 def test_cli_errors_are_one_line_and_write_nothing(tmp_path, monkeypatch, capsys, setup, args, message):
     monkeypatch.chdir(tmp_path)
@@ -219,7 +220,8 @@ def test_cli_errors_are_one_line_and_write_nothing(tmp_path, monkeypatch, capsys
     before = data.read_bytes() if data.exists() else None
     assert main(["fit-prony", *args]) != 0
     err = capsys.readouterr().err
-    assert err.startswith("vedapy: error: fit-prony: ") or err.startswith("vedapy: error: --tau")
+    assert err.startswith(("vedapy: error: fit-prony: ", "vedapy: error: --tau", "vedapy: error: -o ",
+                           "vedapy: error: --plot "))
     assert err.count("\n") == 1 and "Traceback" not in err and message in err
     assert sorted(p.name for p in tmp_path.iterdir()) == (["d.csv"] if setup else [])
     assert (data.read_bytes() if data.exists() else None) == before
