@@ -75,6 +75,11 @@ class EngineSetup:
         return int(self.ip[S.IP_NCOMP])
 
     @property
+    def lockin_rc(self) -> float:
+        """The lock-in low-pass's RC constant (nondim; VEDA's TC / 2 pi)."""
+        return float(self.fp[S.FP_LTAU])
+
+    @property
     def clock_table(self) -> np.ndarray:
         """The sample clock's table in fp (a view, nondim: rows of engine.clock.TABLE_WIDTH)."""
         a = int(self.ip[S.IP_HTAB])

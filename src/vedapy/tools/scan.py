@@ -39,6 +39,7 @@ from ..numerics.status import CONTROLLER_NOT_SETTLED, SimulationError
 from ..observables import window_observables
 from ..results.dataset import point_variables, variable
 from ..topography import FeatureConfig, check_within, feature_surface
+from ..units import format_quantity
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
 from .common import cantilever_and_drive, whole_cycles
 from .size import RunSize
@@ -78,9 +79,10 @@ def _check(cfg: ParsedConfig) -> None:
     fd = cfg.excitation.frequency[0]
     cycles_per_sample = fd / cfg.controller.sampling_frequency
     if cycles_per_sample > 1.0:
-        raise ConfigError(f"controller.sampling_frequency = {cfg.controller.sampling_frequency / 1e6:g} MHz "
-                          f"is below the drive frequency {fd / 1e3:g} kHz: allowed >= the drive "
-                          "frequency (the controller reads the lock-in several times per cycle)")
+        raise ConfigError(f"controller.sampling_frequency = "
+                          f"{format_quantity(cfg.controller.sampling_frequency, 'MHz')} is below the drive "
+                          f"frequency {format_quantity(fd, 'kHz')}: allowed >= the drive frequency "
+                          "(the controller reads the lock-in several times per cycle)")
     cycles = fd / cfg.scan.lines_per_second
     if cycles < cfg.simulation.points:
         raise ConfigError(f"scan.lines_per_second = {cfg.scan.lines_per_second:g}: the line lasts "
@@ -99,7 +101,7 @@ def _tolerance(cfg: ParsedConfig) -> float:
 def _engage_hints(cfg: ParsedConfig, seconds: float) -> str:
     order = cfg.lockin.order
     return (f"the controller could not bring A/A0 to controller.setpoint = {cfg.controller.setpoint:g} "
-            f"within {seconds * 1e3:.3g} ms. Check the approach curve (am-approach-basic with these "
+            f"within {format_quantity(seconds, 'ms')}. Check the approach curve (am-approach-basic with these "
             "inputs) that the setpoint is not in a bistable region; if A/A0 oscillates rapidly, "
             "decrease controller.proportional_gain and integral_gain; if it stays stuck, increase "
             "them; check that lockin.time_constant is not too small (a bandwidth below a tenth of "
@@ -131,7 +133,6 @@ def run_am_scan(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Datas
     fs = cfg.controller.sampling_frequency
     size, speed = cfg.scan.size, cfg.scan.size * cfg.scan.lines_per_second
     tc = cfg.lockin.seconds(fd)
-    tau = tc * omega / (2.0 * math.pi)                 # the lock-in's RC, nondim (VEDA: LockInTC_nd)
     q1, w1 = modes.quality_factor[0], modes.natural_frequency[0] / fd   # omega_1 / omega_d
     n_cycles = whole_cycles(fd / cfg.scan.lines_per_second)
     per_point = max(1, whole_cycles(n_cycles / sim.points))
@@ -143,6 +144,7 @@ def run_am_scan(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Datas
     setup = build_engine(modes, forcing, cfg.sample, ZProgram(z00), time_scale=omega, length_scale=a0,
                          harmonic_frequencies=[fd], lockin_time_constant=tc,
                          lockin_order=cfg.lockin.order, clock=clock)
+    tau = setup.lockin_rc                  # (VEDA's LockInTC_nd)
     C.start_table(setup.fp, 10**15)        # (a flat substrate, no noise, until the scan starts)
     integ = Integrator(setup, period, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps,
                        method=sim.method, repeating=True, progress=progress)
