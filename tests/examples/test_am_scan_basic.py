@@ -157,7 +157,7 @@ def test_a_controller_that_cannot_settle_stops_with_hints():
     ("scan", "lines_per_second", 1e5, "scan.lines_per_second"),
     ("feature", "width", "40 nm", "feature.width"),
     ("simulation", "transient_cycles", 10, "simulation.transient_cycles"),
-    ("feature", "sample", {"model": "dmt", "hamaker": "3e-20 J"}, "feature.sample"),
+    ("feature", "sample", {"model": "dmt", "hamaker": "-3e-20 J"}, "feature.sample.hamaker"),
 ])
 def test_bad_scan_inputs_are_named(section, key, value, needle):
     cfg = vedapy.examples.load("am-scan-basic/4")
@@ -175,3 +175,32 @@ def test_settings_without_effect_are_warned():
         vedapy.parse(cfg)
     text = " ".join(str(w.message) for w in caught)
     assert "noise.seed = 3 has no effect" in text and "cantilever.z_drag" in text
+
+
+@pytest.fixture(scope="module")
+def ex5():
+    return vedapy.run(vedapy.examples.load("am-scan-basic/5"))
+
+
+def test_ex5_substrate_matches_veda_and_the_adhesive_feature_makes_the_controller_oscillate(ex5):
+    """Manual III B 5: over the strongly adhesive feature (its own material: 15 nN of
+    adhesion) the tip is caught and the controller's topography spikes by ~10 nm again and
+    again; on the Hertz substrate everything is steady. VEDA's spikes and vedapy's: the
+    same height, about the same number (the instability's phase is not reproducible)."""
+    x = ex5.x.values * NM
+    for name, var, scale, tol in (("Amp", "amplitude", NM, 0.002), ("Phase", "phase", 1.0, 0.05),
+                                  ("MeanForce", "mean_force", NM, 1e-3), ("Indent", "indentation", NM, 2e-3)):
+        vx, vy = veda_curve("AMS_Ex5", name)
+        m = interp_on(vx, x, ex5[var].values * scale)
+        sub = (vx > 5) & (vx < 20)
+        assert m[sub].mean() == pytest.approx(vy[sub].mean(), abs=tol), name
+    vx, topo = veda_curve("AMS_Ex5", "Topog")
+    mine = ex5.topography.values * NM
+    on = (x > 25) & (x < 75)
+    assert mine[on].max() == pytest.approx(topo[(vx > 25) & (vx < 75)].max(), abs=0.3)   # 10.3 nm
+
+    def spikes(z):
+        high = z > 8.0
+        return int(np.sum(high[1:] & ~high[:-1]))
+    assert abs(spikes(mine[on]) - spikes(topo[(vx > 25) & (vx < 75)])) <= 3
+    assert np.abs(mine[(x < 20) | (x > 80)]).max() < 0.05        # steady on the substrate

@@ -11,7 +11,7 @@ from ..config.sample import SampleSpec
 from ..interactions.kernels import aux_entry_address, entry_address
 from . import system as S
 from .layout import Layout
-from .clock import SampleClock, pack_clock
+from .clock import CK_GAP0, SampleClock, pack_clock
 from .zstage import ZProgram, pack_program
 
 __all__ = ["ZProgram", "EngineSetup", "build_engine"]
@@ -100,7 +100,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
                  harmonic_frequencies=(), z_drag: float = 0.0,
                  max_indentation: float | None = None,
                  lockin_time_constant: float | None = None, lockin_order: int = 2,
-                 clock: SampleClock | None = None) -> EngineSetup:
+                 clock: SampleClock | None = None, feature: SampleSpec | None = None) -> EngineSetup:
     """Pack modal, drive, Z-program and sample data into fp/ip/pp arrays.
 
     Parameters
@@ -125,10 +125,16 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         1, 2 or 4; None for no lock-in.
     clock
         The sample clock (engine.clock: noise, sample height, PI controller), or None.
+    feature
+        A second material (a scan's feature): its components form group 1, active where
+        the clock's table says the tip is on the feature; None for one material.
     """
     n = modes.n_modes
     om, lam = float(time_scale), float(length_scale)
     comps = sample.components() if sample is not None else []
+    n_substrate = len(comps)
+    if feature is not None:
+        comps = comps + feature.components()
     n_drives = forcing.n_drives
     harm = np.asarray(harmonic_frequencies, dtype=float)
     fp = np.zeros(S.harmonic_offset(n, n_drives) + harm.size)
@@ -142,9 +148,10 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         # sample still holds (a start far inside the free amplitude may indent by ~A0)
         r = (sample.tip_radius() if sample is not None else None) or 0.0
         max_indentation = 10.0 * max(r, lam)
-        model_limit = sample.max_indentation() if sample is not None else None
-        if model_limit is not None:
-            max_indentation = min(max_indentation, model_limit)
+        for material in (sample, feature):
+            model_limit = material.max_indentation() if material is not None else None
+            if model_limit is not None:
+                max_indentation = min(max_indentation, model_limit)
     fp[S.FP_MAX_INDENT] = max_indentation
     w = modes.angular_frequency
     k = modes.stiffness
@@ -209,9 +216,13 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         ip[b + S.C_POFF] = offset
         ip[b + S.C_AOFF] = a
         ip[b + S.C_NAUX] = len(comp.aux_initial)
+        ip[b + S.C_GROUP] = 0 if c < n_substrate else 1
         offset += comp.params.size
         a += len(comp.aux_initial)
+    ip[S.IP_GROUP1] = n_substrate
     table = pack_clock(fp, clock, lam, om) if clock is not None else np.zeros(0)
+    fp[CK_GAP0] = contact_gap
+    fp[CK_GAP0 + 1] = feature.contact_gap() if feature is not None else contact_gap
     ip[S.IP_HTAB] = offset
     ip[S.IP_HTAB_N] = table.size
     fp = np.ascontiguousarray(np.concatenate([fp] + [c.params for c in comps] + [table]),

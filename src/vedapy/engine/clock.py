@@ -46,7 +46,9 @@ CK_HEIGHT = CK_FP + 8      # the sample height under the tip held now (nondim)
 CK_MEASURED = CK_FP + 9    # the controller's input at the last sample (A/A0)
 CK_INV_A0 = CK_FP + 10     # Lambda / A0: the lock-in amplitude (nondim) -> A/A0
 CK_TAB0 = CK_FP + 11       # the sample whose height is the table's first entry
-CK_PI_PAR = CK_FP + 12     # the PI's parameters (instruments.pi), output in units of Lambda
+CK_MATERIAL = CK_FP + 12   # the material under the tip now (0 substrate, 1 feature)
+CK_GAP0 = CK_FP + 13       # the contact gap [m] of material 0, then of material 1
+CK_PI_PAR = CK_FP + 15     # the PI's parameters (instruments.pi), output in units of Lambda
 CK_PI_STATE = CK_PI_PAR + PI_PARAM_SIZE
 CK_END = CK_PI_STATE + PI_STATE_SIZE
 
@@ -57,7 +59,7 @@ def clock_switch(t, fp):
     return fp[CK_NEXT] - t if fp[CK_ON] == 1.0 else 1.0
 
 
-TABLE_WIDTH = 3            # per sample: height, noise X, noise Y (nondim)
+TABLE_WIDTH = 4            # per sample: height, noise X, noise Y (nondim), material (0 or 1)
 
 
 @kernel(inline=True)
@@ -72,12 +74,24 @@ def clock_tick(t, x, y, table, fp):
         fp[CK_HEIGHT] = table[j]
         x += table[j + 1]
         y += table[j + 2]
+        fp[CK_MATERIAL] = table[j + 3]
     ratio = math.hypot(x, y) * fp[CK_INV_A0]
     fp[CK_MEASURED] = ratio
     if fp[CK_ENGAGED] == 1.0:
         fp[Z_OFFSET] = pi_update(fp[CK_PI_STATE:CK_END], ratio, fp[CK_PI_PAR:CK_PI_STATE])
     fp[CK_INDEX] = n + 1
     fp[CK_NEXT] += fp[CK_PERIOD]       # (on the exact grid, not from the located time)
+
+
+@kernel(inline=True)
+def clock_material(fp):
+    """The material under the tip at the last sample (0 substrate, 1 feature)."""
+    return int(fp[CK_MATERIAL])
+
+
+@kernel(inline=True)
+def clock_contact_gap(fp, material):
+    return fp[CK_GAP0 + material]
 
 
 @kernel(inline=True)
@@ -93,9 +107,10 @@ class SampleClock:
 
     sampling_frequency [Hz]; ``pi``: the PI's parameter array (instruments.pi, its output
     in metres) or None for no controller; ``free_amplitude`` [m]: the A0 that the
-    controller's input is divided by; ``table`` [m]: per sample, the sample height under
-    the tip and the noise's part of the lock-in's X and Y (shape (samples, 3); empty:
-    flat, no noise); ``first_sample`` [s]: the time of sample 0.
+    controller's input is divided by; ``table``: per sample, the sample height under
+    the tip [m], the noise's part of the lock-in's X and Y [m] and the material there (0
+    substrate, 1 feature) (shape (samples, TABLE_WIDTH); empty: flat, no noise, one
+    material); ``first_sample`` [s]: the time of sample 0.
     """
 
     sampling_frequency: float
@@ -118,10 +133,17 @@ def pack_clock(fp: np.ndarray, clock: SampleClock, length_scale: float, time_sca
         par = np.array(clock.pi, dtype=float)
         par[PI_SCALE] /= lam                     # (Z in units of Lambda)
         fp[CK_PI_PAR:CK_PI_STATE] = par
-    table = np.ascontiguousarray(clock.table, dtype=float).reshape(-1, TABLE_WIDTH) / lam
+    table = _nondim_table(clock.table, lam)
     if table.size:
         fp[CK_HEIGHT] = table[0, 0]
     return table.ravel()
+
+
+def _nondim_table(table, lam: float) -> np.ndarray:
+    """The table with its lengths (height, noise X, Y) in units of Lambda."""
+    out = np.array(table, dtype=float).reshape(-1, TABLE_WIDTH)
+    out[:, :3] /= lam
+    return out
 
 
 def write_table(setup, table: np.ndarray, first_sample: int) -> None:
@@ -129,7 +151,7 @@ def write_table(setup, table: np.ndarray, first_sample: int) -> None:
     [m] (rows: height, noise X, noise Y; at most as many as were allocated), its first row
     being clock sample `first_sample`."""
     view = setup.clock_table
-    flat = np.ascontiguousarray(table, dtype=float).ravel() / setup.length_scale
+    flat = _nondim_table(table, setup.length_scale).ravel()
     if flat.size > view.size:
         raise ValueError(f"the clock's table holds {view.size // TABLE_WIDTH} samples, got "
                          f"{flat.size // TABLE_WIDTH}")

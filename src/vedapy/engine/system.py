@@ -31,13 +31,14 @@ import math
 
 import numpy as np
 
-from ..interactions.kernels import model_force, model_next_branch, model_switch
+from ..interactions.kernels import model_force, model_initial_branch, model_next_branch, model_switch
 from ..numerics.fnptr import call_aux_entry
 from ..numerics.status import OK, TIP_THROUGH_SAMPLE
 from ..numerics.integrate import ACT_CONTINUE, ACT_STOP
 from ..numerics.jit import kernel
 from .layout import Layout
-from .clock import CK_END, CK_HEIGHT, clock_error, clock_switch, clock_tick
+from .clock import (CK_END, CK_HEIGHT, clock_contact_gap, clock_error, clock_material, clock_switch,
+                    clock_tick)
 from .zstage import Z_END, z_on_event, z_position, z_switch
 
 # ---- float parameters fp ---------------------------------------------------------
@@ -66,10 +67,15 @@ IP_MAX_HARM = 24
 IP_NAUX = IP_HARM + IP_MAX_HARM   # internal states of all models (after the drive phases)
 IP_HTAB = IP_NAUX + 1      # the sample clock's table: its first position in fp (engine.clock)
 IP_HTAB_N = IP_NAUX + 2    # its length (0: a flat sample, no noise)
-IP_COMP = IP_NAUX + 3
-COMP_STRIDE = 6    # per component: kernel entry address, parameter offset in fp, aux offset,
-C_ENTRY, C_POFF, C_AOFF, C_NAUX, C_AUXENTRY, C_BRANCH = 0, 1, 2, 3, 4, 5
-# n aux, derivative entry (0: none), and the component's current branch. The system is
+# two materials (a scan's substrate and feature): components of group 0, then of group 1;
+# only the active group's act, and each group's first component is its contact model
+IP_GROUP = IP_NAUX + 3     # the active group (material)
+IP_CONTACT = IP_NAUX + 4   # the active contact model (a component index)
+IP_GROUP1 = IP_NAUX + 5    # the first component of group 1 (= the count: no group 1)
+IP_COMP = IP_NAUX + 6
+COMP_STRIDE = 7    # per component: kernel entry address, parameter offset in fp, aux offset,
+C_ENTRY, C_POFF, C_AOFF, C_NAUX, C_AUXENTRY, C_BRANCH, C_GROUP = 0, 1, 2, 3, 4, 5, 6
+# n aux, derivative entry (0: none), the component's current branch and its group. The system is
 # the tuple (fp, ip): two arrays, because numba passes every array argument as a
 # 7-word struct on each call (the right-hand side is called 12 times per step).
 
@@ -259,11 +265,19 @@ def gap_and_rate(t, ys, fp, ip):
 
 
 @kernel(inline=True)
+def in_contact(ip):
+    """Whether the active contact model is in a contact branch (branch >= 1)."""
+    return ip[IP_NCOMP] > 0 and ip[IP_COMP + ip[IP_CONTACT] * COMP_STRIDE + C_BRANCH] >= 1
+
+
+@kernel(inline=True)
 def tip_sample_force(gap, rate, y, fp, ip):
     """Sum of the components' forces [N] in their current branches."""
     f = 0.0
     for c in range(ip[IP_NCOMP]):
         b = IP_COMP + c * COMP_STRIDE
+        if ip[b + C_GROUP] != ip[IP_GROUP]:
+            continue
         po = ip[b + C_POFF]
         ao = ip[b + C_AOFF]
         f += model_force(ip[b + C_ENTRY], ip[b + C_BRANCH], gap, rate, y[ao:ao + ip[b + C_NAUX]], fp[po:])
@@ -299,6 +313,10 @@ def models_aux_rhs(gap, rate, y, dydt, fp, ip):
         if na == 0:
             continue
         ao = ip[b + C_AOFF]
+        if ip[b + C_GROUP] != ip[IP_GROUP]:     # (another material's states rest)
+            for i in range(ao, ao + na):
+                dydt[i] = 0.0
+            continue
         call_aux_entry(ip[b + C_AUXENTRY], ip[b + C_BRANCH], gap, rate, y[ao:ao + na], fp[ip[b + C_POFF]:],
                        dydt[ao:ao + na])
         for i in range(ao, ao + na):
@@ -413,7 +431,7 @@ def afm_rhs(t, y, sys, dydt):
     dydt[qs + Q_FORCE] = fts
     dydt[qs + Q_ETS] = fts * rate
     dydt[qs + Q_VIRIAL] = fts * lam * sum_q
-    dydt[qs + Q_CONTACT] = 1.0 if (ip[IP_NCOMP] > 0 and ip[IP_COMP + C_BRANCH] >= 1) else 0.0
+    dydt[qs + Q_CONTACT] = 1.0 if in_contact(ip) else 0.0
     dydt[qs + Q_EBS] = fts * vscale * yb_rate
     dydt[qs + Q_Z] = z
     dydt[qs + Q_HEIGHT] = fp[CK_HEIGHT]
@@ -447,6 +465,9 @@ def afm_switches(t, ys, sys, g):
     nc = ip[IP_NCOMP]
     for c in range(nc):
         b = IP_COMP + c * COMP_STRIDE
+        if ip[b + C_GROUP] != ip[IP_GROUP]:
+            g[c] = 1.0
+            continue
         ao = ip[b + C_AOFF]
         g[c] = model_switch(ip[b + C_ENTRY], ip[b + C_BRANCH], gap, rate, ys[ao:ao + ip[b + C_NAUX]],
                             fp[ip[b + C_POFF]:])
@@ -470,7 +491,7 @@ def afm_on_event(t, y, sys, c, mon):
     old = ip[b + C_BRANCH]
     new = model_next_branch(ip[b + C_ENTRY], old, gap, rate, y[ao:ao + ip[b + C_NAUX]], fp[ip[b + C_POFF]:])
     ip[b + C_BRANCH] = new
-    if c == 0 and old < 1 and new >= 1:
+    if c == ip[IP_CONTACT] and old < 1 and new >= 1:
         mon[MON_IMPACTS] += 1.0
         if mon[MON_IMPACT_T] != mon[MON_IMPACT_T]:   # NaN: first impact of this period
             mon[MON_IMPACT_T] = t
@@ -491,8 +512,21 @@ def sample_clock(t, y, fp, ip, mon):
     if err > mon[MON_CTRL_ERROR]:
         mon[MON_CTRL_ERROR] = err
     gap, rate = gap_rate_called(t, y, fp, ip)
+    group = clock_material(fp) if ip[IP_GROUP1] < ip[IP_NCOMP] else 0
+    if group != ip[IP_GROUP]:       # the tip moved onto the other material
+        ip[IP_GROUP] = group
+        ip[IP_CONTACT] = 0 if group == 0 else ip[IP_GROUP1]
+        fp[FP_CONTACT_GAP] = clock_contact_gap(fp, group)
+        for c in range(ip[IP_NCOMP]):
+            b = IP_COMP + c * COMP_STRIDE
+            if ip[b + C_GROUP] == group:
+                ao = ip[b + C_AOFF]
+                ip[b + C_BRANCH] = model_initial_branch(ip[b + C_ENTRY], gap, rate,
+                                                        y[ao:ao + ip[b + C_NAUX]], fp[ip[b + C_POFF]:])
     for c in range(ip[IP_NCOMP]):
         b = IP_COMP + c * COMP_STRIDE
+        if ip[b + C_GROUP] != ip[IP_GROUP]:
+            continue
         ao = ip[b + C_AOFF]
         aux = y[ao:ao + ip[b + C_NAUX]]
         p = fp[ip[b + C_POFF]:]
@@ -537,7 +571,7 @@ def afm_monitor(t, ys, sys, mon):
         mon[MON_GAPMIN] = gap
     if gap > mon[MON_GAPMAX]:
         mon[MON_GAPMAX] = gap
-    if ip[IP_NCOMP] > 0 and ip[IP_COMP + C_BRANCH] >= 1:
+    if in_contact(ip):
         ind = fp[FP_CONTACT_GAP] - gap
         if ind > mon[MON_INDENT]:
             mon[MON_INDENT] = ind
@@ -569,5 +603,5 @@ def afm_sample(t, y, sys, row):
         u += fp[FP_MODES + i * MODE_STRIDE + M_WEIGHT] * y[i]
         row[H_MODES + i] = fp[FP_LAMBDA] * y[i]
     row[H_SIGNAL] = fp[FP_LAMBDA] * u
-    row[H_BRANCH] = ip[IP_COMP + C_BRANCH] if ip[IP_NCOMP] > 0 else 0
+    row[H_BRANCH] = ip[IP_COMP + ip[IP_CONTACT] * COMP_STRIDE + C_BRANCH] if ip[IP_NCOMP] > 0 else 0
     row[H_Z] = fp[FP_LAMBDA] * z_position(t, fp)[0]

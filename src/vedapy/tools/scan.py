@@ -38,7 +38,7 @@ from ..instruments.pi import am_pi_params
 from ..numerics.status import CONTROLLER_NOT_SETTLED, SimulationError
 from ..observables import window_observables
 from ..results.dataset import point_variables, variable
-from ..topography import FeatureConfig, check_within, feature_surface
+from ..topography import FeatureConfig, check_within, feature_surface, material_at
 from ..units import format_quantity
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
 from .common import cantilever_and_drive, whole_cycles
@@ -68,9 +68,6 @@ def _check(cfg: ParsedConfig) -> None:
         raise ConfigError("am-scan-basic is single-mode and single-frequency (manual III B); "
                           "use am-scan-advanced for several eigenmodes or a bimodal drive")
     check_within(cfg.feature, cfg.scan.size)
-    if cfg.feature.sample is not None:
-        raise ConfigError("feature.sample: the feature's own material is not supported by "
-                          "am-scan-basic yet (the whole scan uses [sample]); remove the table")
     unused_setting(cfg, "cantilever.z_drag", "Z moves in steps at the controller's samples; VEDA "
                    "neglects the drag of the Z motion while scanning (manual III B, assumption 5)")
     if cfg.noise.signal_to_noise is None:
@@ -143,7 +140,7 @@ def run_am_scan(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Datas
     z00 = a0 + cfg.sample.contact_gap()
     setup = build_engine(modes, forcing, cfg.sample, ZProgram(z00), time_scale=omega, length_scale=a0,
                          harmonic_frequencies=[fd], lockin_time_constant=tc,
-                         lockin_order=cfg.lockin.order, clock=clock)
+                         lockin_order=cfg.lockin.order, clock=clock, feature=cfg.feature.material())
     tau = setup.lockin_rc                  # (VEDA's LockInTC_nd)
     C.start_table(setup.fp, 10**15)        # (a flat substrate, no noise, until the scan starts)
     integ = Integrator(setup, period, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps,
@@ -175,6 +172,8 @@ def run_am_scan(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Datas
     x_samples = np.clip(speed * (tau_samples - t_scan) / omega, 0.0, size)
     table = np.zeros((n_samples, C.TABLE_WIDTH))
     table[:, 0] = feature_surface(cfg.feature, x_samples, size, cfg.sample.tip_radius()).height
+    # the feature's own material where the tip's centre is over it (VEDA's rule)
+    table[:, 3] = material_at(cfg.feature, x_samples, size) if cfg.feature.sample is not None else 0.0
     edges = t_scan + period * per_point * np.arange(n_points + 1)
     noise = _noise_response(cfg, a0, t_scan, tau, np.concatenate([tau_samples, edges[1:]]), edges)
     if noise is not None:
