@@ -204,3 +204,10 @@ def test_ex5_substrate_matches_veda_and_the_adhesive_feature_makes_the_controlle
         return int(np.sum(high[1:] & ~high[:-1]))
     assert abs(spikes(mine[on]) - spikes(topo[(vx > 25) & (vx < 75)])) <= 3
     assert np.abs(mine[(x < 20) | (x > 80)]).max() < 0.05        # steady on the substrate
+
+
+def test_a_scan_too_large_for_the_machine_is_refused_before_it_starts():
+    cfg = vedapy.examples.load("am-scan-basic/4")
+    cfg["scan"]["lines_per_second"] = 1e-4        # 1.8e9 drive cycles, 1.5e10 controller samples
+    with pytest.raises(vedapy.ConfigError, match="more than this machine can give"):
+        vedapy.run(cfg, allow_long_run=True)

@@ -223,9 +223,13 @@ def run_am_scan(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Datas
 
 
 def estimate_am_scan(cfg: ParsedConfig) -> RunSize:
+    """The size of a scan (tools.size): its cycles (the engage's added), the records of a
+    window and the clock's per-sample table and noise arrays (about 8 floats per sample)."""
     fd = cfg.excitation.frequency[0]
     cycles = fd / cfg.scan.lines_per_second
-    return RunSize(cycles * 1.2, 1, cfg.simulation.points, 0, 64.0 * 8 * cycles / cfg.simulation.points)
+    samples = cycles / fd * cfg.controller.sampling_frequency
+    memory = 64.0 * 8 * cycles / cfg.simulation.points + 8.0 * (C.TABLE_WIDTH + 4) * samples
+    return RunSize(cycles * 1.2, 1, cfg.simulation.points, 0, memory)
 
 
 def _figure(ds):
