@@ -18,6 +18,15 @@ def veda_curve(folder: str, name: str):
     return d["x"].to_numpy(), d["y"].to_numpy()
 
 
+def veda_json(folder: str, name: str):
+    """A JSON file of VEDA's reference data (key numbers, step responses)."""
+    import json
+    path = REFERENCE / folder / name
+    if not path.exists():
+        pytest.skip(f"VEDA reference data not found at {path}")
+    return json.loads(path.read_text())
+
+
 def interp_on(x_new, x, y):
     """Linear interpolation that accepts decreasing x."""
     order = np.argsort(x)

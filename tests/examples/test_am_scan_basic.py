@@ -4,14 +4,12 @@ VEDA's runs carry one realisation of gfortran's RAND as noise; vedapy's another 
 seeded generator at the same bandwidth): the noise-free quantities are compared in value,
 the noisy ones statistically (their scatter on the flat substrate).
 """
-import json
-
 import numpy as np
 import pytest
 
 import vedapy
 from vedapy.numerics.status import SimulationError
-from tests.conftest import REFERENCE, interp_on, veda_curve
+from tests.conftest import interp_on, veda_curve, veda_json
 
 NM = 1e9
 
@@ -43,7 +41,7 @@ def test_ex4_step_topography_and_amplitude_match_veda(ex4):
     # the controller's lag on the step edge (x = 10 nm): VEDA's step response, point by point.
     # VEDA's Topog at x is the mean of the two windows ending at x (centred one window
     # before it); vedapy's point is one window, centred at its x
-    steps = json.loads((REFERENCE / "AMS_Ex4_KI_series" / "step_response.json").read_text())
+    steps = veda_json("AMS_Ex4_KI_series", "step_response.json")
     ref = next(s for s in steps if s["KI"] == 0.001)
     window = float(x[1] - x[0])
     for xs in (10.5, 11.0, 12.0, 14.0):
@@ -66,7 +64,7 @@ def test_ex4_integral_gain_series_follows_veda(ki):
     cfg = vedapy.examples.load("am-scan-basic/4")
     cfg["controller"]["integral_gain"] = ki
     ds = vedapy.run(cfg)
-    steps = json.loads((REFERENCE / "AMS_Ex4_KI_series" / "step_response.json").read_text())
+    steps = veda_json("AMS_Ex4_KI_series", "step_response.json")
     ref = next(s for s in steps if s["KI"] == ki)
     x = ds.x.values * NM
     window = float(x[1] - x[0])
@@ -97,7 +95,7 @@ def test_ex1_trench_matches_veda(ex1):
     assert mine[floor].mean() == pytest.approx(topo[floor].mean(), abs=0.05)    # -40.02 nm
     assert mine[sub].mean() == pytest.approx(topo[sub].mean(), abs=0.05)
     # the error is the controller's lag on the walls: its rms as VEDA's (0.765 nm)
-    key = json.loads((REFERENCE / "AMS_Ex1" / "key_numbers.json").read_text())
+    key = veda_json("AMS_Ex1", "key_numbers.json")
     err = ex1.measurement_error.values * NM
     assert np.sqrt(np.mean(err ** 2)) == pytest.approx(key["ErrorZ_rms_nm"], rel=0.1)
     vx, phase = veda_curve("AMS_Ex1", "Phase")
