@@ -34,6 +34,14 @@ BASES = {
     "force-viewer": {"sample": DMT, "motion": {"gap_start": "3 nm", "gap_end": "-1 nm", "points": 100}},
 }
 BASES["am-approach-advanced"] = BASES["am-approach-basic"]
+# a 3 nm scan line of 450 drive cycles after the engage, over a 1 nm step, 20 points
+BASES["am-scan-basic"] = {
+    "cantilever": {"k": "0.3 N/m", "Q": 100, "f": "150 kHz"},
+    "excitation": {"frequency": "150 kHz", "free_amplitude": "10 nm"},
+    "scan": {"size": "3 nm", "lines_per_second": 333}, "controller": {"setpoint": 0.85},
+    "lockin": {"time_constant": "50 us"}, "feature": {"height": "1 nm", "width": "1 nm"},
+    "sample": {"model": "dmt", "youngs_modulus": "60 GPa"}, "simulation": {"points": 20}}
+NOISY = {"noise": {"signal_to_noise": 30}}
 
 UNSET = object()        # in a context: remove the key from the base
 TRIGGERED = {"curve": {"triggered": True, "trigger_deflection": "2 nm", "velocity": "3000 nm/s",
@@ -123,6 +131,45 @@ CASES = {
         "simulation.transient_cycles": [(5, {}, "changes")],
         "simulation.max_steps": [(100, {}, "changes")],
         "simulation.allow_long_run": [(True, {"curve": {"curve_rate": 0.001},
+                                               "simulation": {"max_steps": 100}}, "unblocks")],
+    },
+    "am-scan-basic": {
+        **CANTILEVER_CASES,
+        "cantilever.modes": [(2, {}, "rejected")],
+        "cantilever.z_drag": [(1e-6, {}, "warned")],            # Z moves in steps (VEDA: none)
+        "excitation.source": [("magnetic-lorentz", {}, "changes")],
+        "excitation.frequency": [("149 kHz", {}, "changes")],
+        "excitation.free_amplitude": [("11 nm", {}, "changes")],
+        "scan.size": [("2.5 nm", {}, "changes")],
+        "scan.lines_per_second": [(300, {}, "changes")],
+        "controller.setpoint": [(0.8, {}, "changes")],
+        "controller.proportional_gain": [(0.004, {}, "changes")],
+        "controller.integral_gain": [(0.003, {}, "changes")],
+        "controller.sampling_frequency": [("2 MHz", {}, "changes")],
+        "lockin.order": [(4, {}, "changes")],
+        "lockin.time_constant": [("40 us", {}, "changes")],
+        "noise.signal_to_noise": [(30, {}, "changes")],
+        "noise.seed": [(1, NOISY, "changes"), (1, {}, "warned")],
+        "noise.distribution": [("gaussian", NOISY, "changes"), ("gaussian", {}, "warned")],
+        "noise.samples_per_cycle": [(500, NOISY, "changes"), (500, {}, "warned")],
+        "feature.shape": [("sinusoid", {}, "changes")],
+        "feature.height": [("0.5 nm", {}, "changes")],
+        "feature.width": [("2 nm", {}, "changes")],
+        "feature.position": [("1 nm", {}, "changes")],
+        "feature.top_width": [("0.5 nm", {"feature": {"shape": "trapezoid", "top_width": "0.2 nm"}}, "changes")],
+        "feature.periods": [(2, {"feature": {"shape": "sinusoid"}}, "changes")],
+        "feature.convolution": [(True, {}, "changes")],
+        "feature.sample": [({"model": "dmt", "youngs_modulus": "1 GPa"}, {}, "changes")],
+        "simulation.points": [(15, {}, "changes")],
+        "simulation.points_per_cycle": [(200, {}, "rejected")],
+        "simulation.rtol": [(1e-9, {}, "changes")],
+        "simulation.atol": [(1e-13, {}, "changes")],
+        "simulation.method": [("radau", {}, "changes")],
+        "simulation.transient_cycles": [(10, {}, "rejected")],
+        "simulation.max_steps": [(100, {}, "changes")],
+        # (15 million cycles: guarded by its time; the controller's table kept small)
+        "simulation.allow_long_run": [(True, {"scan": {"lines_per_second": 0.01},
+                                               "controller": {"sampling_frequency": "0.15 MHz"},
                                                "simulation": {"max_steps": 100}}, "unblocks")],
     },
     "force-viewer": {

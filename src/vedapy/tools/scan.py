@@ -39,6 +39,7 @@ from ..numerics.status import CONTROLLER_NOT_SETTLED, SimulationError
 from ..observables import window_observables
 from ..results.dataset import point_variables, variable
 from ..topography import FeatureConfig, check_within, feature_surface, material_at
+from ..topography import height as feature_height
 from ..units import format_quantity
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
 from .common import cantilever_and_drive, whole_cycles
@@ -64,9 +65,12 @@ class EngageFailure(SimulationError):
 
 
 def _check(cfg: ParsedConfig) -> None:
-    if cfg.cantilever.modes != 1 or len(cfg.excitation.frequency) != 1:
-        raise ConfigError("am-scan-basic is single-mode and single-frequency (manual III B); "
-                          "use am-scan-advanced for several eigenmodes or a bimodal drive")
+    if cfg.cantilever.modes != 1:
+        raise ConfigError(f"cantilever.modes = {cfg.cantilever.modes}: am-scan-basic is single-mode "
+                          "(manual III B); use am-scan-advanced for several eigenmodes")
+    if len(cfg.excitation.frequency) != 1:
+        raise ConfigError("excitation.frequency: am-scan-basic drives one frequency (manual III B); "
+                          "use am-scan-advanced for a bimodal drive")
     check_within(cfg.feature, cfg.scan.size)
     unused_setting(cfg, "cantilever.z_drag", "Z moves in steps at the controller's samples; VEDA "
                    "neglects the drag of the Z motion while scanning (manual III B, assumption 5)")
@@ -205,7 +209,7 @@ def run_am_scan(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Datas
     ds = point_variables(rows, setup, fourier=[fd], n_drives=1, free_amplitudes=[a0], drive_frequency=fd,
                          harmonics=[], coord="x")
     x = ds["x"].values
-    true_height = feature_surface(cfg.feature, x, size, None).height
+    true_height = feature_height(cfg.feature, x, size)       # (the true one, not convolved)
     topo = np.array([r["topography"] for r in rows])
     ds["topography"] = variable("topography", "x", topo)
     ds["sample_height"] = variable("sample_height", "x", true_height)
