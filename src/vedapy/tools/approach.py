@@ -29,7 +29,8 @@ from ..results.dataset import history_dataset, poincare_dataset, point_variables
 from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
 from .common import (PERIOD_RECORD_FLOATS, cantilever_and_drive, fourier_frequencies, history_bytes,
-                     repeats_every_cycle, transient_cycles, whole_cycles, window_attrs, window_cycles)
+                     repeats_every_cycle, require_one_mode_one_drive, transient_cycles, whole_cycles,
+                     window_attrs, window_cycles)
 from .histories import HistoryRecorder
 from .size import RunSize
 
@@ -67,12 +68,7 @@ def _check_outputs(cfg: ParsedConfig) -> None:
 
 
 def _check_basic(cfg: ParsedConfig) -> None:
-    if cfg.cantilever.modes != 1:
-        raise ConfigError(f"cantilever.modes = {cfg.cantilever.modes}: am-approach-basic is single-mode; "
-                          "use am-approach-advanced for several eigenmodes")
-    if len(cfg.excitation.frequency) != 1:
-        raise ConfigError("excitation.frequency: am-approach-basic drives one frequency; "
-                          "use am-approach-advanced for bimodal excitation")
+    require_one_mode_one_drive(cfg, "am-approach-advanced")
     z_range(cfg)
     _check_outputs(cfg)
 

@@ -8,7 +8,7 @@ import numpy as np
 from ..cantilever import ModalForcing, ModalProperties, modal_forcing, modal_properties
 from ..config.errors import ConfigError
 
-__all__ = ["cantilever_and_drive", "fourier_frequencies", "transient_cycles", "whole_cycles",
+__all__ = ["cantilever_and_drive", "require_one_mode_one_drive", "fourier_frequencies", "transient_cycles", "whole_cycles",
            "window_cycles", "drive_leakage", "window_attrs", "PERIOD_RECORD_FLOATS", "history_bytes"]
 
 WHOLE_PERIODS = 1e-6    # a window holds a whole number of periods of a drive to this (periods)
@@ -108,3 +108,14 @@ def history_bytes(n_modes: int, samples: float) -> float:
     """Memory [bytes] of `samples` time-history rows of the engine (engine.system)."""
     from ..engine.system import history_width
     return 8.0 * samples * history_width(n_modes)
+
+
+def require_one_mode_one_drive(cfg, advanced: str) -> None:
+    """The basic tools' limit: one eigenmode, one drive frequency; the error names the
+    key and the `advanced` tool that has more."""
+    if cfg.cantilever.modes != 1:
+        raise ConfigError(f"cantilever.modes = {cfg.cantilever.modes}: {cfg.tool} is single-mode; "
+                          f"use {advanced} for several eigenmodes")
+    if len(cfg.excitation.frequency) != 1:
+        raise ConfigError(f"excitation.frequency: {cfg.tool} drives one frequency; "
+                          f"use {advanced} for a bimodal drive")

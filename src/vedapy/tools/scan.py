@@ -42,7 +42,7 @@ from ..topography import FeatureConfig, check_within, feature_surface, material_
 from ..topography import height as feature_height
 from ..units import format_quantity
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
-from .common import cantilever_and_drive, whole_cycles
+from .common import cantilever_and_drive, require_one_mode_one_drive, whole_cycles
 from .size import RunSize
 
 __all__ = ["ScanConfig", "run_am_scan", "EngageFailure"]
@@ -65,12 +65,7 @@ class EngageFailure(SimulationError):
 
 
 def _check(cfg: ParsedConfig) -> None:
-    if cfg.cantilever.modes != 1:
-        raise ConfigError(f"cantilever.modes = {cfg.cantilever.modes}: am-scan-basic is single-mode "
-                          "(manual III B); use am-scan-advanced for several eigenmodes")
-    if len(cfg.excitation.frequency) != 1:
-        raise ConfigError("excitation.frequency: am-scan-basic drives one frequency (manual III B); "
-                          "use am-scan-advanced for a bimodal drive")
+    require_one_mode_one_drive(cfg, "am-scan-advanced")       # (manual III B)
     check_within(cfg.feature, cfg.scan.size)
     unused_setting(cfg, "cantilever.z_drag", "Z moves in steps at the controller's samples; VEDA "
                    "neglects the drag of the Z motion while scanning (manual III B, assumption 5)")
