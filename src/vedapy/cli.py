@@ -112,18 +112,77 @@ def _cmd_examples(args) -> int:
 
 
 def _cmd_plot(args) -> int:
+    from .results.images import image_figure, is_image
     from .results.overlay import overlay_figure
     from .results.io import read_result
+    from .tools import plot_defaults
     from .results.targets import check_target
     datasets = [read_result(f) for f in args.files]
     stems = [Path(f).stem for f in args.files]
     labels = stems if len(set(stems)) == len(stems) else [str(f) for f in args.files]
-    out, note = _output(args.output, Path(args.files[0]).with_name(Path(args.files[0]).stem + "-overlay.png"),
-                        args.files)
+    images = [is_image(ds) for ds in datasets]
+    if any(images) and len(datasets) > 1:
+        which = next(f for f, im in zip(args.files, images) if im)
+        raise UsageError(f"plot: {which} holds images (on y and x), which cannot be overlaid: plot one "
+                         "image result at a time (--var chooses its channels)")
+    if any(images) and args.x is not None:
+        raise UsageError(f"plot: {args.files[0]} holds images; --x does not apply (they are drawn on x and y)")
+    default = Path(args.files[0]).with_name(Path(args.files[0]).stem + ("-images.png" if any(images)
+                                                                        else "-overlay.png"))
+    out, note = _output(args.output, default, args.files)
     check_target("-o", out, "figure", args.files)
-    fig = overlay_figure(datasets, labels, args.var, args.x)
+    if any(images):
+        fig = image_figure(datasets[0], args.var, label=labels[0])
+    else:
+        fig = overlay_figure(datasets, labels, args.var, args.x, defaults=plot_defaults)
     _save_figure(fig, out)
     print(f"wrote {out}{note}")
+    return 0
+
+
+def _cmd_export(args) -> int:
+    from .results.gwyddion import export_images
+    from .results.images import RETRACE, image_channels, image_variables, is_image
+    from .results.io import read_result, write_csv
+    from .results.targets import check_distinct, check_target
+    if args.gsf is None and args.gwy is None and args.csv is None:
+        raise UsageError("export: say what to write: --gsf FILE.gsf or --gwy FILE.gwy (images for "
+                         "Gwyddion) and/or --csv FILE.csv")
+    ds = read_result(args.result)
+    inputs = [args.result]
+    targets = {"--gsf": args.gsf, "--gwy": args.gwy, "--csv": args.csv}
+    for option, kind in (("--gsf", "gsf"), ("--gwy", "gwy"), ("--csv", "csv")):
+        if targets[option] is not None:
+            check_target(option, targets[option], kind, inputs)
+    check_distinct(targets)
+    names = []
+    if args.gsf is not None or args.gwy is not None:
+        if not is_image(ds):
+            raise UsageError(f"export: {args.result} holds no images (a result on {', '.join(ds.dims)}); "
+                             "images come from a scan with scan.lines; --csv exports any result")
+        available = image_variables(ds)
+        if args.var:
+            bad = [v for v in args.var if v not in available]
+            if bad:
+                raise UsageError(f"export: {bad[0]!r} is not an image of {args.result}; its images: "
+                                 f"{', '.join(available)}")
+            names = list(args.var)
+        else:
+            names = [n for base in image_channels(ds) for n in (base, base + RETRACE) if n in available]
+    elif args.var:
+        raise UsageError("export: --var chooses the images of --gsf/--gwy; --csv writes every variable")
+    written = []
+    if args.gsf is not None:
+        if len(names) > 1:      # one file a channel: each checked before any is written
+            for n in names:
+                check_target("--gsf", args.gsf.with_name(f"{args.gsf.stem}_{n}.gsf"), "gsf", inputs)
+        written += export_images(ds, args.gsf, names, "gsf")
+    if args.gwy is not None:
+        written += export_images(ds, args.gwy, names, "gwy")
+    if args.csv is not None:
+        written += write_csv(ds, args.csv)
+    for p in written:
+        print(f"wrote {p}")
     return 0
 
 
@@ -248,6 +307,19 @@ def build_parser() -> argparse.ArgumentParser:
                     "amplitude_ratio, time, gap (default: the tool's)")
     pl.add_argument("-o", "--output", type=Path, help="figure file (default FIRST-overlay.png)")
     pl.set_defaults(func=_cmd_plot)
+
+    x = sub.add_parser("export", help="export a result: images for Gwyddion (.gsf, .gwy), CSV")
+    x.add_argument("result", help="result file (.nc) written by vedapy run")
+    x.add_argument("--gsf", type=Path, help="Gwyddion Simple Field image(s): one channel as FILE.gsf, "
+                   "several as FILE_<name>.gsf")
+    x.add_argument("--gwy", type=Path, help="one Gwyddion file (.gwy) with every channel (needs the "
+                   "package gwyfile: pip install \"vedapy[gwyddion]\")")
+    x.add_argument("--csv", type=Path, help="CSV files for spreadsheets (every variable, one file per "
+                   "group of dimensions)")
+    x.add_argument("--var", nargs="+", help="the images to export (default: topography, "
+                   "measurement_error, amplitude_error, lockin_amplitude, lockin_phase, "
+                   "dissipated_energy and their retraces, those the result has)")
+    x.set_defaults(func=_cmd_export)
 
     m = sub.add_parser("models", help="list the tip-sample models and their parameters")
     m.add_argument("name", nargs="?", help="show this model's parameters")

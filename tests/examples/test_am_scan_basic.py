@@ -209,3 +209,169 @@ def test_a_scan_too_large_for_the_machine_is_refused_before_it_starts():
     cfg["scan"]["lines_per_second"] = 1e-4        # 1.8e9 drive cycles, 1.5e10 controller samples
     with pytest.raises(vedapy.ConfigError, match="more than this machine can give"):
         vedapy.run(cfg, allow_long_run=True)
+
+
+def _ripple(amplitude_nm, time_constant, drive_frequency):
+    """Amplitude [nm] of the 2 omega ripple a 2nd-order lock-in leaves on R
+    (docs/user-guide.md, lock-in: A |H_2(2 i omega)|, RC = TC / 2 pi)."""
+    s = 2j * 2 * np.pi * drive_frequency * time_constant / (2 * np.pi)
+    return amplitude_nm * abs(1.0 / (s * s + np.sqrt(2) * s + 1.0))
+
+
+def _lockin_within_its_ripple(ds, folder, regions, ripple, phase_ripple_deg):
+    """The lock-in read at a window's end carries the 2 omega ripple at the drive phase
+    of that instant: vedapy's windows end on whole drive periods, VEDA's scan windows at
+    the step where its engage ended (its TransientStateMachine, checked at every step), a
+    different phase. Both lie within the ripple of the Fourier amplitude and phase."""
+    x = ds.x.values * NM
+    for lockin, fourier, var, fvar, scale, bound in (
+            ("LockinR", "Amp", "lockin_amplitude", "amplitude", NM, ripple),
+            ("LockinPhase", "Phase", "lockin_phase", "phase", 1.0, phase_ripple_deg)):
+        vx, vl = veda_curve(folder, lockin)
+        _, vf = veda_curve(folder, fourier)
+        mine_l = interp_on(vx, x, ds[var].values * scale)
+        mine_f = interp_on(vx, x, ds[fvar].values * scale)
+        for lo, hi in regions:
+            r = (vx > lo) & (vx < hi)
+            assert abs(vl[r].mean() - vf[r].mean()) < 1.15 * bound, (lockin, lo)
+            assert abs(mine_l[r].mean() - mine_f[r].mean()) < 1.15 * bound, (lockin, lo)
+
+
+@pytest.fixture(scope="module")
+def ex2():
+    return vedapy.run(vedapy.examples.load("am-scan-basic/2"))
+
+
+EV_PER_J = 1.0 / 1.602176634e-19
+
+
+def test_ex2_viscous_contrast_matches_veda(ex2):
+    """Manual III B 2 (three-element samples, the same moduli, 10x less viscous feature):
+    the spurious step down is the feature's deeper indentation, its phase is lower and it
+    dissipates less. On the substrate (2-8, 22-28 nm) and on the feature (12-18 nm),
+    against VEDA's curves. Measured differences (substrate / feature): topography 6 / 9 pm,
+    indentation -0.45 / -0.55 %, phase 0.00 / 0.04 deg, mean force 0.02 / 0.2 %, peak force
+    0.06 / 0.03 %, dissipation 0.03 / -4.0 %. vedapy's MDR force is converged (256 instead
+    of 64 elements and rtol 1e-10 change these by < 1e-4) and equals Ting's solution,
+    which VEDA integrates from its samples (367 per cycle; on the feature the relaxation
+    time 0.13 us is 1.4 sample intervals). Re-doing that sampling on a prescribed tap
+    (benchmarks/veda_ting_sampling.py, docs/veda-algorithms.md 4.4) gives 0.7 % less force
+    at the same indentation (hence VEDA's 0.5 % deeper indentation at the same amplitude)
+    and +3.3 % dissipation on the feature."""
+    x = ex2.x.values * NM
+    means = {}
+    for name, var, scale, tol, rel in (
+            ("Topog", "topography", NM, 0.015, None), ("Indent", "indentation", NM, None, 0.01),
+            ("Amp", "amplitude", NM, 0.002, None), ("Phase", "phase", 1.0, 0.1, None),
+            ("MeanForce", "mean_force", NM, None, 0.005),
+            ("FPeakRep", "peak_force_repulsive", NM, None, 0.002),
+            ("FPeakAtt", "peak_force_attractive", NM, 1e-6, None),
+            ("Pts", "dissipated_energy", EV_PER_J, None, 0.005)):
+        vx, vy = veda_curve("AMS_Ex2", name)
+        m = interp_on(vx, x, ex2[var].values.squeeze() * scale)
+        sub = ((vx > 2) & (vx < 8)) | ((vx > 22) & (vx < 28))
+        top = (vx > 12) & (vx < 18)
+        for region, r in (("substrate", sub), ("feature", top)):
+            want = vy[r].mean()
+            if name == "Pts" and region == "feature":
+                rel = 0.05          # VEDA's sampled hereditary integral (docstring): -4.0 %
+            assert m[r].mean() == pytest.approx(want, abs=tol, rel=rel), (name, region)
+            means[name, region] = (m[r].mean(), want)
+    step = {k: means[k, "feature"][0] - means[k, "substrate"][0] for k in ("Topog", "Indent", "Phase", "Pts")}
+    veda_step = {k: means[k, "feature"][1] - means[k, "substrate"][1] for k in ("Topog", "Indent")}
+    # the spurious step (VEDA -0.263 nm, vedapy -0.260) is the extra indentation (0.26 nm)
+    assert step["Topog"] == pytest.approx(veda_step["Topog"], abs=0.005)
+    assert step["Indent"] == pytest.approx(veda_step["Indent"], abs=0.005)
+    assert abs(step["Topog"] + step["Indent"]) < 0.005
+    assert step["Phase"] < -0.5 and step["Pts"] < -0.3          # lower phase, less dissipation
+    _lockin_within_its_ripple(ex2, "AMS_Ex2", [(2, 8), (12, 18), (22, 28)],
+                              _ripple(27.0, 500e-6, 30e3), np.degrees(_ripple(1.0, 500e-6, 30e3)))
+
+
+def test_ex2_contact_time_is_the_time_the_sample_carries_the_tip(ex2):
+    """VEDA's tcontact counts the time below the undeformed surface (d < 0: 3.63 us per
+    cycle on the feature); vedapy's the time the relaxing sample carries the tip, which
+    lets go before d = 0. VEDA's own force history on the feature (Fts1, 367 samples per
+    cycle) is positive for 3.54 us; vedapy's contact time is that, within a sample."""
+    x = ex2.x.values * NM
+    top = (x > 12) & (x < 18)
+    mine = ex2.contact_time.values[top].mean() * 1e6
+    t, force = veda_curve("AMS_Ex2", "Fts1")
+    period_us = 1e6 / 30e3
+    carried = np.mean(force > 0) * period_us
+    assert mine == pytest.approx(carried, abs=period_us / 367)
+    vx, tc = veda_curve("AMS_Ex2", "tcontact")
+    assert tc[(vx > 12) & (vx < 18)].mean() > mine + 0.05
+    sub = (x > 2) & (x < 8)
+    assert ex2.contact_time.values[sub].mean() * 1e6 < tc[(vx > 2) & (vx < 8)].mean() - 0.2
+
+
+def test_ex2_noise_scatter_is_veda_like(ex2):
+    """80 dB at 367 values per cycle: the scatter of the Fourier amplitude and the
+    topography on the flat substrate within a factor 2 of VEDA's (one realisation each)."""
+    x = ex2.x.values * NM
+    for name, var in (("Amp", "amplitude"), ("Topog", "topography")):
+        vx, vy = veda_curve("AMS_Ex2", name)
+        ratio = np.std(ex2[var].values[(x > 2) & (x < 8)] * NM) / np.std(vy[(vx > 2) & (vx < 8)])
+        assert 0.5 < ratio < 2.0, (name, ratio)
+
+
+@pytest.fixture(scope="module")
+def ex3():
+    return vedapy.run(vedapy.examples.load("am-scan-basic/3"))
+
+
+def test_ex3_regimes_and_the_viscous_step_match_veda(ex3):
+    """Manual III B 3 with VEDA's example file (setpoint 0.95, the feature's ad-hoc
+    Kelvin-Voigt contact): attractive imaging before the step (phase 109 deg, mean force
+    -0.032 nN, no contact), repulsive on the step and, bistable, after it on the same
+    substrate (phase 73 deg), which then images 0.14 nm lower. Each region against VEDA:
+    measured differences below 1 pm in topography, 0.01 deg in phase, 0.4 % in the forces,
+    indentation, contact time and dissipation."""
+    x = ex3.x.values * NM
+    regions = {"before": (2, 8), "step": (12, 18), "after": (22, 28)}
+    for name, var, scale, tol, rel in (
+            ("Topog", "topography", NM, 0.005, None), ("Phase", "phase", 1.0, 0.05, None),
+            ("Amp", "amplitude", NM, 0.003, None), ("MeanForce", "mean_force", NM, 2e-4, None),
+            ("FPeakRep", "peak_force_repulsive", NM, 1e-6, 0.005),
+            ("FPeakAtt", "peak_force_attractive", NM, None, 0.01),
+            ("Indent", "indentation", NM, 1e-6, 0.005),
+            ("tcontact", "contact_time", 1e6, 1e-6, 0.01),
+            ("Pts", "dissipated_energy", EV_PER_J, 0.01, 0.01)):
+        vx, vy = veda_curve("AMS_Ex3", name)
+        m = interp_on(vx, x, ex3[var].values.squeeze() * scale)
+        for region, (lo, hi) in regions.items():
+            r = (vx > lo) & (vx < hi)
+            assert m[r].mean() == pytest.approx(vy[r].mean(), abs=tol, rel=rel), (name, region)
+    phase = {k: ex3.phase.values[(x > lo) & (x < hi)].mean() for k, (lo, hi) in regions.items()}
+    assert phase["before"] > 100 and phase["step"] < 80 and phase["after"] < 80
+    _lockin_within_its_ripple(ex3, "AMS_Ex3", list(regions.values()),
+                              _ripple(12.35, 50e-6, 150e3), np.degrees(_ripple(1.0, 50e-6, 150e3)))
+
+
+def test_ex3_impact_on_the_step_edge_matches_veda(ex3):
+    """The tip runs into the 1 nm step before Z responds: one window of hard tapping on
+    the viscous step (VEDA 59.7 nN, 7.67 eV per cycle, 0.363 nm). The extremes of the
+    curves, which fall in the same window (VEDA labels a window by its end, vedapy by its
+    middle)."""
+    for name, var, scale in (("FPeakRep", "peak_force_repulsive", NM),
+                             ("MeanForce", "mean_force", NM),
+                             ("Pts", "dissipated_energy", EV_PER_J), ("Indent", "indentation", NM)):
+        _, vy = veda_curve("AMS_Ex3", name)
+        assert (ex3[var].values.squeeze() * scale).max() == pytest.approx(vy.max(), rel=0.02), name
+    x = ex3.x.values * NM
+    vx, vy = veda_curve("AMS_Ex3", "FPeakRep")
+    window = float(x[1] - x[0])
+    assert x[np.argmax(ex3.peak_force_repulsive.values)] == pytest.approx(
+        vx[np.argmax(vy)] - 0.5 * window, abs=0.1 * window)
+
+
+def test_ex3_noise_scatter_is_veda_like(ex3):
+    """30 dB at 1000 values per cycle: the scatter on the flat substrate before the step
+    within a factor 2 of VEDA's."""
+    x = ex3.x.values * NM
+    for name, var in (("Amp", "amplitude"), ("Topog", "topography"), ("Phase", "phase")):
+        vx, vy = veda_curve("AMS_Ex3", name)
+        scale = 1.0 if name == "Phase" else NM
+        ratio = np.std(ex3[var].values[(x > 2) & (x < 8)] * scale) / np.std(vy[(vx > 2) & (vx < 8)])
+        assert 0.5 < ratio < 2.0, (name, ratio)

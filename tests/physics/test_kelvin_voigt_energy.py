@@ -71,3 +71,33 @@ def test_hertz_permanent_contact():
     want = integrate.quad(lambda t: d_coef * math.sqrt(delta0 + amp * math.sin(W * t))
                           * (amp * W * math.cos(W * t)) ** 2, 0.0, T, epsrel=1e-12)[0]
     assert work == pytest.approx(want, rel=1e-3)
+
+
+def test_ad_hoc_hertz_half_cycle_closed_form():
+    """VEDA's ad-hoc Kelvin-Voigt (manual eq. 31) under delta = A sin(w t), one half cycle
+    of contact: the elastic part returns what it took, the viscous term -eta sqrt(R delta)
+    d' dissipates W = eta sqrt(R) w A^(5/2) B(3/4, 3/2) (int_0^pi sin^(1/2) cos^2 =
+    B(3/4, 3/2) = Gamma(3/4) Gamma(3/2) / Gamma(9/4)); the force pulls before the tip leaves
+    (the corrected model lets go instead)."""
+    R, eta, amp = 10e-9, 200.0, 1e-9
+    work, path = _work({"model": "hertz", "tip_radius": "10 nm", "youngs_modulus": "1 GPa",
+                        "poisson": 0.3, "viscoelastic": {"model": "kelvin-voigt", "form": "ad-hoc",
+                                                         "viscosity": f"{eta} Pa s"}},
+                       lambda t: -amp * math.sin(W * t) + 1e-15,
+                       lambda t: -amp * W * math.cos(W * t))
+    beta = math.gamma(0.75) * math.gamma(1.5) / math.gamma(2.25)
+    assert work == pytest.approx(eta * math.sqrt(R) * W * amp**2.5 * beta, rel=1e-5)
+    assert path.force.min() < 0.0
+
+
+def test_ad_hoc_linear_half_cycle_closed_form():
+    """Eq. 26 under delta = A sin(w t) for half a cycle: W = pi eta w A^2 / 2 (the manual's
+    eq. 28 integral over the contact), the spring returning its energy."""
+    k, eta, amp = 20.0, 5e-6, 1e-9
+    work, path = _work({"model": "linear", "stiffness": f"{k} N/m",
+                        "viscoelastic": {"model": "kelvin-voigt", "form": "ad-hoc",
+                                         "damping": f"{eta} N s/m"}},
+                       lambda t: -amp * math.sin(W * t) + 1e-15,
+                       lambda t: -amp * W * math.cos(W * t))
+    assert work == pytest.approx(math.pi * eta * W * amp**2 / 2, rel=1e-5)
+    assert path.force.min() < 0.0

@@ -396,3 +396,56 @@ def test_compiled_path_equals_scipy(example):
     peak = np.abs(ref.force).max()
     assert np.abs(ds.force.values - ref.force).max() < 1e-6 * peak
     assert float(ds.dissipated_energy) == pytest.approx(-ref.integrals[0], rel=1e-6)
+
+
+@pytest.mark.parametrize("window", [6, 1])
+def test_screened_switch_is_a_lower_bound_exact_near_crossings(window):
+    """The switching function evaluates only a window of elements around the contact edge
+    and bounds the others from below (mdr._scan): along a non-monotonic contact with two
+    relaxation times it is never above the exact smallest distance of all elements
+    (so no crossing is missed), equals it wherever that distance is within 2 % of the
+    depth of a crossing, and its bounds cause few of the events."""
+    from vedapy.interactions.viscoelastic import mdr
+    e_inf, moduli, times = 0.4e9 * C, [0.5e9 * C, 0.3e9 * C], [0.1e-6, 1e-6]
+    g_of_x, _ = mdr.sphere_profile(R)
+    p = mdr.pack_mdr(e_inf, moduli, times, g_of_x, R, 64)
+    p[mdr.H_WIN] = window       # (1: the bounds are the smallest far more often)
+    k, m = 2, 64
+    w1, w2 = 2 * math.pi * 0.5e6, 2 * math.pi * 3.1e6
+
+    def delta(t):
+        return -0.05e-9 + 2.2e-9 * math.sin(w1 * t) + 0.6e-9 * math.sin(w2 * t)
+    t_grid = np.linspace(0.0, 2.5e-6, 25001)     # contact, free flight, a second contact
+    aux = np.zeros(k + 1)
+    branch = mdr.mdr_initial_branch(-delta(0.0), 0.0, aux, p)
+    events = bound_events = checked_near = bounded = 0
+    for t0, t1 in zip(t_grid[:-1], t_grid[1:]):
+        d0, d1 = delta(t0), delta(t1)
+        for j in range(k):      # exact low-pass of the piecewise-linear delta
+            a = math.exp(-(t1 - t0) / times[j])
+            slope = (d1 - d0) / (t1 - t0)
+            aux[j] = d1 - slope * times[j] + (aux[j] - d0 + slope * times[j]) * a
+        aux[k] = t1
+        gap, rate = -d1, -(d1 - d0) / (t1 - t0)
+        for _ in range(64):
+            g = mdr.mdr_switch(branch, gap, rate, aux, p)
+            offs = mdr._offsets(k, m)
+            ek, uo, ee, ez, go, fo, do = (offs[i] for i in (0, 3, 7, 8, 10, 12, 13))
+            nt = int(p[mdr.H_NT])
+            exact = min(mdr._distance(i, d1, aux, p, k, nt, ek, uo, ee, ez, go, fo, do)
+                        for i in range(min(nt + 1, m)))
+            assert g <= exact + 1e-12 * 2.2e-9
+            bounded += g < exact
+            if exact < 0.02 * 2.2e-9 and window > 1:
+                checked_near += 1
+                assert g == exact
+            if g >= 0.0:
+                break
+            events += 1
+            bound_events += mdr._scan(gap, aux, p)[1] == -3
+            branch = mdr.mdr_next_branch(branch, gap, rate, aux, p)
+    if window > 1:              # the default: exact near crossings, bounds rarely the smallest
+        assert events > 150 and checked_near > 1000
+        assert bound_events <= 0.05 * events
+    else:                       # the bounds were used, and are lower bounds
+        assert bounded > 100

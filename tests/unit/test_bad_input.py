@@ -257,7 +257,7 @@ HOSTILE = [   # (dotted key, value, what the message must say besides the key)
     ("sample.viscoelastic", {"model": "kelvin-voigt", "viscosity": "5 nm"},
      ["sample.viscoelastic.viscosity = '5 nm'", "a viscosity in Pa s"]),
     ("sample.viscoelastic", {"model": "kelvin-voigt", "viscsity": "5 Pa s"},
-     ["sample.viscoelastic.viscsity", "did you mean 'viscosity'", "allowed keys: model, viscosity, damping"]),
+     ["sample.viscoelastic.viscsity", "did you mean 'viscosity'", "allowed keys: model, viscosity, damping, form"]),
     ("sample.viscoelastic", {"model": "prony", "moduli": ["1 GPa"]},
      ["sample.viscoelastic.relaxation_times is missing", "(in s)"]),
     ("sample.viscoelastic", {"model": "prony", "moduli": ["1 GPa", "2 GPa"], "relaxation_times": ["1 s"]},
@@ -286,7 +286,8 @@ def test_hostile_input_gets_a_message_in_the_configs_terms(key, value, needles):
 FUZZ_VALUES = [None, True, "x", [], {}, [1, 2, 3], -1, 1e300, "1e999", "3 kHz", {"model": "x"}]
 
 
-@pytest.mark.parametrize("example", ["am-approach-basic/3", "am-approach-advanced/2", "force-distance/3",
+@pytest.mark.parametrize("example", ["am-approach-basic/3", "am-approach-advanced/2", "am-scan-advanced/1",
+                                     "force-distance/3",
                                      "force-viewer/2", "force-viewer/3"])
 def test_any_wrong_value_of_any_key_is_a_config_error_in_the_configs_terms(example):
     """Every key of an example (each tool, sample models with viscoelastic options) given

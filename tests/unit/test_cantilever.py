@@ -283,7 +283,7 @@ def _integrate_linear(fo: ModalForcing, n_cycles: int):
     sol = solve_ivp(rhs, (0.0, tau_end), y0, method="DOP853", rtol=1e-8, atol=1e-10,
                     dense_output=True)
     assert sol.success
-    tau = np.linspace(tau_end - 2 * np.pi * 40, tau_end, 8001)
+    tau = np.linspace(tau_end - 2 * np.pi * 20, tau_end, 4001)
     x = sol.sol(tau)
     weights = p.chi if fo.observed == "photodiode" else np.ones(n)
     u = weights @ x[:n] * scale
@@ -315,10 +315,11 @@ def test_calibration_reproduces_free_amplitude(source, n_modes, n_drives, observ
     fo = modal_forcing(source, p, fd, a0, observed=observed)
     assert fo.amplitude.shape == (n_modes, n_drives) and e.n_modes == n_modes
     np.testing.assert_allclose(np.abs(linear_response(fo)), a0, rtol=1e-12)
-    phasors, y_end, y_expect = _integrate_linear(fo, n_cycles=200)
+    # 60 cycles: a wrong initial state would still ring there (decay time Q / pi cycles)
+    phasors, y_end, y_expect = _integrate_linear(fo, n_cycles=60)
     np.testing.assert_allclose(np.abs(phasors), a0, rtol=1e-4)
     np.testing.assert_allclose(np.angle(phasors), np.angle(linear_response(fo)), atol=1e-4)
-    # still exactly on the steady state after 200 cycles (initial conditions are right)
+    # still exactly on the steady state after 60 cycles (initial conditions are right)
     np.testing.assert_allclose(y_end, y_expect, atol=1e-5 * np.abs(y_expect).max())
 
 

@@ -223,10 +223,21 @@ def _interrupt_after(seconds, *argv, cwd):
     return proc.returncode, out, err, time.monotonic() - sent
 
 
-@pytest.mark.parametrize("delay", [0.15, 0.6])
-def test_ctrl_c_at_start_up_is_one_line(tmp_path, delay):
-    status, out, err, _ = _interrupt_after(delay, "run", "--example", "am-approach-basic/1", "-q",
-                                           "-o", "x.nc", cwd=tmp_path)
+@pytest.fixture(scope="module")
+def entry_ready_s():
+    """How long this machine takes, now, to start Python and import the console script's
+    module: before that no program can catch Ctrl-C (on a loaded machine it took longer
+    than the 0.15 s this test once waited, and the interpreter printed its traceback)."""
+    start = time.monotonic()
+    subprocess.run([sys.executable, "-c", "from vedapy.cli import main"], check=True)
+    return time.monotonic() - start
+
+
+@pytest.mark.parametrize("delay", [0.05, 0.5])
+def test_ctrl_c_at_start_up_is_one_line(tmp_path, delay, entry_ready_s):
+    # (during the imports of the run command and the engine's compile or cache load)
+    status, out, err, _ = _interrupt_after(1.5 * entry_ready_s + delay, "run", "--example",
+                                           "am-approach-basic/1", "-q", "-o", "x.nc", cwd=tmp_path)
     assert "Traceback" not in err
     assert status in (130, 0) and (status == 0 or "interrupted" in err)
     assert not (tmp_path / "x.nc").exists()

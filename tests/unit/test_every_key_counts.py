@@ -4,8 +4,14 @@ at parsing (a key the tool never uses: ConfigError naming it), or, where it has 
 effect with the other settings, draws an UnusedSettingWarning naming it and changes the
 result in a setting where it applies. The table below must list every key of every
 tool, so a new key cannot be added without saying what it does."""
+import atexit
 import copy
+import shutil
+import tempfile
 import warnings
+from pathlib import Path
+
+import numpy as np
 
 import pytest
 
@@ -19,6 +25,7 @@ from vedapy.tools import TOOLS
 CANTILEVER = {"k": "40 N/m", "Q": 400, "f": "350 kHz"}
 EXCITATION = {"source": "acoustic", "frequency": "350 kHz", "free_amplitude": "30 nm"}
 DMT = {"model": "dmt"}
+UNSET = object()        # in a context: remove the key from the base
 BASES = {
     # 175 drive cycles in 10 windows, through the attractive regime into light tapping
     "am-approach-basic": {"cantilever": CANTILEVER, "excitation": EXCITATION, "sample": DMT,
@@ -42,11 +49,52 @@ BASES["am-scan-basic"] = {
     "lockin": {"time_constant": "50 us"}, "feature": {"height": "1 nm", "width": "1 nm"},
     "sample": {"model": "dmt", "youngs_modulus": "60 GPa"}, "simulation": {"points": 20}}
 NOISY = {"noise": {"signal_to_noise": 30}}
+# a 3 nm contact-mode line in 10 ms (1e4 controller samples) over a 1 nm step, 20 points
+BASES["contact-scan"] = {
+    "cantilever": {"k": "0.6 N/m", "Q": 5, "f": "10 kHz"},
+    "scan": {"size": "3 nm", "lines_per_second": 100}, "feature": {"height": "1 nm", "width": "1 nm"},
+    "sample": {"model": "hertz"}, "simulation": {"points": 20}}
+# an image of a 3 nm x 0.4 nm map (30 x 4 pixels, a 1 nm ridge across x = 1-2 nm) in 2 lines
+_RIDGE = np.tile(np.where(np.abs(np.arange(30) - 14.5) < 5, 1.0, 0.0), (4, 1))
+_MAPS = Path(tempfile.mkdtemp(prefix="vedapy-every-key-"))
+atexit.register(shutil.rmtree, _MAPS, ignore_errors=True)
+np.save(_MAPS / "ridge.npy", _RIDGE)
+np.save(_MAPS / "half.npy", 0.5 * _RIDGE)
+np.save(_MAPS / "right.npy", _RIDGE * (np.arange(30) >= 12))
+np.save(_MAPS / "rolled.npy", np.roll(_RIDGE, 3, axis=1))
+IMAGE = {"scan": {"lines": 2}}
+NO_FEATURE = {"feature": {"height": UNSET, "width": UNSET}}
+MAP = {**IMAGE, **NO_FEATURE, "height_map": {"heights": _RIDGE, "pixel_size": "0.1 nm"}}
+MAP_FILE = {**IMAGE, **NO_FEATURE, "height_map": {"file": str(_MAPS / "ridge.npy"), "pixel_size": "0.1 nm"}}
+MAP_SIZE = {**IMAGE, **NO_FEATURE, "height_map": {"heights": _RIDGE, "size": "3 nm"}}
+SOFT = {"model": "dmt", "youngs_modulus": "1 GPa"}
+MAP_MATERIAL = {**IMAGE, **NO_FEATURE, "height_map": {"heights": _RIDGE, "pixel_size": "0.1 nm",
+                                                      "material": _RIDGE > 0, "sample": SOFT}}
+MAP_MATERIAL_FILE = {**IMAGE, **NO_FEATURE, "height_map": {
+    "heights": _RIDGE, "pixel_size": "0.1 nm", "material_file": str(_MAPS / "ridge.npy"), "sample": SOFT}}
 
-UNSET = object()        # in a context: remove the key from the base
+# the image keys of the scanning tools (tools.raster): a 2-line image, a height map
+IMAGE_CASES = {
+    "scan.lines": [(2, {}, "changes")],
+    "scan.size_y": [("2 nm", IMAGE, "changes"), ("2 nm", {}, "rejected")],
+    "scan.retrace": [(True, {}, "changes"), (True, IMAGE, "changes")],
+    "height_map.file": [(str(_MAPS / "half.npy"), MAP_FILE, "changes")],
+    "height_map.heights": [(0.5 * _RIDGE, MAP, "changes")],
+    "height_map.pixel_size": [("0.09 nm", MAP, "changes")],
+    "height_map.size": [("2.8 nm", MAP_SIZE, "changes")],
+    "height_map.height_scale": [("0.5 nm", MAP, "changes")],
+    "height_map.material_file": [(str(_MAPS / "right.npy"), MAP_MATERIAL_FILE, "changes")],
+    "height_map.material": [(_RIDGE.T[:4].T > 0, MAP_MATERIAL, "rejected"),
+                            (np.roll(_RIDGE > 0, 3, axis=1), MAP_MATERIAL, "changes")],
+    "height_map.sample": [({"model": "dmt", "youngs_modulus": "5 GPa"}, MAP_MATERIAL, "changes")],
+    "height_map.convolution": [(True, MAP, "changes")],
+}
+
 TRIGGERED = {"curve": {"triggered": True, "trigger_deflection": "2 nm", "velocity": "3000 nm/s",
                        "curve_rate": UNSET}}
 HISTORY = {"output": {"time_histories": {"amplitude_ratios": [0.9]}}}
+SCAN_HISTORY = {"output": {"time_histories": {"x": ["1.5 nm"]}}}
+SCAN_HISTORY_IMAGE = {**SCAN_HISTORY, **IMAGE}
 LOCKIN = {"output": {"lockin_time_constant": "50 us"}}
 CHI = {"cantilever": {"chi": [2.0]}}
 
@@ -142,6 +190,7 @@ CASES = {
         "excitation.free_amplitude": [("11 nm", {}, "changes")],
         "scan.size": [("2.5 nm", {}, "changes")],
         "scan.lines_per_second": [(300, {}, "changes")],
+        **IMAGE_CASES,
         "controller.setpoint": [(0.8, {}, "changes")],
         "controller.proportional_gain": [(0.004, {}, "changes")],
         "controller.integral_gain": [(0.003, {}, "changes")],
@@ -161,15 +210,59 @@ CASES = {
         "feature.convolution": [(True, {}, "changes")],
         "feature.sample": [({"model": "dmt", "youngs_modulus": "1 GPa"}, {}, "changes")],
         "simulation.points": [(15, {}, "changes")],
-        "simulation.points_per_cycle": [(200, {}, "rejected")],
+        "simulation.points_per_cycle": [(200, SCAN_HISTORY, "changes"), (200, {}, "warned")],
         "simulation.rtol": [(1e-9, {}, "changes")],
         "simulation.atol": [(1e-13, {}, "changes")],
         "simulation.method": [("radau", {}, "changes")],
         "simulation.transient_cycles": [(10, {}, "rejected")],
         "simulation.max_steps": [(100, {}, "changes")],
+        "output.time_histories.x": [(["1.5 nm"], {}, "changes"), (["3.5 nm"], {}, "rejected")],
+        "output.time_histories.cycles": [(3, SCAN_HISTORY, "changes"), (3, {}, "warned"),
+                                         (500, SCAN_HISTORY, "rejected")],
+        "output.time_histories.lines": [([1], SCAN_HISTORY_IMAGE, "changes"), ([0], {}, "warned"),
+                                        ([1], SCAN_HISTORY, "rejected")],
         # (15 million cycles: guarded by its time; the controller's table kept small)
         "simulation.allow_long_run": [(True, {"scan": {"lines_per_second": 0.01},
                                                "controller": {"sampling_frequency": "0.15 MHz"},
+                                               "simulation": {"max_steps": 100}}, "unblocks")],
+    },
+    "contact-scan": {
+        **CANTILEVER_CASES,
+        # one mode given by k and f, no Z drag: the tip mass shapes only the higher modes
+        "cantilever.tip_mass_ratio": [(0.5, {"cantilever": {"modes": 2}}, "changes")],
+        "cantilever.z_drag": [(1e-6, {}, "warned")],            # Z moves in steps (VEDA: none)
+        "scan.size": [("2.5 nm", {}, "changes")],
+        "scan.lines_per_second": [(90, {}, "changes")],
+        **IMAGE_CASES,
+        "controller.setpoint": [("1.5 nm", {}, "changes")],
+        "controller.proportional_gain": [(0.03, {}, "changes")],
+        "controller.integral_gain": [(0.03, {}, "changes")],
+        "controller.sampling_frequency": [("2 MHz", {}, "changes")],
+        "feature.shape": [("sinusoid", {}, "changes")],
+        "feature.height": [("0.5 nm", {}, "changes")],
+        "feature.width": [("2 nm", {}, "changes")],
+        "feature.position": [("1 nm", {}, "changes")],
+        "feature.top_width": [("0.5 nm", {"feature": {"shape": "trapezoid", "top_width": "0.2 nm"}}, "changes")],
+        "feature.periods": [(2, {"feature": {"shape": "sinusoid"}}, "changes")],
+        "feature.convolution": [(True, {}, "changes")],
+        "feature.sample": [({"model": "hertz", "youngs_modulus": "0.5 GPa"}, {}, "changes")],
+        "simulation.points": [(15, {}, "changes")],
+        "simulation.points_per_cycle": [(200, SCAN_HISTORY, "changes"), (200, {}, "warned")],
+        "simulation.rtol": [(1e-9, {}, "changes")],
+        "simulation.atol": [(1e-13, {}, "changes")],
+        "simulation.method": [("radau", {}, "changes")],
+        "simulation.transient_cycles": [(10, {}, "rejected")],
+        "simulation.max_steps": [(100, {}, "changes")],
+        "output.time_histories.x": [(["1.5 nm"], {}, "changes"), (["3.5 nm"], {}, "rejected")],
+        "output.time_histories.cycles": [(3, SCAN_HISTORY, "changes"), (3, {}, "warned"),
+                                         (200, SCAN_HISTORY, "rejected")],
+        "output.time_histories.lines": [([1], SCAN_HISTORY_IMAGE, "changes"), ([0], {}, "warned"),
+                                        ([1], SCAN_HISTORY, "rejected")],
+        # (1.5e7 periods of a 10 MHz cantilever: guarded by its time; the controller's table
+        # kept small)
+        "simulation.allow_long_run": [(True, {"cantilever": {"f": "10 MHz", "Q": 500},
+                                               "scan": {"lines_per_second": 1},
+                                               "controller": {"sampling_frequency": "0.05 MHz"},
                                                "simulation": {"max_steps": 100}}, "unblocks")],
     },
     "force-viewer": {
@@ -216,6 +309,37 @@ def merged(*parts) -> dict:
     return out
 
 
+STICKY = {"model": "dmt", "youngs_modulus": "1 GPa", "hamaker": "4e-19 J"}
+
+
+def with_sample(context, sample):
+    """`context` with its height map's second material replaced by `sample`."""
+    return {**context, "height_map": {**context["height_map"], "sample": sample}}
+
+
+# bimodal on two modes (the second's frequency and stiffness calculated), the same line:
+# windows of 30 cycles (f2/f1 = 94/15)
+BASES["am-scan-advanced"] = merged(BASES["am-scan-basic"], {
+    "cantilever": {"modes": 2},
+    "excitation": {"frequency": ["150 kHz", "940 kHz"], "free_amplitude": ["10 nm", "1 nm"]}})
+CHI_2 = {"cantilever": {"chi": [2.0, 3.0]}}
+CASES["am-scan-advanced"] = {
+    **CASES["am-scan-basic"],
+    "cantilever.modes": [(3, {}, "changes")],
+    "cantilever.chi": [([2.0, 3.0], {}, "changes")],
+    "cantilever.observed": [("deflection", CHI_2, "changes")],
+    "excitation.frequency": [(["150 kHz", "900 kHz"], {}, "changes")],
+    "excitation.free_amplitude": [(["10 nm", "2 nm"], {}, "changes")],
+    # the bimodal base stays in the attractive regime (it never touches): the second
+    # material differs in its van der Waals force there
+    "height_map.material_file": [(str(_MAPS / "right.npy"), with_sample(MAP_MATERIAL_FILE, STICKY),
+                                  "changes")],
+    "height_map.material": [(_RIDGE.T[:4].T > 0, MAP_MATERIAL, "rejected"),
+                            (np.roll(_RIDGE > 0, 3, axis=1), with_sample(MAP_MATERIAL, STICKY), "changes")],
+    "height_map.sample": [(STICKY, MAP_MATERIAL, "changes")],
+}
+
+
 def setting(key, value) -> dict:
     *path, last = key.split(".")
     node = {last: value}
@@ -246,13 +370,29 @@ def same(a, b) -> bool:
     return a.identical(b)
 
 
-@pytest.mark.parametrize("tool", sorted(CASES))
+# the scanning tools' half runs from a file of its own (test_every_key_counts_scans), so
+# that the two halves go to different test workers
+SCAN_TOOLS = sorted(t for t in CASES if "scan" in t)
+OTHER_TOOLS = sorted(t for t in CASES if t not in SCAN_TOOLS)
+
+
+@pytest.mark.parametrize("tool", OTHER_TOOLS)
 def test_the_table_lists_every_key(tool):
+    check_table(tool)
+
+
+@pytest.mark.parametrize("tool", OTHER_TOOLS)
+def test_every_key_is_used_rejected_or_warned(tool):
+    check_every_key(tool)
+
+
+def check_table(tool):
     assert set(CASES[tool]) == schema_keys(TOOLS.get(tool))
 
 
-@pytest.mark.parametrize("tool", sorted(CASES))
-def test_every_key_is_used_rejected_or_warned(tool):
+def check_every_key(tool):
+    """Each key of `tool`'s table, changed, changes the result, is refused or is warned
+    about, as the table says."""
     cache = {}
     failures = []
     for key, cases in CASES[tool].items():

@@ -13,7 +13,8 @@ from vedapy.results.dataset import variable
 from vedapy.results.display import noise_tolerance, noise_view, scale_for
 from vedapy.results.figures import approach_figure
 from vedapy.results.io import read_result, write_netcdf
-from vedapy.results.overlay import overlay_figure, plot_defaults
+from vedapy.results.overlay import overlay_figure
+from vedapy.tools import plot_defaults
 from vedapy.tools import TOOLS
 from vedapy.units import DISPLAY_CHOICES, display_unit, from_si
 
@@ -199,7 +200,7 @@ def test_x_is_selectable():
     ax = overlay_figure([ds], ["a"], ["amplitude"], x="amplitude_ratio").axes[0]
     np.testing.assert_allclose(ax.lines[0].get_xdata(), ds.amplitude_ratio.values)
     assert ax.get_xlabel() == "A/A0"
-    ax = overlay_figure([ds], ["a"], ["amplitude"]).axes[0]      # the tool's default: Z
+    ax = overlay_figure([ds], ["a"], ["amplitude"], defaults=plot_defaults).axes[0]      # the tool's default: Z
     np.testing.assert_allclose(ax.lines[0].get_xdata(), ds.z.values * 1e9)
     assert ax.get_xlabel() == "Z distance [nm]"
     with pytest.raises(ValueError, match="amplitude .* cannot be drawn against --x time"):
@@ -221,12 +222,12 @@ def test_default_variables_follow_the_tool(tool, variables, x):
 
 def test_defaults_drawn_are_those_the_result_has():
     ds = approach_ds(x_axis="amplitude_ratio")                 # output.x_axis wins
-    fig = overlay_figure([ds], ["a"])
+    fig = overlay_figure([ds], ["a"], defaults=plot_defaults)
     assert [ax.get_ylabel().split(" [")[0] for ax in fig.axes] == [
         "amplitude A", "phase", "amplitude at drive 2", "phase at drive 2", "harmonic amplitude"]
     assert fig.axes[0].get_xlabel() == "A/A0"
     basic = approach_ds(tool="am-approach-basic").drop_vars(["amplitude_2", "phase_2"])
-    assert len(overlay_figure([basic], ["b"]).axes) == 2
+    assert len(overlay_figure([basic], ["b"], defaults=plot_defaults).axes) == 2
 
 
 def test_missing_or_empty_is_an_error():

@@ -10,83 +10,28 @@ import numba as nb
 import numpy as np
 import pytest
 
-from vedapy.numerics.integrate import (integrate_periods_explicit, integrate_periods_implicit,
-                                       set_step_budget, work_array)
+from vedapy.numerics.integrate import set_step_budget, work_array
 from vedapy.numerics.radau import stiff_work
 from vedapy.numerics.status import CHATTER, OK, PAUSED
-
-LOOPS = {"dop853": integrate_periods_explicit, "radau": integrate_periods_implicit}
+from tests.unit.integrator_loops import loop
+from tests.unit.integrator_systems import (ACTING, CHATTER as CHATTERING, DRIVEN_HERTZ, OSC, RELAX,
+                                           SQRT_WALL, system)
 
 
 def _stiff_memory(method, n, n_d):
     return stiff_work(n, n_d) if method == "radau" else np.zeros(1)
 
 
-@nb.njit
-def osc_rhs(t, y, sys, d):
-    fp, br, log = sys
-    d[0] = y[1]
-    f = -y[0]
-    if br[0] == 1:
-        f += fp[0] * (-fp[1] - y[0])
-    d[1] = f
-    d[2] = y[0] * math.cos(t)      # quadrature: int x cos t dt
-    d[3] = 1.0 if br[0] == 1 else 0.0  # time spent in branch 1
-
-
-@nb.njit
-def osc_switches(t, ys, sys, g):
-    fp, br, log = sys
-    g[0] = ys[0] + fp[1] if br[0] == 0 else -fp[1] - ys[0]
-    g[1] = ys[1]          # watch: velocity zeros are the turning points
-
-
-@nb.njit
-def osc_on_event(t, y, sys, c, mon):
-    fp, br, log = sys
-    br[0] = 1 - br[0]
-    k = int(log[0])
-    if k + 1 < log.shape[0]:
-        log[k + 1] = t
-        log[0] = k + 1
-    mon[1] += 1
-    return 0
-
-
-@nb.njit
-def osc_period_start(t, ys, sys, mon):
-    mon[0] = 1e300
-    mon[1] = 0.0
-
-
-@nb.njit
-def osc_monitor(t, ys, sys, mon):
-    if ys[0] < mon[0]:
-        mon[0] = ys[0]
-    return 0
-
-
-@nb.njit
-def osc_period_end(t, y, sys):
-    pass
-
-
-@nb.njit
-def osc_sample(t, y, sys, row):
-    row[0] = t
-    row[1] = y[0]
-
-
-def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853", rhs=osc_rhs, extra=(),
+def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853", kind=OSC, extra=(),
             step_memory=False, work=None, budget=0, calls=None):
-    """The test oscillator (or another `rhs` on its states, with `extra` parameters
-    appended to fp = [k_wall, c]); `work` may carry a previous call's work array.
+    """The test oscillator (or another `kind` of integrator_systems on its states, with
+    `extra` parameters appended to fp = [k_wall, c]); `work` may carry a previous call's
+    work array.
     `budget`: trial steps per call of the loop (0: no limit), called again while it
     pauses; the number of calls is appended to the list `calls`."""
     y = np.array([y0[0], y0[1], 0.0, 0.0])
-    fp = np.array([k_wall, c, *extra])
-    br = np.zeros(1, dtype=np.int64)
-    log = np.zeros(64)
+    sys = system(kind, [k_wall, c, *extra])
+    log = sys[2]
     quad = np.zeros((n_periods, 2))
     mon = np.zeros(2)
     mon_out = np.zeros((n_periods, 2))
@@ -101,10 +46,9 @@ def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853", rhs=osc_
     status = PAUSED
     while status == PAUSED:
         n_calls += 1
-        status, t, h = LOOPS[method](rhs, osc_switches, osc_on_event, osc_period_start, osc_monitor,
-                                     osc_sample, osc_period_end, y, 0.0, 2 * math.pi, n_periods, (fp, br, log),
-                                     2, 2, 1, 2, rtol, np.full(2, rtol * 1e-3), 0.1, 10**7, 0.0,
-                                     quad, mon, mon_out, hist_index, 8, hist, stats, work, stiff)
+        status, t, h = loop(method, y, 0.0, 2 * math.pi, n_periods, sys,
+                            2, 2, 1, 2, rtol, np.full(2, rtol * 1e-3), 0.1, 10**7, 0.0,
+                            quad, mon, mon_out, hist_index, 8, hist, stats, work, stiff)
     if calls is not None:
         calls.append(n_calls)
     return status, y, quad, mon_out, log[1:int(log[0]) + 1], hist, stats
@@ -177,16 +121,11 @@ def test_order_of_accuracy_without_events():
 def test_chattering_stops_with_status():
     """A wall that pushes the state back across its own boundary at once chatters;
     the loop must stop with CHATTER instead of hanging."""
-    @nb.njit
-    def bad_switches(t, ys, sys, g):
-        g[0] = -1.0   # always outside: every restart is an immediate exit
-        g[1] = ys[1]
     y = np.array([1.0, 0.0, 0.0, 0.0])
     stats = np.zeros(4, dtype=np.int64)
-    status, t, h = integrate_periods_explicit(
-        osc_rhs, bad_switches, osc_on_event, osc_period_start, osc_monitor, osc_sample, osc_period_end, y, 0.0,
-        2 * math.pi, 1, (np.array([0.0, 0.5]), np.zeros(1, dtype=np.int64), np.zeros(64)),
-        2, 2, 1, 2, 1e-9, np.full(2, 1e-12), 0.1, 10**6, 0.0, np.zeros((1, 2)), np.zeros(2),
+    # (CHATTERING: the switching function is always negative, every restart an exit)
+    status, t, h = loop(
+        "dop853", y, 0.0, 2 * math.pi, 1, system(CHATTERING, [0.0, 0.5]), 2, 2, 1, 2, 1e-9, np.full(2, 1e-12), 0.1, 10**6, 0.0, np.zeros((1, 2)), np.zeros(2),
         np.zeros((1, 2)), -np.ones(1, dtype=np.int64), 8, np.zeros((1, 8, 2)), stats,
         work_array(4, 1), np.zeros(1))
     assert status == CHATTER
@@ -206,48 +145,6 @@ def test_radau_and_dop853_agree_across_events():
     assert np.allclose(ev_e, ev_i, atol=1e-8)
 
 
-@nb.njit
-def _relax_rhs(t, y, sys, d):
-    # an oscillator x'' = -x and a stiff internal variable s' = -lambda (s - x) slaved
-    # to it (like a sample's relaxation driven by the tip), and a quadrature
-    lam = sys[0][0]
-    d[0] = y[1]
-    d[1] = -y[0]
-    d[2] = -lam * (y[2] - y[0])
-    d[3] = y[2] * math.cos(t)                    # quadrature: int s cos t dt
-
-
-@nb.njit
-def _relax_switches(t, ys, sys, g):
-    g[0] = ys[0] + 10.0                           # never crossed
-    g[1] = 1.0
-
-
-@nb.njit
-def _nothing_event(t, y, sys, c, mon):
-    pass
-
-
-@nb.njit
-def _nothing_start(t, ys, sys, mon):
-    pass
-
-
-@nb.njit
-def _nothing_monitor(t, ys, sys, mon):
-    return 0
-
-
-@nb.njit
-def _nothing_sample(t, y, sys, row):
-    pass
-
-
-@nb.njit
-def _nothing_end(t, y, sys):
-    pass
-
-
 @pytest.mark.parametrize("rtol", [1e-6, 1e-9])
 def test_radau_on_a_stiff_relaxation_matches_the_closed_form(rtol):
     """x = cos t drives s' = -lambda (s - x), lambda = 1e6, s(0) = 1:
@@ -261,10 +158,8 @@ def test_radau_on_a_stiff_relaxation_matches_the_closed_form(rtol):
     n_periods = 2
     stats = np.zeros(4, dtype=np.int64)
     quad = np.zeros((n_periods, 1))
-    status, t, h = integrate_periods_implicit(
-        _relax_rhs, _relax_switches, _nothing_event, _nothing_start, _nothing_monitor,
-        _nothing_sample, _nothing_end, y, 0.0, 2 * math.pi, n_periods,
-        (np.array([lam]),), 3, 3, 1, 3, rtol, np.full(3, rtol * 1e-3), 1e-9, 10**6, 0.0,
+    status, t, h = loop(
+        "radau", y, 0.0, 2 * math.pi, n_periods, system(RELAX, [lam]), 3, 3, 1, 3, rtol, np.full(3, rtol * 1e-3), 1e-9, 10**6, 0.0,
         quad, np.zeros(1), np.zeros((n_periods, 1)), -np.ones(n_periods, dtype=np.int64), 1,
         np.zeros((1, 1, 1)), stats, work_array(4, 1), stiff_work(4, 3))
     assert status == OK
@@ -275,29 +170,10 @@ def test_radau_on_a_stiff_relaxation_matches_the_closed_form(rtol):
     assert stats[1] < 1000      # steps (measured 122 and 650; DOP853 at 1e-6: 2e6)
 
 
-@nb.njit
-def _sqrt_wall_rhs(t, y, sys, d):
-    # the oscillator against a wall at x = -c with a Hertz force k delta^1.5 and, while
-    # loaded (delta' > 0), a Kelvin-Voigt-like damping eta sqrt(delta) delta'
-    # (delta = -c - x): it grows like sqrt(t) from the contact onset, so the solution is
-    # not smooth there
-    fp, br, log = sys
-    d[0] = y[1]
-    f = -y[0]
-    if br[0] == 1:
-        delta = -fp[1] - y[0]
-        if delta > 0.0:
-            s = math.sqrt(delta)
-            f += fp[0] * delta * s - fp[2] * s * min(y[1], 0.0)
-    d[1] = f
-    d[2] = 0.0
-    d[3] = 1.0 if br[0] == 1 else 0.0
-
-
 def _run_sqrt_wall(rtol, n_periods=6):
     """k = 50, wall at x = -0.5, eta = 5: (status, state, event times, stats)."""
     status, y, quad, mon, events, hist, stats = run_osc(0.5, 50.0, n_periods, rtol,
-                                                        rhs=_sqrt_wall_rhs, extra=(5.0,))
+                                                        kind=SQRT_WALL, extra=(5.0,))
     return status, y, events, stats
 
 
@@ -406,22 +282,6 @@ def _g_at_value(switches, F, th, sys, g):
     return _g_at(switches, F, np.zeros(1), th, 0.0, 1.0, sys, 0, 1, np.zeros(1), g)
 
 
-@nb.njit
-def _driven_hertz_rhs(t, y, sys, d):
-    # an oscillator driven at resonance (force fp[2], damping fp[3]) tapping a Hertz wall
-    # k delta^1.5 at x = -c, with a delta^1.5 corner at every entry and exit (like
-    # tapping mode): with force 0.1 and damping 0.1 (Q = 10, free amplitude 1) the motion
-    # repeats every period
-    fp, br, log = sys
-    d[0] = y[1]
-    f = -y[0] - fp[3] * y[1] + fp[2] * math.cos(t)
-    if br[0] == 1:
-        f += fp[0] * max(-fp[1] - y[0], 0.0) ** 1.5
-    d[1] = f
-    d[2] = y[0] * math.cos(t)      # quadrature: int x cos t dt
-    d[3] = 1.0 if br[0] == 1 else 0.0
-
-
 @pytest.mark.parametrize("method", ["dop853", "radau"])
 def test_step_memory_cuts_rejections_at_equal_accuracy(method):
     """With the step memory, each period's step sizes cap the next period's proposals at
@@ -433,7 +293,7 @@ def test_step_memory_cuts_rejections_at_equal_accuracy(method):
     for mem in (False, True):
         for rtol in (1e-9, 1e-13):
             status, _, quad, mon_out, _, _, stats = run_osc(
-                0.5, 50.0, n, rtol, y0=(0.0, 0.0), method=method, rhs=_driven_hertz_rhs, extra=(0.1, 0.1),
+                0.5, 50.0, n, rtol, y0=(0.0, 0.0), method=method, kind=DRIVEN_HERTZ, extra=(0.1, 0.1),
                 step_memory=mem)
             assert status == OK
             assert mon_out[-1, 1] == 2            # one tap per period: in and out
@@ -460,7 +320,7 @@ def test_step_memory_costs_little_on_an_irregular_orbit():
     counts = {}
     for mem in (False, True):
         status, _, _, mon_out, _, _, stats = run_osc(
-            0.0, 200.0, 200, 1e-9, y0=(0.0, 0.0), rhs=_driven_hertz_rhs, extra=(0.5, 0.02), step_memory=mem)
+            0.0, 200.0, 200, 1e-9, y0=(0.0, 0.0), kind=DRIVEN_HERTZ, extra=(0.5, 0.02), step_memory=mem)
         assert status == OK
         assert len(set(mon_out[-20:, 1])) > 1      # the number of events varies per period
         counts[mem] = stats[0]
@@ -515,22 +375,14 @@ def test_paused_calls_reproduce_one_call_exactly(method, step_memory):
         assert np.array_equal(a, b)
 
 
-@nb.njit
-def osc_on_event_acting(t, y, sys, c, mon):
-    """osc_on_event, then the action in fp[2] (numerics.integrate ACT_*)."""
-    osc_on_event(t, y, sys, c, mon)
-    return int(sys[0][2])
-
-
 def _run_acting(action, n_periods, on_stop=None):
     """The free oscillator (x = cos t) against a zero-stiffness wall at x = -0.5, whose
     events return `action`; on EVENT_STOP, on_stop(fp, t) is called and the loop resumed."""
     from vedapy.numerics.integrate import ACT_CONTINUE  # noqa: F401  (documents the codes)
     from vedapy.numerics.status import EVENT_STOP
     y = np.array([1.0, 0.0, 0.0, 0.0])
-    fp = np.array([0.0, 0.5, float(action)])
-    br = np.zeros(1, dtype=np.int64)
-    log = np.zeros(64)
+    sys = system(ACTING, [0.0, 0.5, float(action)])
+    fp, log = sys[0], sys[2]
     quad = np.zeros((n_periods, 2))
     mon_out = np.zeros((n_periods, 2))
     stats = np.zeros(4, dtype=np.int64)
@@ -538,9 +390,8 @@ def _run_acting(action, n_periods, on_stop=None):
     stops = []
     status = PAUSED
     while status in (PAUSED, EVENT_STOP):
-        status, t, h = integrate_periods_explicit(
-            osc_rhs, osc_switches, osc_on_event_acting, osc_period_start, osc_monitor, osc_sample,
-            osc_period_end, y, 0.0, 2 * math.pi, n_periods, (fp, br, log), 2, 2, 1, 2, 1e-10,
+        status, t, h = loop(
+            "dop853", y, 0.0, 2 * math.pi, n_periods, sys, 2, 2, 1, 2, 1e-10,
             np.full(2, 1e-13), 0.1, 10**7, 0.0, quad, np.zeros(2), mon_out,
             -np.ones(n_periods, dtype=np.int64), 8, np.zeros((1, 8, 2)), stats, work, np.zeros(1))
         if status == EVENT_STOP:

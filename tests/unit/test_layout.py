@@ -7,14 +7,17 @@ from vedapy.engine import system as S
 from vedapy.engine.layout import Layout
 
 
-@pytest.mark.parametrize("n_modes,n_drives,aux,n_lockin,order,n_harm", [
-    (1, 1, [], 0, 2, 1), (3, 2, [4, 0, 2], 2, 4, 5), (2, 1, [0], 1, 1, 3)])
-def test_layout_covers_the_system_arrays(n_modes, n_drives, aux, n_lockin, order, n_harm):
-    lay = S.system_layout(n_modes, n_drives, aux, n_lockin, order, n_harm)
+@pytest.mark.parametrize("n_modes,n_drives,aux,n_lockin,order,n_harm,drive_q", [
+    (1, 1, [], 0, 2, 1, False), (3, 2, [4, 0, 2], 2, 4, 5, True), (2, 1, [0], 1, 1, 3, False),
+    (1, 1, [], 1, 2, 2, True)])
+def test_layout_covers_the_system_arrays(n_modes, n_drives, aux, n_lockin, order, n_harm, drive_q):
+    lay = S.system_layout(n_modes, n_drives, aux, n_lockin, order, n_harm, drive_q)
     assert lay.size("monitor") == S.n_monitors(n_modes)
     assert lay.size("history") == S.history_width(n_modes)
-    assert lay.size("quad") == S.n_quadratures(n_modes, n_harm)
-    n_state = 2 * n_modes + 2 * n_drives + sum(aux) + 2 * order * n_lockin + S.n_quadratures(n_modes, n_harm)
+    nq = S.n_quadratures(n_modes, n_harm, n_drives if drive_q else 0)
+    assert lay.size("quad") == nq
+    assert ("drive_phase" in lay.names("quad")) == drive_q
+    n_state = 2 * n_modes + 2 * n_drives + sum(aux) + 2 * order * n_lockin + nq
     assert lay.size("state") == n_state
     # every position of the quadratures, monitors and history rows has exactly one name
     for array in ("quad", "monitor", "history"):

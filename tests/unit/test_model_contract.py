@@ -2,7 +2,7 @@
 model and additive force, so models registered later are covered automatically.
 
 Each model is tested with its default parameters and, where it has a ``viscoelastic``
-option, with Kelvin-Voigt switched on. The branches of a model are discovered by
+option, with Kelvin-Voigt switched on (both its forms). The branches of a model are discovered by
 walking states in (gap, rate) across the switching functions, exactly as the
 integrator does (bisection to the zero, then ``next_branch``).
 """
@@ -41,13 +41,13 @@ def _entry_id(e):
     return f"{e[0]}:{e[1]}"
 
 
-def _viscoelastic_variant(cls):
+def _viscoelastic_variant(cls, form="corrected"):
     """Params with Kelvin-Voigt on, with whichever parameter the model takes, or None
     (a model whose viscoelastic option has only relaxing samples, e.g. hertz-cone: those
     have internal states and memory, tests/physics/test_viscoelastic_mdr.py)."""
     for key, value in KV_VALUES.items():
         try:
-            return cls(viscoelastic={"model": "kelvin-voigt", key: value})
+            return cls(viscoelastic={"model": "kelvin-voigt", "form": form, key: value})
         except ValidationError:
             continue
     return None
@@ -61,6 +61,7 @@ def _configurations():
             out.append((kind, name, "default", None))
             if "viscoelastic" in cls.model_fields and _viscoelastic_variant(cls) is not None:
                 out.append((kind, name, "kelvin-voigt", None))
+                out.append((kind, name, "kelvin-voigt-ad-hoc", None))
         else:
             for a0 in CONTACT_GAPS:
                 out.append((kind, name, "default", a0))
@@ -84,8 +85,10 @@ def kernels_of(config):
     end)."""
     kind, name, variant, a0 = config
     cls = REGISTRIES[kind].get(name).params
-    prm = (_viscoelastic_variant(cls) if variant == "kelvin-voigt"
-           else REGISTRIES[kind].get(name).example_params())
+    if variant.startswith("kelvin-voigt"):
+        prm = _viscoelastic_variant(cls, "ad-hoc" if variant.endswith("ad-hoc") else "corrected")
+    else:
+        prm = REGISTRIES[kind].get(name).example_params()
     p = prm.pack() if a0 is None else prm.pack(a0)
     aux = np.asarray(prm.aux_initial() if n_internal_states(prm) else (), dtype=float)
     return entry_address(prm.kernel_id()), p, aux

@@ -490,6 +490,53 @@ def test_linear_kv_force_and_branches():
             assert close(k0.f(d, rate), el.f(d))
 
 
+@pytest.mark.parametrize("model,a0", [("hertz", 0.0), ("dmt", 0.2 * NM)])
+def test_hertz_kv_ad_hoc_is_eq31_over_the_whole_contact(model, a0):
+    """VEDA's ad-hoc Kelvin-Voigt (manual eq. 31; VEDA's VEchoice 4): the elastic Hertz
+    force of the rigid tip plus -eta sqrt(R delta) d' while d <= a0, whatever the sign of
+    d' and of the force (no 2/(1 - nu), no release); DMT adds the saturated attraction."""
+    eta, H, R, E, nu = 300.0, 7.1e-20, 20 * NM, 0.5e9, 0.4
+    extra = dict(hamaker=H, intermolecular_distance=0.2) if model == "dmt" else {}
+    prm = params(model, viscoelastic={"model": "kelvin-voigt", "form": "ad-hoc",
+                                      "viscosity": f"{eta} Pa s"}, **extra, **HERTZ_KV)
+    assert prm.kernel_id() == KERNEL_IDS["hertz-kv"]
+    k = Kernels(prm)
+    sat = -H * R / (6 * a0 * a0) if a0 else 0.0
+    es = E / (1 - nu * nu)
+    for d in GAPS_CONTACT:
+        delta = a0 - d
+        for rate in (-0.02, -1e-4, 0.0, 1e-4, 0.02):
+            want = sat + 4 / 3 * es * math.sqrt(R) * delta**1.5 - eta * math.sqrt(R * delta) * rate
+            assert k.initial(d, rate) == 1
+            assert close(k.force(1, d, rate), want)
+            assert close(k.switch(1, d, rate), delta, 1e-12)      # left only above a0
+    # it pulls on a fast withdrawing tip (the manual's objection), the corrected form never
+    assert k.force(1, a0 - 0.01 * NM, 0.02) < sat
+    # contact forms and ends at a0 with a continuous force; branches 0 <-> 1 only
+    assert close(k.force(0, a0, -0.01), k.force(1, a0, -0.01), RTOL_CONT, scale=abs(sat) or 1e-9)
+    assert k.next(0, a0, 0.01) == 1 and k.next(1, a0, 0.01) == 0 and k.next(0, a0, -0.01) == 1
+    assert k.initial(a0 + 0.1 * NM, 0.01) == 0
+
+
+def test_linear_kv_ad_hoc_is_eq26_over_the_whole_contact():
+    kts, eta = 20.0, 2e-6
+    k = Kernels(params("linear", stiffness=kts, viscoelastic={
+        "model": "kelvin-voigt", "form": "ad-hoc", "damping": "2e-6 N s/m"}))
+    for d in GAPS_CONTACT:
+        for rate in (-0.01, 0.0, 0.01, 10 * (-kts * d / eta)):    # the last: a pulling force
+            assert k.initial(d, rate) == 1 and close(k.force(1, d, rate), -kts * d - eta * rate)
+    assert k.force(1, -1 * NM, 1.0) < 0.0
+    assert k.next(1, 0.0, 0.01) == 0 and k.next(0, 0.0, -0.01) == 1
+
+
+def test_kv_form_is_a_choice():
+    with pytest.raises(ValidationError, match="form"):
+        params("hertz", viscoelastic={"model": "kelvin-voigt", "form": "adhoc", "viscosity": 1})
+    with pytest.raises(ValidationError, match="form"):
+        params("hertz", viscoelastic={"model": "three-element", "form": "ad-hoc",
+                                      "modulus_2": 1, "viscosity": 1})
+
+
 def test_viscoelastic_option_errors():
     # the relaxing models name the parameterisations they accept on each contact
     with pytest.raises(ValidationError, match="prony on model 'hertz' takes moduli"):

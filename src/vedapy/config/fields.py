@@ -79,7 +79,7 @@ def Quantity(unit: str, *, gt=None, ge=None, lt=None, le=None):
     return Annotated[float, BeforeValidator(parse), Field(json_schema_extra=_schema(unit, gt, ge, lt, le))]
 
 
-def QuantityList(unit: str, *, gt=None, ge=None, lt=None, le=None, max_len: int = 9):
+def QuantityList(unit: str, *, gt=None, ge=None, lt=None, le=None, max_len: int = 9, min_len: int = 1):
     """A tuple of quantities (per-mode or per-drive values); a scalar becomes a 1-tuple."""
     bounds = {k: (None if v is None else to_si(v, unit, plausible=False)) for k, v in
               dict(gt=gt, ge=ge, lt=lt, le=le).items()}
@@ -87,8 +87,8 @@ def QuantityList(unit: str, *, gt=None, ge=None, lt=None, le=None, max_len: int 
     def parse(value: Any, info: ValidationInfo) -> tuple:
         name = info.field_name or "value"
         items = list(value) if isinstance(value, (list, tuple)) else [value]
-        if not 1 <= len(items) <= max_len:
-            raise ValueError(f"{name}: expected 1 to {max_len} values (a list, or one value), "
+        if not min_len <= len(items) <= max_len:
+            raise ValueError(f"{name}: expected {min_len} to {max_len} values (a list, or one value), "
                              f"got {len(items)}")
         out = []
         for i, item in enumerate(items):

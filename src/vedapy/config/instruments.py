@@ -41,10 +41,19 @@ class ControllerConfig(_Feedback):
 
 
 class ContactControllerConfig(_Feedback):
-    """Contact-mode Z controller: keeps the deflection at the setpoint."""
+    """Contact-mode Z controller (manual III K): keeps the deflection at the setpoint.
+    Defaults: VEDA's contact-scan tool (setpoint 2 nm, gains 0.04, 1 MHz)."""
 
     setpoint: Quantity("nm") = quantity(
-        "1 nm", "deflection the controller holds (positive: towards the sample's repulsion)")
+        "2 nm", "deflection the controller holds (positive: away from the sample, as the "
+        "repulsion bends the cantilever; the force it holds is k times it)")
+    proportional_gain: Quantity("", ge=0) = quantity(
+        0.04, "KP of eq. 117 (0: pure integral control)")
+    integral_gain: Quantity("", gt=0) = quantity(
+        0.04, "KI of eq. 117, VEDA's convention: per unit of nondimensional time omega_1 t "
+        "(omega_1 the first natural frequency; the integral action drives the error to zero)")
+    sampling_frequency: Quantity("MHz", gt=0) = quantity(
+        "1 MHz", "f_s: the controller reads the deflection and updates Z at t_n = n / f_s")
 
     @field_validator("setpoint")
     @classmethod

@@ -85,11 +85,14 @@ def apply_overrides(raw: dict, overrides) -> dict:
 def _serialisable(value):
     """A Python object given to the API (a custom force function) is recorded by name:
     ``"python:module.qualname"`` (a result made that way is not rerunnable from its file;
-    give the force as "file.py:function" for that)."""
+    give the force as "file.py:function" for that); a NumPy array (a height map) as its
+    nested lists of values."""
     if isinstance(value, dict):
         return {k: _serialisable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [_serialisable(v) for v in value]
+    if hasattr(value, "__array__") and hasattr(value, "tolist"):    # a NumPy array (a height map)
+        return value.tolist()
     if callable(value):
         fn = getattr(value, "py_func", value)
         return f"python:{getattr(fn, '__module__', '?')}.{getattr(fn, '__qualname__', repr(fn))}"

@@ -13,7 +13,9 @@ from .errors import show_value
 from .fields import Quantity, QuantityList, Strict, quantity
 
 __all__ = ["CantileverConfig", "ExcitationConfig", "ApproachConfig", "SimulationConfig",
-           "TimeHistoryConfig", "OutputConfig"]
+           "TimeHistoryConfig", "OutputConfig", "ScanHistoryConfig", "ScanOutputConfig", "MAX_SCAN_HISTORIES"]
+
+MAX_SCAN_HISTORIES = 20       # positions per line (VEDA's scan tools: 9)
 
 
 class CantileverConfig(Strict):
@@ -126,6 +128,41 @@ class TimeHistoryConfig(Strict):
             if not 0 < r <= 1:
                 raise ValueError(f"amplitude ratio {r!r} is out of range: allowed 0 < A/A0 <= 1")
         return tuple(float(r) for r in items)
+
+
+class ScanHistoryConfig(Strict):
+    """Time histories recorded at chosen positions along a scan line (VEDA's scan tools'
+    time histories at X points; beyond VEDA: the lines of an image)."""
+
+    x: QuantityList("nm", ge=0, min_len=0, max_len=MAX_SCAN_HISTORIES) = quantity(
+        (), "positions along the trace at which to record: each history starts where the tip "
+        "reaches x (at the next drive cycle; contact-scan: the next sample) and takes `cycles`; "
+        "labelled with the x at its start and the A/A0 (contact-scan: the mean deflection) of "
+        "its own samples")
+    cycles: int = Field(5, ge=1, le=10000, description="drive cycles per time history (contact-scan: "
+                        "periods of the first eigenmode, 1/f_1; VEDA's scan tools: 5)")
+    lines: tuple[int, ...] = Field((0,), description="an image's lines (0 to scan.lines - 1, y = "
+                                   "(j + 1/2) size_y / lines) whose trace is recorded at each x; "
+                                   "default the first line only")
+
+    @field_validator("lines", mode="before")
+    @classmethod
+    def _lines(cls, v):
+        items = list(v) if isinstance(v, (list, tuple)) else [v]
+        if not items:
+            raise ValueError("lines = []: give at least one line number (0 is the first line)")
+        for j in items:
+            if isinstance(j, bool) or not isinstance(j, int):
+                raise ValueError(f"line {show_value(j)} is not a line number: allowed integers from 0")
+            if j < 0:
+                raise ValueError(f"line {j} is out of range: allowed 0 to scan.lines - 1")
+        return tuple(sorted(set(items)))
+
+
+class ScanOutputConfig(Strict):
+    """What a scanning tool records beside its lines and images."""
+
+    time_histories: ScanHistoryConfig = Field(default_factory=ScanHistoryConfig)
 
 
 class OutputConfig(Strict):

@@ -12,6 +12,7 @@ from ..interactions.kernels import aux_entry_address, entry_address
 from . import system as S
 from .layout import Layout
 from .clock import CK_GAP0, SampleClock, pack_clock
+from .drive import pack_drive
 from .zstage import ZProgram, pack_program
 
 __all__ = ["ZProgram", "EngineSetup", "build_engine"]
@@ -87,8 +88,9 @@ class EngineSetup:
 
     @property
     def n_switches(self) -> int:
-        """Switching functions: the components', the Z stage's and the sample clock's."""
-        return self.n_components + 2
+        """Switching functions: the components', the Z stage's, the sample clock's and the
+        drives'."""
+        return self.n_components + 3
 
     def period(self, drive_frequency: float) -> float:
         """A drive period in nondimensional time."""
@@ -100,7 +102,8 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
                  harmonic_frequencies=(), z_drag: float = 0.0,
                  max_indentation: float | None = None,
                  lockin_time_constant: float | None = None, lockin_order: int = 2,
-                 clock: SampleClock | None = None, feature: SampleSpec | None = None) -> EngineSetup:
+                 clock: SampleClock | None = None, feature: SampleSpec | None = None,
+                 drive_quadratures: bool = False) -> EngineSetup:
     """Pack modal, drive, Z-program and sample data into fp/ip/pp arrays.
 
     Parameters
@@ -128,6 +131,10 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     feature
         A second material (a scan's feature): its components form group 1, active where
         the clock's table says the tip is on the feature; None for one material.
+    drive_quadratures
+        Keep per period the quadratures ``duration`` and ``drive_phase`` (per drive), for
+        a drive whose frequency changes (engine.drive): each period's length and mean
+        frequency. Off, the state has no such components (they cost every step).
     """
     n = modes.n_modes
     om, lam = float(time_scale), float(length_scale)
@@ -170,18 +177,18 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     d0 = S.drive_offset(n)
     ds = S.drive_stride(n)
     for j in range(n_drives):
-        fp[d0 + j * ds] = 2.0 * math.pi * forcing.drive_frequency[j] / om
+        pack_drive(fp, j, 2.0 * math.pi * forcing.drive_frequency[j] / om)
         if forcing.source == "acoustic":
-            fp[d0 + j * ds + 1] = forcing.drive_amplitude[j] / lam
+            fp[d0 + j * ds] = forcing.drive_amplitude[j] / lam
         for i in range(n):
             a = forcing.amplitude[i, j]
             ph = forcing.phase[i, j]
-            fp[d0 + j * ds + 2 + 2 * i] = a * math.cos(ph)
-            fp[d0 + j * ds + 3 + 2 * i] = a * math.sin(ph)
+            fp[d0 + j * ds + 1 + 2 * i] = a * math.cos(ph)
+            fp[d0 + j * ds + 2 + 2 * i] = a * math.sin(ph)
     h0 = S.harmonic_offset(n, n_drives)
     fp[h0:h0 + harm.size] = 2.0 * math.pi * harm / om
 
-    nq = S.n_quadratures(n, harm.size)
+    nq = S.n_quadratures(n, harm.size, n_drives if drive_quadratures else 0)
     n_lockin = n_drives if lockin_time_constant is not None else 0
     if lockin_order not in (1, 2, 4):
         raise ValueError(f"lockin_order = {lockin_order}: allowed 1, 2 or 4")
@@ -199,6 +206,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     ip[S.IP_LORDER] = lockin_order
     ip[S.IP_LOFF] = loff
     ip[S.IP_NAUX] = n_aux
+    ip[S.IP_DRIVE_Q] = 1 if drive_quadratures else 0
     if n_lockin:
         fp[S.FP_LTAU] = lockin_time_constant / (2.0 * math.pi) * om
     if harm.size > S.IP_MAX_HARM:
@@ -251,7 +259,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
                 y0[loff + 2 * j * lockin_order + 2] = resp[j].real / lam
                 y0[loff + (2 * j + 1) * lockin_order + 2] = -resp[j].imag / lam
     layout = S.system_layout(n, n_drives, [len(c.aux_initial) for c in comps], n_lockin, lockin_order,
-                             harm.size)
+                             harm.size, drive_quadratures)
     setup = EngineSetup(fp, ip, y0, lam, om, n, harm, [c.name for c in comps], atol_scale,
                         layout=layout,
                         has_contact=sample.has_contact() if sample is not None else True)

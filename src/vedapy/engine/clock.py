@@ -2,18 +2,25 @@
 
 A real AFM controller samples its input at f_s (manual IV E: eq. 117 is a sum over the
 samples t_n = n / f_s). The clock is a switching function of the engine
-(``tau_next - tau``), so every sample is located exactly and no integration step
-spans one. At each sample:
+(``tau_next - tau``) of pure time, a *time event* of the integrate loop: its root is
+known, so steps are cut to end exactly on the samples (nothing is located) and no
+integration step spans one. At each sample:
 
 * the sample height under the tip takes the next value of the tool's table (a scan's
   topography, geometrically convolved or not, tabulated per sample);
-* the PI controller (instruments.pi, eq. 116-117), when engaged, reads the lock-in
-  amplitude of the first drive and sets the Z stage's offset (held until the next
-  sample: VEDA's Z is piecewise constant). The lock-in it reads is the engine's, plus
-  the response of the lock-in to the measurement noise at that sample, from the same
-  table (instruments.noise_response: the noise enters only the measurements, linearly,
-  so its part is computed apart, without events);
-* the per-period monitor of the controller's error is updated.
+* the PI controller (instruments.pi, eq. 116-117), when engaged, reads its input and
+  sets the Z stage's offset (held until the next sample: VEDA's Z is piecewise
+  constant). The input is chosen by the tool (``SampleClock.input``, CK_INPUT): the
+  lock-in amplitude of the first drive over A0 (AM), or the observed deflection in
+  metres (contact mode: VEDA's error setpoint - u, its u the photodiode deflection at
+  the sample). The lock-in it reads is the engine's, plus the response of the lock-in to
+  the measurement noise at that sample, from the same table (instruments.noise_response:
+  the noise enters only the measurements, linearly, so its part is computed apart,
+  without events); a deflection input takes the table's first noise column;
+* the per-period monitor of the controller's error is updated;
+* a controller that sets the drive frequency (FM's PLL) writes it to CK_DRIVE_FREQ
+  (nondim, omega / Omega; 0: none): the engine gives it to the first drive from this
+  sample on, its phase continuous (engine.drive.set_frequency), held until a later one.
 
 The gap jumps with the height and the offset at a sample; the tip-sample components'
 branches are then re-decided from their switching functions (the engine's on_event).
@@ -32,7 +39,7 @@ from ..instruments.pi import PI_PARAM_SIZE, PI_SCALE, PI_STATE_SIZE, pi_error, p
 from ..numerics.jit import kernel
 from .zstage import SEG_WIDTH, Z_END, Z_OFFSET, Z_SEGS, current_segment
 
-__all__ = ["CK_FP", "CK_END", "TABLE_WIDTH", "SampleClock", "pack_clock", "engage", "recenter",
+__all__ = ["CK_FP", "CK_END", "CK_DRIVE_FREQ", "TABLE_WIDTH", "INPUTS", "SampleClock", "pack_clock", "engage", "recenter",
            "start_table", "write_table", "samples_taken", "next_sample_time", "sample_period",
            "controller_offset"]
 
@@ -42,9 +49,11 @@ CK_PERIOD = CK_FP + 1      # sample period (nondim)
 CK_NEXT = CK_FP + 2        # tau of the next sample
 CK_INDEX = CK_FP + 3       # samples taken
 CK_ENGAGED = CK_FP + 4     # 1.0: the controller sets Z
+CK_INPUT = CK_FP + 5       # what the controller reads: one of INPUTS' codes
+CK_DRIVE_FREQ = CK_FP + 6  # a sampled controller's drive frequency (nondim; 0: none)
 CK_HEIGHT = CK_FP + 8      # the sample height under the tip held now (nondim)
-CK_MEASURED = CK_FP + 9    # the controller's input at the last sample (A/A0)
-CK_INV_A0 = CK_FP + 10     # Lambda / A0: the lock-in amplitude (nondim) -> A/A0
+CK_MEASURED = CK_FP + 9    # the controller's input at the last sample (A/A0, or m)
+CK_INPUT_SCALE = CK_FP + 10  # nondim input -> the setpoint's unit (Lambda / A0, or Lambda)
 CK_TAB0 = CK_FP + 11       # the sample whose height is the table's first entry
 CK_MATERIAL = CK_FP + 12   # the material under the tip now (0 substrate, 1 feature)
 CK_GAP0 = CK_FP + 13       # the contact gap [m] of material 0, then of material 1
@@ -55,18 +64,25 @@ CK_END = CK_PI_STATE + PI_STATE_SIZE
 
 @kernel(inline=True)
 def clock_switch(t, fp):
-    """>= 0 until the next sample."""
-    return fp[CK_NEXT] - t if fp[CK_ON] == 1.0 else 1.0
+    """The time to the next sample, T - t (+inf: none due). A time event of the loop
+    (numerics.integrate, engine.system.time_switches): steps end on the samples, which
+    are not located."""
+    return fp[CK_NEXT] - t if fp[CK_ON] == 1.0 else math.inf
 
 
 TABLE_WIDTH = 4            # per sample: height, noise X, noise Y (nondim), material (0 or 1)
 
+# the controller's inputs: name -> code (CK_INPUT). A new sampled controller (FM: the
+# frequency shift) adds its code here and its branch in clock_tick.
+IN_AMPLITUDE, IN_DEFLECTION = 0.0, 1.0
+INPUTS = {"lockin_amplitude": IN_AMPLITUDE, "deflection": IN_DEFLECTION}
+
 
 @kernel(inline=True)
-def clock_tick(t, x, y, table, fp):
+def clock_tick(t, x, y, u, table, fp):
     """The sample at tau t: height, controller (see the module docstring). `x`, `y`: the
-    engine's lock-in outputs (nondim); `table`: TABLE_WIDTH values per sample (nondim;
-    empty: a flat sample without noise)."""
+    engine's lock-in outputs, `u` its observed deflection (nondim); `table`: TABLE_WIDTH
+    values per sample (nondim; empty: a flat sample without noise)."""
     n = int(fp[CK_INDEX])
     rows = table.shape[0] // TABLE_WIDTH
     if rows > 0:     # (before its first sample: its first row; after: its last)
@@ -74,11 +90,15 @@ def clock_tick(t, x, y, table, fp):
         fp[CK_HEIGHT] = table[j]
         x += table[j + 1]
         y += table[j + 2]
+        u += table[j + 1]
         fp[CK_MATERIAL] = table[j + 3]
-    ratio = math.hypot(x, y) * fp[CK_INV_A0]
-    fp[CK_MEASURED] = ratio
+    if fp[CK_INPUT] == IN_DEFLECTION:
+        measured = u * fp[CK_INPUT_SCALE]
+    else:
+        measured = math.hypot(x, y) * fp[CK_INPUT_SCALE]
+    fp[CK_MEASURED] = measured
     if fp[CK_ENGAGED] == 1.0:
-        fp[Z_OFFSET] = pi_update(fp[CK_PI_STATE:CK_END], ratio, fp[CK_PI_PAR:CK_PI_STATE])
+        fp[Z_OFFSET] = pi_update(fp[CK_PI_STATE:CK_END], measured, fp[CK_PI_PAR:CK_PI_STATE])
     fp[CK_INDEX] = n + 1
     fp[CK_NEXT] += fp[CK_PERIOD]       # (on the exact grid, not from the located time)
 
@@ -105,19 +125,23 @@ def clock_error(fp):
 class SampleClock:
     """What a tool asks of the sample clock (SI).
 
-    sampling_frequency [Hz]; ``pi``: the PI's parameter array (instruments.pi, its output
-    in metres) or None for no controller; ``free_amplitude`` [m]: the A0 that the
-    controller's input is divided by; ``table``: per sample, the sample height under
-    the tip [m], the noise's part of the lock-in's X and Y [m] and the material there (0
-    substrate, 1 feature) (shape (samples, TABLE_WIDTH); empty: flat, no noise, one
-    material); ``first_sample`` [s]: the time of sample 0.
+    sampling_frequency [Hz]; ``free_amplitude`` [m]: the A0 that a lock-in amplitude
+    input is divided by (its setpoint is A/A0); ``pi``: the PI's parameter array
+    (instruments.pi, its output in metres) or None for no controller; ``table``: per
+    sample, the sample height under the tip [m], the noise's part of the lock-in's X and
+    Y (or of a deflection input) [m] and the material there (0 substrate, 1 feature)
+    (shape (samples, TABLE_WIDTH); empty: flat, no noise, one material);
+    ``first_sample`` [s]: the time of sample 0; ``input``: what the controller reads, a
+    key of INPUTS: "lockin_amplitude" (A/A0) or "deflection" (the observed deflection
+    [m], its setpoint a deflection in metres).
     """
 
     sampling_frequency: float
-    free_amplitude: float
+    free_amplitude: float | None = None
     pi: np.ndarray | None = None
     table: np.ndarray = field(default_factory=lambda: np.zeros((0, TABLE_WIDTH)))
     first_sample: float = 0.0
+    input: str = "lockin_amplitude"
 
 
 def pack_clock(fp: np.ndarray, clock: SampleClock, length_scale: float, time_scale: float) -> np.ndarray:
@@ -128,7 +152,13 @@ def pack_clock(fp: np.ndarray, clock: SampleClock, length_scale: float, time_sca
     fp[CK_ON] = 1.0
     fp[CK_PERIOD] = om / clock.sampling_frequency
     fp[CK_NEXT] = clock.first_sample * om
-    fp[CK_INV_A0] = lam / clock.free_amplitude
+    if clock.input not in INPUTS:
+        raise ValueError(f"clock input {clock.input!r}: allowed {', '.join(INPUTS)}")
+    fp[CK_INPUT] = INPUTS[clock.input]
+    if clock.input == "lockin_amplitude":
+        fp[CK_INPUT_SCALE] = lam / clock.free_amplitude
+    else:                                   # a deflection, in metres
+        fp[CK_INPUT_SCALE] = lam
     if clock.pi is not None:
         par = np.array(clock.pi, dtype=float)
         par[PI_SCALE] /= lam                     # (Z in units of Lambda)

@@ -24,8 +24,7 @@ import math
 
 import numpy as np
 
-from ..interactions.kernels import (aux_entry_address, entry_address, model_force,
-                                    model_next_branch, model_switch, model_initial_branch)
+from ..interactions.calls import model_force, model_initial_branch, model_next_branch, model_switch
 from ..numerics.fnptr import call_aux_entry
 from ..numerics.integrate import ACT_CONTINUE
 from ..numerics.jit import kernel
@@ -191,6 +190,8 @@ def path_on_period_end(t, y, sys):
 
 def initial_state(component, fp: np.ndarray):
     """(y0, ip) of a component at the start of the program, its memory set in fp."""
+    from ..interactions.kernels import aux_entry_address, entry_address   # (not at module level:
+    # the compiled path must not depend on the models' sources, vedapy._numba_locator)
     n = len(component.aux_initial)
     y = np.zeros(max(n, 1) + 2)
     y[:n] = component.aux_initial
@@ -202,52 +203,3 @@ def initial_state(component, fp: np.ndarray):
     ip[I_BRANCH] = model_initial_branch(ip[I_ENTRY], gap, rate, np.ascontiguousarray(y[:n]),
                                         fp[F_COMP:])
     return y, ip
-
-
-MAX_EVENTS = 200_000
-
-
-def integrate_path(component, program: np.ndarray, points: int, *, rtol: float = 1e-10,
-                   max_steps: int = 10**7):
-    """Integrate ``component`` (config.sample.Component) along the program (from
-    program_params) and sample it at ``points`` equally spaced times, both ends included.
-
-    Returns a dict: ``t`` [s], ``rows`` (points, R_AUX + n_aux) in the history row layout
-    above, ``events`` (n, 5): t, branch before, after, force before, after;
-    ``work`` int F d' dt [J], ``virial_integral`` int F (d - d_mid) dt [J s];
-    ``fmin``, ``fmax`` the force's extremes at the integrator's checks and samples.
-    """
-    from ..numerics.integrate import work_array
-    from ..numerics.status import check
-    from .loop import path_integrate_explicit
-    fp = np.ascontiguousarray(np.concatenate([program, component.params]), dtype=np.float64)
-    y, ip = initial_state(component, fp)
-    ev = np.zeros((MAX_EVENTS, EV_WIDTH))
-    ip[I_CAP] = MAX_EVENTS
-    n_state = y.size
-    nq = n_state - 2
-    scales = np.asarray(component.aux_scales if component.aux_initial else [1.0], dtype=float)
-    atol = np.ascontiguousarray(rtol * scales)
-    T = float(fp[F_T])
-    hist_n = points - 1
-    width = R_AUX + len(component.aux_initial)
-    hist = np.zeros((1, hist_n, width))
-    quad_out = np.zeros((1, 2))
-    mon = np.zeros(2)
-    mon_out = np.zeros((1, 2))
-    stats = np.zeros(4, dtype=np.int64)
-    sys = (fp, ip, ev)
-    status, t, _ = path_integrate_explicit(
-        y, 0.0, T, 1, sys, nq, nq, 2, nq, rtol, atol, T / 200.0, max_steps, 1e-21,
-        quad_out, mon, mon_out, np.zeros(1, dtype=np.int64), hist_n, hist, stats,
-        work_array(n_state, 3), np.zeros(1))
-    check(status, f"force viewer, at t = {t:.6g} s of the program")
-    last = np.zeros(width)
-    path_sample(T, y, sys, last)
-    rows = np.vstack([hist[0], last])
-    n_ev = min(int(ip[I_NEV]), MAX_EVENTS)
-    return {"t": np.linspace(0.0, T, points), "rows": rows, "events": ev[:n_ev].copy(),
-            "work": float(quad_out[0, 0]), "virial_integral": float(quad_out[0, 1]),
-            "fmin": min(float(mon_out[0, MON_FMIN]), float(rows[:, R_FORCE].min())),
-            "fmax": max(float(mon_out[0, MON_FMAX]), float(rows[:, R_FORCE].max())),
-            "stats": stats.copy()}

@@ -14,6 +14,7 @@ from ..numerics.radau import stiff_work
 from .loop import afm_integrate_explicit, afm_integrate_implicit
 from ..numerics.status import EVENT_STOP, PAUSED, check
 from .build import EngineSetup
+from .system import time_switches
 from .zstage import z_position
 
 __all__ = ["Integrator", "PeriodRecord"]
@@ -65,7 +66,8 @@ class Integrator:
         self.h = self.period / 50.0
         self.stats = np.zeros(4, dtype=np.int64)
         self.mon = np.zeros(setup.layout.size("monitor"))
-        self.work = work_array(setup.n_state, setup.n_switches, step_memory=repeating)
+        self.work = work_array(setup.n_state, setup.n_switches, step_memory=repeating,
+                               time_events=time_switches(setup.fp, setup.ip))
         self.method = METHODS[method]
         self.stiff = (stiff_work(setup.n_state, setup.quad_start) if self.method == METHOD_RADAU
                       else np.zeros(1))

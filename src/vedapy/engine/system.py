@@ -3,7 +3,7 @@
 State (nondimensional, tau = Omega t, lengths / Lambda; manual eq. 101):
     y[0:N]        modal coordinates q_i (tip-normalised, q > 0 away from the sample)
     y[N:2N]       modal velocities q_i' = dq_i/dtau
-    y[2N:2N+2D]   cos, sin of each drive phase Omega_dj tau (see drive_trig)
+    y[2N:2N+2D]   cos, sin of each drive's phase phi_j (engine.drive; see drive_trig)
     y[AOFF:LOFF]  internal states of the force models (SI; e.g. a viscoelastic sample's
                   creep), their derivatives per second from the models' derivative entries
     y[LOFF:QS]    lock-in low-pass filter states (see lockin_rhs), if a lock-in is used
@@ -11,9 +11,10 @@ State (nondimensional, tau = Omega t, lengths / Lambda; manual eq. 101):
 
 Equations of motion (manual eq. 101, drive eq. 103-111, Z drag eq. 113-114):
     q_i'' + (Omega_i/Q_i) q_i' + Omega_i^2 q_i
-        = g_i [F_ts(d, d_dot) + sum_j F_ij cos(Omega_dj tau + phi_ij) + beta_i gamma_d Z_dot]
-with g_i = Omega_i^2 / (k_i Lambda) [1/N]. The gap, in metres, is
-    d = Lambda (Z(tau) + sum_i q_i + sum_j y_j cos(Omega_dj tau))
+        = g_i [F_ts(d, d_dot) + sum_j F_ij cos(phi_j + phi_ij) + beta_i gamma_d Z_dot]
+with g_i = Omega_i^2 / (k_i Lambda) [1/N] and phi_j' = Omega_dj(tau), the drive's
+frequency (a constant, a program or a controller's: engine.drive). The gap, in metres, is
+    d = Lambda (Z(tau) + sum_i q_i + sum_j y_j cos(phi_j))
 where y_j is the base amplitude of an acoustic drive (base motion moves the tip;
 zero for magnetic drives) and Z(tau) the Z stage's program (engine.zstage). The observed
 signal is u = sum_i w_i q_i (w = chi for the photodiode, eq. 102, or 1 for the true
@@ -31,15 +32,17 @@ import math
 
 import numpy as np
 
-from ..interactions.kernels import model_force, model_initial_branch, model_next_branch, model_switch
+from ..interactions.calls import model_force, model_initial_branch, model_next_branch, model_switch
 from ..numerics.fnptr import call_aux_entry
 from ..numerics.status import OK, TIP_THROUGH_SAMPLE
-from ..numerics.integrate import ACT_CONTINUE, ACT_STOP
+from ..numerics.integrate import ACT_CONTINUE, ACT_END_PERIOD, ACT_STOP
 from ..numerics.jit import kernel
 from .layout import Layout
-from .clock import (CK_END, CK_HEIGHT, clock_contact_gap, clock_error, clock_material, clock_switch,
+from .clock import (CK_END, CK_HEIGHT, CK_ON, clock_contact_gap, clock_error, clock_material, clock_switch,
                     clock_tick)
 from .zstage import Z_END, z_on_event, z_position, z_switch
+from .clock import CK_DRIVE_FREQ, CK_NEXT
+from .drive import DR_END, drive_omega, drive_on_event, drive_switch, drive_trig_reset, set_frequency
 
 # ---- float parameters fp ---------------------------------------------------------
 FP_LAMBDA = 0      # length scale [m]
@@ -49,7 +52,8 @@ FP_MAX_INDENT = Z_END      # indentation [m] beyond which the tip counts as thro
 FP_CONTACT_GAP = Z_END + 1  # gap [m] at which contact begins (contact model)
 FP_LTAU = Z_END + 2        # lock-in low-pass RC time constant (nondim)
 # fp[CK_FP:CK_END]: the sample clock, noise, height and controller (engine.clock)
-FP_MODES = CK_END
+# fp[DR_FP:DR_END]: the drives' frequencies, phases and programs (engine.drive)
+FP_MODES = DR_END
 MODE_STRIDE = 6    # per mode: Omega_i, damping Omega_i/Q_i, g_i, w_i, drag gain, k_i/(omega_i Q_i) [kg/s]
 M_OMEGA, M_DAMP, M_GAIN, M_WEIGHT, M_DRAG, M_MEDIUM = 0, 1, 2, 3, 4, 5
 
@@ -72,7 +76,8 @@ IP_HTAB_N = IP_NAUX + 2    # its length (0: a flat sample, no noise)
 IP_GROUP = IP_NAUX + 3     # the active group (material)
 IP_CONTACT = IP_NAUX + 4   # the active contact model (a component index)
 IP_GROUP1 = IP_NAUX + 5    # the first component of group 1 (= the count: no group 1)
-IP_COMP = IP_NAUX + 6
+IP_DRIVE_Q = IP_NAUX + 6   # 1: the drive's quadratures (duration, drive_phase) are kept
+IP_COMP = IP_NAUX + 7
 COMP_STRIDE = 7    # per component: kernel entry address, parameter offset in fp, aux offset,
 C_ENTRY, C_POFF, C_AOFF, C_NAUX, C_AUXENTRY, C_BRANCH, C_GROUP = 0, 1, 2, 3, 4, 5, 6
 # n aux, derivative entry (0: none), the component's current branch and its group. The system is
@@ -89,7 +94,10 @@ Q_Z = 5            # int Z dtau (the Z stage, the controller's offset included; 
 Q_HEIGHT = 6       # int h dtau (the sample height under the tip; nondim)
 Q_MODES = 7        # per mode: E_med, E_drive, E_prop integrands [W]
 QM_MED, QM_DRIVE, QM_PROP = 0, 1, 2
-# then per harmonic h: int u cos(w_h tau) dtau, int u sin(w_h tau) dtau
+# then per harmonic h: int u cos(w_h tau) dtau, int u sin(w_h tau) dtau; then, if asked
+# for (IP_DRIVE_Q: a drive whose frequency changes, periods that end at its cycles), the
+# drive's: int dtau (the period's length), and per drive int Omega_dj dtau (the phase
+# it advanced) [rad]
 
 # ---- per-period monitors mon -----------------------------------------------------
 MON_FMAX = 0       # max F_ts [N]
@@ -115,10 +123,11 @@ def n_monitors(n_modes: int) -> int:
 
 
 def system_layout(n_modes: int, n_drives: int, aux_sizes: list, n_lockin: int, lockin_order: int,
-                  n_harmonics: int) -> Layout:
+                  n_harmonics: int, drive_quadratures: bool = False) -> Layout:
     """The names of every position this system writes (engine.layout), in the one place
     that also holds the positions the kernels below use. ``aux_sizes``: the number of
-    internal states of each force component, the contact model first."""
+    internal states of each force component, the contact model first;
+    ``drive_quadratures``: the drive's quadratures are kept (IP_DRIVE_Q)."""
     n = n_modes
     n_aux = sum(aux_sizes)
     lay = Layout()
@@ -135,7 +144,8 @@ def system_layout(n_modes: int, n_drives: int, aux_sizes: list, n_lockin: int, l
     st("state", "lockin", 2 * lockin_order * n_lockin,
        doc="lock-in filter states: per drive, the X channel's then the Y channel's")
     qs = 2 * n + 2 * n_drives + n_aux + 2 * lockin_order * n_lockin
-    st("state", "quadratures", n_quadratures(n, n_harmonics), doc="the quadratures below")
+    nd_q = n_drives if drive_quadratures else 0
+    st("state", "quadratures", n_quadratures(n, n_harmonics, nd_q), doc="the quadratures below")
     modes = np.arange(n)
     q = lay.add
     q("quad", "force", at=Q_FORCE, units="N", doc="int F dtau")
@@ -154,6 +164,10 @@ def system_layout(n_modes: int, n_drives: int, aux_sizes: list, n_lockin: int, l
     harm = Q_MODES + 3 * n + 2 * np.arange(n_harmonics)
     q("quad", "fourier_cos", at=harm, doc="per Fourier frequency, int u cos(w tau) dtau")
     q("quad", "fourier_sin", at=harm + 1, doc="per Fourier frequency, int u sin(w tau) dtau")
+    if drive_quadratures:
+        dq = drive_quadrature_offset(n, n_harmonics)
+        q("quad", "duration", at=dq, doc="int dtau (the period's length)")
+        q("quad", "drive_phase", at=dq + 1 + np.arange(n_drives), doc="per drive, the phase it advanced [rad]")
     m = lay.add
     m("monitor", "force_max", at=MON_FMAX, units="N", doc="largest tip-sample force")
     m("monitor", "force_min", at=MON_FMIN, units="N", doc="smallest tip-sample force")
@@ -184,13 +198,14 @@ def system_layout(n_modes: int, n_drives: int, aux_sizes: list, n_lockin: int, l
 
 @kernel(inline=True)
 def drive_offset(n_modes: int) -> int:
-    """Start of the drive block in fp: per drive Omega_dj, y_j, then (F cos phi, F sin phi) per mode."""
+    """Start of the drive forces in fp: per drive y_j, then (F cos phi, F sin phi) per mode
+    (the drive's frequency and phase: engine.drive)."""
     return FP_MODES + MODE_STRIDE * n_modes
 
 
 @kernel(inline=True)
 def drive_stride(n_modes: int) -> int:
-    return 2 + 2 * n_modes
+    return 1 + 2 * n_modes
 
 
 @kernel(inline=True)
@@ -199,7 +214,15 @@ def harmonic_offset(n_modes: int, n_drives: int) -> int:
     return drive_offset(n_modes) + drive_stride(n_modes) * n_drives
 
 
-def n_quadratures(n_modes: int, n_harmonics: int) -> int:
+def n_quadratures(n_modes: int, n_harmonics: int, n_drive_quadratures: int = 0) -> int:
+    """Quadratures: the fixed ones, per mode, per Fourier frequency, and the drive's
+    (`n_drive_quadratures` drives, 0: none)."""
+    return drive_quadrature_offset(n_modes, n_harmonics) + (1 + n_drive_quadratures if n_drive_quadratures else 0)
+
+
+@kernel(inline=True)
+def drive_quadrature_offset(n_modes, n_harmonics):
+    """Offset (from QS) of the drive's quadratures, after the Fourier pairs."""
     return Q_MODES + 3 * n_modes + 2 * n_harmonics
 
 
@@ -214,10 +237,11 @@ def observed_signal(ys, fp, ip):
 
 @kernel(inline=True)
 def drive_trig(t, ys, fp, ip):
-    """cos and sin of the (at most two) drive phases Omega_dj tau.
+    """cos and sin of the (at most two) drive phases phi_j.
 
-    They are carried as ODE states (y[2N:2N+2*n_drives], c' = -Omega s, s' = Omega c),
-    reset to the exact values at every period end: no trig call per evaluation."""
+    They are carried as ODE states (y[2N:2N+2*n_drives], c' = -Omega_dj s,
+    s' = Omega_dj c), reset to the exact values (engine.drive's closed-form phase) at
+    every period end: no trig call per evaluation."""
     k = 2 * ip[IP_NMODES]
     c2 = 0.0
     s2 = 0.0
@@ -234,24 +258,31 @@ def trig_offset(ip):
 
 
 @kernel(inline=True)
-def gap_and_rate_trig(t, ys, fp, ip, c1, s1, c2, s2):
-    """Gap [m], gap rate [m/s] and base displacement rate (nondim), given drive_trig."""
+def drive_frequencies(t, fp, ip):
+    """The drives' frequencies now (nondim; 0 for an absent second drive)."""
+    w2 = drive_omega(t, fp, 1) if ip[IP_NDRIVES] > 1 else 0.0
+    return drive_omega(t, fp, 0), w2
+
+
+@kernel(inline=True)
+def gap_and_rate_trig(t, ys, fp, ip, c1, s1, c2, s2, w1, w2, z, vz):
+    """Gap [m], gap rate [m/s] and base displacement rate (nondim), given drive_trig, the
+    drives' frequencies and Z, dZ/dtau (z_position)."""
     n = ip[IP_NMODES]
-    z, vz = z_position(t, fp)
     d = z - fp[CK_HEIGHT]          # (the sample's height under the tip: engine.clock)
     dd = vz
     for i in range(n):
         d += ys[i]
         dd += ys[n + i]
     d0 = drive_offset(n)
-    yb = fp[d0 + 1]
+    yb = fp[d0]
     d += yb * c1
-    yb_rate = -yb * fp[d0] * s1
+    yb_rate = -yb * w1 * s1
     if ip[IP_NDRIVES] > 1:
         ds = drive_stride(n)
-        yb2 = fp[d0 + ds + 1]
+        yb2 = fp[d0 + ds]
         d += yb2 * c2
-        yb_rate -= yb2 * fp[d0 + ds] * s2
+        yb_rate -= yb2 * w2 * s2
     dd += yb_rate
     lam = fp[FP_LAMBDA]
     return lam * d, lam * fp[FP_OMEGA] * dd, yb_rate
@@ -261,7 +292,9 @@ def gap_and_rate_trig(t, ys, fp, ip, c1, s1, c2, s2):
 def gap_and_rate(t, ys, fp, ip):
     """Gap [m] and gap rate [m/s], and the base displacement rate (nondim)."""
     c1, s1, c2, s2 = drive_trig(t, ys, fp, ip)
-    return gap_and_rate_trig(t, ys, fp, ip, c1, s1, c2, s2)
+    w1, w2 = drive_frequencies(t, fp, ip)
+    z, vz = z_position(t, fp)
+    return gap_and_rate_trig(t, ys, fp, ip, c1, s1, c2, s2, w1, w2, z, vz)
 
 
 @kernel(inline=True)
@@ -383,19 +416,18 @@ def afm_rhs(t, y, sys, dydt):
     fp, ip = sys
     n = ip[IP_NMODES]
     c1, s1, c2, s2 = drive_trig(t, y, fp, ip)
-    gap, rate, yb_rate = gap_and_rate_trig(t, y, fp, ip, c1, s1, c2, s2)
+    w1, w2 = drive_frequencies(t, fp, ip)
+    z, vz = z_position(t, fp)          # (once: the stores to dydt below could alias fp)
+    gap, rate, yb_rate = gap_and_rate_trig(t, y, fp, ip, c1, s1, c2, s2, w1, w2, z, vz)
     k = trig_offset(ip)
-    w1 = fp[drive_offset(n)]
     dydt[k] = -w1 * s1
     dydt[k + 1] = w1 * c1
     if ip[IP_NDRIVES] > 1:
-        w2 = fp[drive_offset(n) + drive_stride(n)]
         dydt[k + 2] = -w2 * s2
         dydt[k + 3] = w2 * c2
     fts = tip_sample_force(gap, rate, y, fp, ip)
     if ip[IP_NAUX] > 0:
         models_aux_rhs(gap, rate, y, dydt, fp, ip)
-    z, vz = z_position(t, fp)
     d0 = drive_offset(n)
     ds = drive_stride(n)
     two = ip[IP_NDRIVES] > 1
@@ -407,9 +439,9 @@ def afm_rhs(t, y, sys, dydt):
     sum_q = 0.0
     for i in range(n):
         m = FP_MODES + i * MODE_STRIDE
-        fdrive = fp[d0 + 2 + 2 * i] * c1 - fp[d0 + 3 + 2 * i] * s1
+        fdrive = fp[d0 + 1 + 2 * i] * c1 - fp[d0 + 2 + 2 * i] * s1
         if two:
-            fdrive += fp[d0 + ds + 2 + 2 * i] * c2 - fp[d0 + ds + 3 + 2 * i] * s2
+            fdrive += fp[d0 + ds + 1 + 2 * i] * c2 - fp[d0 + ds + 2 + 2 * i] * s2
         q = y[i]
         v = y[n + i]
         om_i = fp[m + M_OMEGA]
@@ -440,26 +472,27 @@ def afm_rhs(t, y, sys, dydt):
         c, s = harmonic_trig(h, t, fp, ip, c1, s1)
         dydt[hq + 2 * h] = u * c
         dydt[hq + 2 * h + 1] = u * s
+    if ip[IP_DRIVE_Q] == 1:
+        dq = qs + drive_quadrature_offset(n, ip[IP_NHARM])
+        dydt[dq] = 1.0
+        dydt[dq + 1] = w1
+        if ip[IP_NDRIVES] > 1:
+            dydt[dq + 2] = w2
 
 
 @kernel
 def afm_on_period_end(t, y, sys):
     """Reset the drive-phase states to their exact values (no drift over long runs)."""
     fp, ip = sys
-    n = ip[IP_NMODES]
-    k = trig_offset(ip)
-    for j in range(ip[IP_NDRIVES]):
-        w = fp[drive_offset(n) + j * drive_stride(n)]
-        y[k + 2 * j] = math.cos(w * t)
-        y[k + 2 * j + 1] = math.sin(w * t)
+    drive_trig_reset(t, y, trig_offset(ip), fp, ip[IP_NDRIVES])
 
 
 @kernel
 def afm_switches(t, ys, sys, g):
-    """Switching functions of the force components, then of the Z program (g[n_comp])
-    and of the sample clock (g[n_comp + 1]), and the gap rate as the watch
-    (g[n_comp + 2]): its zeros are the turning points
-    (minimum gap, peak force)."""
+    """Switching functions of the force components, then of the Z program (g[n_comp]),
+    of the sample clock (g[n_comp + 1]) and of the drives (g[n_comp + 2]: programs'
+    knots, windows at cycles), and the gap rate as the watch (g[n_comp + 3]): its zeros
+    are the turning points (minimum gap, peak force)."""
     fp, ip = sys
     gap, rate = gap_rate_called(t, ys, fp, ip)
     nc = ip[IP_NCOMP]
@@ -473,7 +506,15 @@ def afm_switches(t, ys, sys, g):
                             fp[ip[b + C_POFF]:])
     g[nc] = z_switch(t, observed_signal(ys, fp, ip), fp)
     g[nc + 1] = clock_switch(t, fp)
-    g[nc + 2] = rate
+    g[nc + 2] = drive_switch(t, fp)
+    g[nc + 3] = rate
+
+
+def time_switches(fp, ip) -> list:
+    """The switching functions of afm_switches that are functions of time alone
+    (g = T - t): the running sample clock's. The loop lands steps on them
+    (numerics.integrate's time events) instead of locating them."""
+    return [int(ip[IP_NCOMP]) + 1] if fp[CK_ON] == 1.0 else []
 
 
 @kernel
@@ -485,6 +526,9 @@ def afm_on_event(t, y, sys, c, mon):
     if c == ip[IP_NCOMP] + 1:
         sample_clock(t, y, fp, ip, mon)
         return ACT_CONTINUE
+    if c == ip[IP_NCOMP] + 2:
+        # a drive program's knot, or the end of a window at a cycle (the period ends)
+        return ACT_END_PERIOD if drive_on_event(t, fp) else ACT_CONTINUE
     gap, rate = gap_rate_called(t, y, fp, ip)
     b = IP_COMP + c * COMP_STRIDE
     ao = ip[b + C_AOFF]
@@ -501,13 +545,17 @@ def afm_on_event(t, y, sys, c, mon):
 
 @kernel
 def sample_clock(t, y, fp, ip, mon):
-    """A sample of the clock (engine.clock): noise, height, controller; then the force
+    """A sample of the clock (engine.clock): noise, height, controller (reading the lock-in
+    or the observed deflection, as the tool chose); then the force
     components' branches for the gap the new height and Z make (it jumps at a sample)."""
     k = ip[IP_LOFF]
     order = ip[IP_LORDER]
     x, yq = (y[k], y[k + order]) if ip[IP_NLOCKIN] > 0 else (0.0, 0.0)
     h0 = ip[IP_HTAB]
-    clock_tick(t, x, yq, fp[h0:h0 + ip[IP_HTAB_N]], fp)
+    t_sample = fp[CK_NEXT]         # (the sample's time on the clock's exact grid)
+    clock_tick(t, x, yq, observed_signal(y, fp, ip), fp[h0:h0 + ip[IP_HTAB_N]], fp)
+    if fp[CK_DRIVE_FREQ] > 0.0:      # a controller's drive frequency, from this sample on
+        set_frequency(fp, 0, t_sample, fp[CK_DRIVE_FREQ])
     err = abs(clock_error(fp))
     if err > mon[MON_CTRL_ERROR]:
         mon[MON_CTRL_ERROR] = err

@@ -41,7 +41,7 @@ class CapillaryParams(Strict):
         "5 eV", "energy Delta E dissipated per approach-retract cycle")
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["capillary"]
 
     def pack(self, contact_gap: float):

@@ -35,7 +35,7 @@ class ChadwickParams(SphericalTip, ElasticContact, LayerThickness):
         return 0.0
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["chadwick"]
 
     def pack(self):

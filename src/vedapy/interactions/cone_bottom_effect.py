@@ -38,7 +38,7 @@ class ConeBottomEffectParams(ConicalTip, IncompressibleLayer, LayerThickness):
         return 0.0
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["cone-bottom-effect"]
 
     def pack(self):

@@ -193,7 +193,7 @@ class CustomParams(_Declared):
         return load_force_function(self.force)
 
     def kernel_id(self) -> int:
-        from .kernels import register_entry
+        from .kernel_table import register_entry
         return register_entry(_function_entry(self.function()))
 
     def pack(self):
@@ -254,7 +254,7 @@ class CustomTableParams(_Declared):
         return v
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["custom-table"]
 
     def pack(self):

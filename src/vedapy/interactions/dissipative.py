@@ -51,7 +51,7 @@ class SqueezeFilmParams(Strict):
         json_schema_extra={"unit": "nm"})
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["squeeze-film"]
 
     def pack(self, contact_gap: float):
@@ -118,7 +118,7 @@ class SolvationDampingParams(Strict):
     decay_length: Quantity("nm", gt=0) = quantity("1 nm", "decay length lambda")
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["solvation-damping"]
 
     def pack(self, contact_gap: float):

@@ -9,7 +9,8 @@ The van der Waals adhesion (pull-off) force is F_ad = H R / (6 a0^2); either a0 
 F_ad may be given (manual III A 1, "Auto calculate intermolecular distance").
 With ``viscoelastic = { model = "kelvin-voigt", viscosity = ... }`` the Hertz part is
 the Kelvin-Voigt contact of manual IV B 2 with indentation a0 - d, plus the saturated
-van der Waals force (last equation of IV B 2; kernel ``hertz-kv``, rigid tip); with
+van der Waals force (last equation of IV B 2; kernel ``hertz-kv``, rigid tip; ``form =
+"ad-hoc"``: eq. 31 with indentation a0 - d, VEDA's ad-hoc Kelvin-Voigt); with
 ``maxwell``, ``three-element`` or ``prony`` the relaxing sample of viscoelastic/mdr.py
 with the same attraction added.
 
@@ -55,7 +56,7 @@ class DMTParams(RelaxingSample, SphericalTip, ElasticContact, VanDerWaalsAdhesio
         return self.a0()
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         if self.relaxing():
             return KERNEL_IDS["viscoelastic-mdr"]
         return KERNEL_IDS["hertz-kv" if self.viscoelastic is not None else "dmt"]
@@ -66,7 +67,8 @@ class DMTParams(RelaxingSample, SphericalTip, ElasticContact, VanDerWaalsAdhesio
         if self.viscoelastic is not None:
             return pack_hertz_kv(self.e_star_rigid_tip(), self.poisson, self.shear_modulus(),
                                  self.tip_radius, self.viscoelastic.viscosity,
-                                 a0=self.a0(), hr6=self.hr6())
+                                 a0=self.a0(), hr6=self.hr6(),
+                                 ad_hoc=self.viscoelastic.form == "ad-hoc")
         return pack(self.a0(), self.hr6(), hertz_sphere_coefficient(self.e_star(), self.tip_radius))
 
 

@@ -54,7 +54,7 @@ class DMTDLVOParams(SphericalTip, ElasticContact, VanDerWaalsAdhesion):
         return self.a0()
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["dmt-dlvo"]
 
     def pack(self):

@@ -82,7 +82,7 @@ class ElectrostaticXuParams(TipBias, SphericalTip):
         return 0.0
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["electrostatic-xu"]
 
     def pack(self):
@@ -151,7 +151,7 @@ class ElectrostaticGilParams(TipBias, VanDerWaalsSphere):
         return 0.0
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["electrostatic-gil"]
 
     def pack(self):

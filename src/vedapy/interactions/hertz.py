@@ -6,7 +6,8 @@ Manual IV A 3, eq. 4-5:
     F(d) = 0                              d > 0
     F(d) = 4/3 E* sqrt(R) (-d)^(3/2)      d <= 0
 With ``viscoelastic = { model = "kelvin-voigt", viscosity = ... }`` the Kelvin-Voigt
-contact of manual IV B 2 (kernel ``hertz-kv``; rigid tip, E* = E / (1 - nu^2), as VEDA);
+contact of manual IV B 2 (kernel ``hertz-kv``; rigid tip, E* = E / (1 - nu^2), as VEDA;
+``form = "ad-hoc"``: eq. 31, VEDA's ad-hoc Kelvin-Voigt);
 with ``maxwell``, ``three-element`` or ``prony`` a relaxing sample for any contact
 history (manual IV B 4-6; kernel ``viscoelastic-mdr``, see viscoelastic/mdr.py).
 
@@ -52,7 +53,7 @@ class HertzParams(RelaxingSample, SphericalTip, ElasticContact):
         return 0.0
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         if self.relaxing():
             return KERNEL_IDS["viscoelastic-mdr"]
         return KERNEL_IDS["hertz-kv" if self.viscoelastic is not None else "hertz"]
@@ -62,7 +63,8 @@ class HertzParams(RelaxingSample, SphericalTip, ElasticContact):
             return self.pack_relaxing()
         if self.viscoelastic is not None:
             return pack_hertz_kv(self.e_star_rigid_tip(), self.poisson, self.shear_modulus(),
-                                 self.tip_radius, self.viscoelastic.viscosity)
+                                 self.tip_radius, self.viscoelastic.viscosity,
+                                 ad_hoc=self.viscoelastic.form == "ad-hoc")
         return pack(hertz_sphere_coefficient(self.e_star(), self.tip_radius))
 
 

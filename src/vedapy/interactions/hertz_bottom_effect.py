@@ -37,7 +37,7 @@ class HertzBottomEffectParams(SphericalTip, IncompressibleLayer, LayerThickness)
         return 0.0
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["hertz-bottom-effect"]
 
     def pack(self):

@@ -56,7 +56,7 @@ class HertzConeParams(RelaxingSample, ConicalTip, ElasticContact):
         return 0.0
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["viscoelastic-mdr" if self.relaxing() else "hertz-cone"]
 
     def pack(self):

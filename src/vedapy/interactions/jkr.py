@@ -62,7 +62,7 @@ class JKRParams(SphericalTip, ElasticContact):
         return 0.0
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["jkr"]
 
     def pack(self):

@@ -8,7 +8,8 @@ engine stores per force component and calls through (engine.system). The engine 
 compiles once, without any model in it; a run compiles only the models it uses, once.
 
 The njit helpers ``model_force`` / ``model_switch`` / ``model_next_branch`` /
-``model_initial_branch`` call an entry by its address from compiled code;
+``model_initial_branch`` (interactions.calls, re-exported here) call an entry by its
+address from compiled code;
 ``kernel_force`` / ``kernel_switch`` / ``kernel_next_branch`` / ``kernel_initial_branch``
 do the same from Python, by kernel id (tests, tools, notebooks).
 """
@@ -39,42 +40,11 @@ from .custom import custom_table_entry
 from .viscoelastic.mdr import mdr_aux_entry, mdr_entry
 from .surface_energy_hysteresis import dmt_seh_entry
 from .attard.model import attard_aux_entry, attard_entry
-from .base import OP_FORCE, OP_INITIAL_BRANCH, OP_NEXT_BRANCH, OP_SWITCH
-from ..numerics.fnptr import AUX_SIGNATURE, ENTRY_SIGNATURE, call_aux_entry, call_entry
-from ..numerics.jit import kernel
+from ..numerics.fnptr import AUX_SIGNATURE, ENTRY_SIGNATURE
+from .calls import model_aux_rhs, model_force, model_initial_branch, model_next_branch, model_switch
+from .kernel_table import (_COMPILED, _COMPILED_AUX, FIRST_RUNTIME_ID, KERNEL_IDS,  # noqa: F401
+                           register_aux_entry, register_entry)
 
-KERNEL_IDS = {
-    "dmt": 0,
-    # 0-49: contact models, viscoelastic contact, capillary
-    "linear": 1,
-    "linear-attractive": 2,
-    "hertz": 3,
-    "hertz-cone": 4,
-    "dmt-dlvo": 5,
-    "jkr": 6,
-    "chadwick": 7,
-    "hertz-bottom-effect": 8,
-    "cone-bottom-effect": 9,
-    "linear-kv": 10,
-    "hertz-kv": 11,
-    "capillary": 12,
-    "squeeze-film": 13,
-    "solvation-damping": 14,
-    "wlc": 15,
-    "custom-table": 16,
-    "viscoelastic-mdr": 17,
-    "dmt-seh": 18,
-    "attard": 19,
-    # 50-99: non-contact and liquid models (lennard_jones, morse, electrostatic,
-    # solvation, magnetic)
-    "lennard-jones": 50,
-    "morse": 51,
-    "electrostatic-xu": 52,
-    "electrostatic-gil": 53,
-    "solvation": 54,
-    "hydration": 55,
-    "magnetic-dipole": 56,
-}
 
 
 ENTRIES = {
@@ -108,62 +78,11 @@ ENTRIES = {
 }
 
 
-@kernel(inline=True)
-def model_force(address, branch, gap, rate, aux, p):
-    """Force [N] of the kernel at ``address`` in ``branch``."""
-    return call_entry(address, OP_FORCE, branch, gap, rate, aux, p)
-
-
-@kernel(inline=True)
-def model_switch(address, branch, gap, rate, aux, p):
-    """Switching function of ``branch`` (>= 0 inside)."""
-    return call_entry(address, OP_SWITCH, branch, gap, rate, aux, p)
-
-
-@kernel(inline=True)
-def model_next_branch(address, branch, gap, rate, aux, p):
-    """Branch entered at an event leaving ``branch``."""
-    return int(call_entry(address, OP_NEXT_BRANCH, branch, gap, rate, aux, p))
-
-
-@kernel(inline=True)
-def model_initial_branch(address, gap, rate, aux, p):
-    """Branch of a state away from any boundary."""
-    return int(call_entry(address, OP_INITIAL_BRANCH, 0, gap, rate, aux, p))
-
-
-@kernel(inline=True)
-def model_aux_rhs(address, branch, gap, rate, aux, p, out):
-    """Time derivatives [1/s] of a model's internal states into ``out`` (its derivative
-    entry at ``address``)."""
-    call_aux_entry(address, branch, gap, rate, aux, p, out)
-
-
 # derivative entries of the kernels with internal states (base.py)
 AUX_ENTRIES = {
     17: mdr_aux_entry,
     19: attard_aux_entry,
 }
-
-_COMPILED: dict[int, object] = {}
-_COMPILED_AUX: dict[int, object] = {}
-FIRST_RUNTIME_ID = 1000          # ids of entries compiled at run time (custom force laws)
-
-
-def register_entry(compiled) -> int:
-    """An id for an entry compiled at run time (a ``numba.cfunc`` of ENTRY_SIGNATURE)."""
-    for kid, fn in _COMPILED.items():
-        if fn is compiled:
-            return kid
-    kid = max([FIRST_RUNTIME_ID - 1] + [k for k in _COMPILED if k >= FIRST_RUNTIME_ID]) + 1
-    _COMPILED[kid] = compiled
-    return kid
-
-
-def register_aux_entry(kid: int, compiled) -> None:
-    """The derivative entry (a ``numba.cfunc`` of AUX_SIGNATURE) of runtime entry ``kid``."""
-    _COMPILED_AUX[kid] = compiled
-
 
 def aux_entry_address(kid: int) -> int:
     """Address of kernel ``kid``'s derivative entry, or 0 if it has no internal states."""

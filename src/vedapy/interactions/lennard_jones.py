@@ -39,7 +39,7 @@ class LennardJonesParams(VanDerWaalsSphere):
         return 0.0
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["lennard-jones"]
 
     def pack(self):

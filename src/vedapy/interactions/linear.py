@@ -6,7 +6,8 @@ Manual IV A 1, eq. 2:
     F(d) = 0            d > 0
     F(d) = -k_ts d      d <= 0
 With ``viscoelastic = { model = "kelvin-voigt", damping = ... }`` the corrected
-Kelvin-Voigt contact of manual IV B 1, eq. 27 (kernel ``linear-kv``); with
+Kelvin-Voigt contact of manual IV B 1, eq. 27 (kernel ``linear-kv``; ``form = "ad-hoc"``:
+eq. 26, VEDA's ad-hoc Kelvin-Voigt); with
 ``three-element``, ``maxwell`` or ``prony`` a relaxing sample (eq. 29-30 and their
 generalisation; kernel ``viscoelastic-mdr`` with a single element: the surface relaxes
 behind the retracting tip, the force is never attractive).
@@ -50,7 +51,7 @@ class LinearParams(RelaxingSample, Strict):
         return 0.0
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         if self.viscoelastic is None:
             return KERNEL_IDS["linear"]
         return KERNEL_IDS["viscoelastic-mdr" if self.relaxing() else "linear-kv"]
@@ -61,7 +62,7 @@ class LinearParams(RelaxingSample, Strict):
             return pack(self.stiffness)
         if self.relaxing():
             return self.pack_relaxing()
-        return pack_linear_kv(self.stiffness, ve.damping)
+        return pack_linear_kv(self.stiffness, ve.damping, ad_hoc=ve.form == "ad-hoc")
 
 
 MODELS.add("linear", InteractionModel(

@@ -44,7 +44,7 @@ class LinearAttractiveParams(Strict):
         return 0.0
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["linear-attractive"]
 
     def pack(self):

@@ -51,7 +51,7 @@ class MagneticDipoleParams(SphericalTip):
         return 0.0
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["magnetic-dipole"]
 
     def pack(self):

@@ -45,7 +45,7 @@ class WLCParams(Strict):
     temperature: Quantity("K", gt=0) = quantity("300 K", "temperature T")
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["wlc"]
 
     def rupture_extension(self) -> float:

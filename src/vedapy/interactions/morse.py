@@ -41,7 +41,7 @@ class MorseParams(VanDerWaalsSphere):
         return 0.0
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["morse"]
 
     def pack(self):

@@ -70,7 +70,7 @@ class SolvationParams(_SolvationShell):
     temperature: Quantity("K", gt=0) = quantity("300 K", "temperature T")
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["solvation"]
 
     def pack(self, contact_gap: float = 0.0):
@@ -86,7 +86,7 @@ class HydrationParams(_SolvationShell):
         "2e7 Pa", "hydration scaling p_h (empirical; negative values attract)")
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["hydration"]
 
     def pack(self, contact_gap: float = 0.0):

@@ -58,7 +58,7 @@ class DMTSurfaceEnergyHysteresisParams(SphericalTip, ElasticContact, VanDerWaals
         return self.a0()
 
     def kernel_id(self) -> int:
-        from .kernels import KERNEL_IDS
+        from .kernel_table import KERNEL_IDS
         return KERNEL_IDS["dmt-seh"]
 
     def hysteresis_force(self) -> float:

@@ -44,6 +44,13 @@ event counts as inside the new branch, a tangential touch is an immediate exit, 
 repeated zero-length events stop the run. A rejected trial step that left its branch
 is retried aimed just past the predicted crossing.
 
+*Time events.* A switching function that the caller declares a function of time alone,
+``g = T - t`` (work_array's ``time_events``: a sampled controller's clock), is not
+located: its root is known, T = t + g(t). The step is cut to end exactly at T, as at a
+period end, and ``on_event`` is called there (no dense output, no root search, no
+wasted rest of the step); the step after it takes up the size the controller had
+proposed before the cut. A time event returns +inf when nothing is due.
+
 Where the caller says the motion repeats from period to period (work_array's
 ``step_memory``), each period's accepted steps cap the steps proposed at the same phase
 of the next one (numerics.step_memory): most of the trials the controller would
@@ -86,20 +93,26 @@ ACT_END_PERIOD = 1     # the current period ends here (its quadratures are store
 ACT_STOP = 2           # return EVENT_STOP to the caller now; called again, the loop goes on
 
 
-def work_array(n_state: int, n_comp: int, step_memory: bool = False) -> np.ndarray:
+def work_array(n_state: int, n_comp: int, step_memory: bool = False, time_events=()) -> np.ndarray:
     """Scratch memory for the integrate loops, allocated by the caller (the compiled loop
     runs without numba's reference counting and so does not allocate).
 
-    After the rows named W_*, the step memory (numerics.step_memory): a row of counts
-    and its switch, then STEP_MEMORY rows for the previous period's accepted steps and
+    After the rows named W_*, a row of flags, 1 for the switching functions listed in
+    ``time_events``: those of the form g = T - t (+inf when nothing is due), whose steps
+    the loop lands on T instead of locating it (see the module docstring). Then the
+    step memory (numerics.step_memory): a row of counts and its switch, then STEP_MEMORY rows for the previous period's accepted steps and
     as many for the current one's, three columns each. ``step_memory``: use it, for a motion
     that repeats from period to period (a driven cantilever); leave it off where a
     "period" is only an output interval (force-distance curves). The last row is the
     resume row (R_*): the step budget of a call (:func:`set_step_budget`) and the loop's
     state when a call paused."""
-    rows = W_GSAMP + n_comp + 1 + 1 + 2 * STEP_MEMORY + 1
+    rows = W_GSAMP + n_comp + 1 + 1 + 1 + 2 * STEP_MEMORY + 1
     work = np.zeros((rows, max(n_state, N_SAMPLES + 1, n_comp + 1, RESUME_WIDTH)))
-    work[W_GSAMP + n_comp + 1, 2] = 1.0 if step_memory else 0.0
+    for c in time_events:
+        if not 0 <= c < n_comp:
+            raise ValueError(f"time event {c}: not a switching function (0 .. {n_comp - 1})")
+        work[W_GSAMP + n_comp + 1, c] = 1.0
+    work[W_GSAMP + n_comp + 2, 2] = 1.0 if step_memory else 0.0
     return work
 
 
@@ -271,9 +284,10 @@ def _hermite_coefficients(y0, f0, y1, f1, h, m, F):
 
 
 @generic
-def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g, F):
+def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g, F, tev):
     """Earliest fraction of a trial step at which a switch leaves its branch, predicted
-    on the cubic Hermite interpolant (1.0 if none does at the trial end).
+    on the cubic Hermite interpolant (1.0 if none does at the trial end). Time events
+    (tev[c] != 0) are not switches here: steps end on them.
 
     Overwrites F (dense output is formed anew for every accepted step that needs it)."""
     _hermite_coefficients(y, f0, y1, f1, h, n_sw, F)
@@ -285,7 +299,7 @@ def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g, F
             switches(t + h, ys, sys, g)
             g_end_valid = True
         gb = g[c]
-        if not gb < 0.0:
+        if not gb < 0.0 or tev[c] != 0.0:
             continue
         ga = _g_at(switches, F, y, 0.0, t, h, sys, c, n_sw, ys, g)
         g_end_valid = False
@@ -370,10 +384,15 @@ def _build_loop(implicit: bool):
         ys = work[W_YS, :n_sw]
         g = work[W_G, :n_comp + 1]
         gs = work[W_GSAMP:W_GSAMP + n_comp + 1, :N_SAMPLES + 1]   # gs[c, j]: g[c] at theta j/4
-        mem = work[W_GSAMP + n_comp + 1:]                         # the step memory
+        tev = work[W_GSAMP + n_comp + 1]                          # time events' flags
+        mem = work[W_GSAMP + n_comp + 2:]                         # the step memory
         resume = work[work.shape[0] - 1]                          # (its last row: R_*)
         remember = mem[0, 2] != 0.0
         nw = n_comp                                              # row of the watch
+        n_time = 0
+        for c in range(n_comp):
+            if tev[c] != 0.0:
+                n_time += 1
         hmin = 1e-14 * period
         expo = RADAU_ERROR_EXPONENT if IMPLICIT else -1.0 / 8.0
         budget = np.int64(resume[R_BUDGET])
@@ -447,8 +466,55 @@ def _build_loop(implicit: bool):
                                  retried_crossing, n_rej_here, h_rej, err_rej, g_start_valid,
                                  t_base, k_base)
                     return PAUSED, t, h
+                h_free = h     # (the controller's proposal, before a cut to a period or time event)
                 if t + h >= t_end - 1e-9 * period:
                     h = t_end - t
+                c_land = np.int64(-1)      # the time event this step ends on
+                if n_time > 0:
+                    # ---- time events: g = T - t, so T = t + g(t) is known: land on it ------
+                    if not g_start_valid:
+                        for i in range(n_sw):
+                            ys[i] = y[i]
+                        switches(t, ys, sys, g)
+                        for c in range(n_comp + 1):
+                            gs[c, 0] = g[c]
+                        g_start_valid = True
+                    c_due = np.int64(-1)
+                    wait = np.inf
+                    for c in range(n_comp):
+                        if tev[c] != 0.0 and gs[c, 0] < wait:
+                            c_due = c
+                            wait = gs[c, 0]
+                    if c_due >= 0 and wait <= 1e-12 * period:
+                        # due now (where a located event or the start fell on it): no step
+                        stats[ST_EVENTS] += 1
+                        if IMPLICIT:
+                            stiff_invalidate(stiff)
+                        zero_events += 1
+                        if zero_events > MAX_ZERO_LENGTH_EVENTS:
+                            return CHATTER, t, h
+                        act = on_event(t, y, sys, c_due, mon)
+                        for i in range(n_sw):
+                            ys[i] = y[i]
+                        st = monitor(t, ys, sys, mon)
+                        if st != OK:
+                            return st, t, h
+                        if act == ACT_END_PERIOD:
+                            t_end = t
+                        rhs(t, y, sys, f0)
+                        stats[ST_RHS] += 1
+                        g_start_valid = False
+                        h = h_free
+                        if act == ACT_STOP:
+                            _save_resume(resume, k, t, h, next_hist, j_mem, trust, capped, zero_events,
+                                         retried_crossing, n_rej_here, h_rej, err_rej, g_start_valid,
+                                         t_base, k_base)
+                            resume[R_EVENT] = c_due
+                            return EVENT_STOP, t, h
+                        continue
+                    if c_due >= 0 and t + wait <= t_end and h >= wait - 1e-9 * period:
+                        h = wait
+                        c_land = c_due
                 if IMPLICIT:
                     err, n_ev = radau_step(rhs, t, y, f0, h, sys, n_ctrl, rtol, atol, stiff,
                                            y_new, f_new, F)
@@ -471,7 +537,8 @@ def _build_loop(implicit: bool):
                     h_err = h * max(MIN_FACTOR, SAFETY * err ** expo)
                     # a trial that left its branch integrated across the kink of the force's
                     # continuation: retry aimed just past the predicted crossing
-                    th_c = _hermite_crossing(switches, y, f0, y_new, f_new, t, h, sys, n_sw, n_comp, ys, g, F)
+                    th_c = _hermite_crossing(switches, y, f0, y_new, f_new, t, h, sys, n_sw, n_comp, ys, g, F,
+                                             tev)
                     if th_c >= 1.0:
                         h_err = _observed_order_step(h, err, h_rej, err_rej, h_err)
                         h_rej = h
@@ -520,6 +587,8 @@ def _build_loop(implicit: bool):
                 for c in range(n_comp):
                     g0 = gs[c, 0]
                     g1 = gs[c, N_SAMPLES]
+                    if tev[c] != 0.0:
+                        continue        # (a time event: steps end on it, none crosses it)
                     if min(g0, g1) <= 0.25 * abs(g1 - g0) or min(g0, g1) <= ev_tol:
                         need_dense = True
                 # (no interior screening: a dip of a gap-based switching function inside the
@@ -540,6 +609,8 @@ def _build_loop(implicit: bool):
                         for c in range(n_comp + 1):
                             gs[c, j] = g[c]
                     for c in range(n_comp):
+                        if tev[c] != 0.0:
+                            continue
                         th = _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs[c])
                         if th < theta_ev:
                             theta_ev = th
@@ -583,21 +654,30 @@ def _build_loop(implicit: bool):
                             sample(ts, yfull, sys, hist_out[slot, next_hist])
                             next_hist += 1
 
-                if c_ev >= 0:
-                    # ---- event: move to the located crossing, switch branch, restart ----------
+                landed = c_ev < 0 and c_land >= 0
+                if c_ev >= 0 or landed:
+                    # ---- event: move to the located crossing (or the time event the step
+                    # ended on), switch branch, restart ----------------------------------------
                     stats[ST_EVENTS] += 1
                     if IMPLICIT:
                         stiff_invalidate(stiff)     # the branch (and so the Jacobian) changes
-                    if theta_ev * h <= 1e-12 * period:
-                        zero_events += 1
-                        if zero_events > MAX_ZERO_LENGTH_EVENTS:
-                            return CHATTER, t, h
-                    else:
+                    if landed:
                         zero_events = 0
-                    dense_eval(F, y, theta_ev, yfull)
-                    t = t + theta_ev * h
-                    for i in range(n):
-                        y[i] = yfull[i]
+                        c_ev = c_land
+                        t = t + h
+                        for i in range(n):
+                            y[i] = y_new[i]
+                    else:
+                        if theta_ev * h <= 1e-12 * period:
+                            zero_events += 1
+                            if zero_events > MAX_ZERO_LENGTH_EVENTS:
+                                return CHATTER, t, h
+                        else:
+                            zero_events = 0
+                        dense_eval(F, y, theta_ev, yfull)
+                        t = t + theta_ev * h
+                        for i in range(n):
+                            y[i] = yfull[i]
                     for i in range(n_sw):
                         ys[i] = y[i]
                     st = monitor(t, ys, sys, mon)
@@ -612,7 +692,11 @@ def _build_loop(implicit: bool):
                     rhs(t, y, sys, f0)
                     stats[ST_RHS] += 1
                     g_start_valid = False
-                    if theta_ev > 0.0:
+                    if landed:
+                        # the cut said nothing about the error: where the short step's own
+                        # estimate is clipped, go on with the size proposed before the cut
+                        h = max(h * factor, h_free) if factor == MAX_FACTOR else h * factor
+                    elif theta_ev > 0.0:
                         h = h * min(factor, 1.0)
                     if trust:
                         h, j_mem, capped = memory_cap(mem, (t - t_start) / period, h, period, j_mem)
@@ -640,6 +724,8 @@ def _build_loop(implicit: bool):
                     # last quarter step, or the whole step): a step that overshoots deep into
                     # the kink of the branch's continuation would only be rejected
                     for c in range(n_comp):
+                        if tev[c] != 0.0:
+                            continue
                         ge = gs[c, N_SAMPLES]
                         if need_dense:
                             slope = (ge - gs[c, N_SAMPLES - 1]) * N_SAMPLES / h_used

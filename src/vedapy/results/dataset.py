@@ -7,7 +7,8 @@ import numpy as np
 import xarray as xr
 
 
-__all__ = ["VARIABLES", "point_variables", "History", "history_dataset", "variable", "surface_variables"]
+__all__ = ["VARIABLES", "point_variables", "History", "history_dataset", "ScanHistory",
+           "scan_history_dataset", "HISTORY_SUFFIX", "variable", "surface_variables"]
 
 # name -> (units, long name)
 VARIABLES = {
@@ -62,10 +63,12 @@ VARIABLES = {
     "surface_displacement": ("m", "sample surface displacement under the tip apex u(0)"),
     "pull_off_z": ("m", "Z at which the tip leaves contact on retract"),
     "x": ("m", "scan position (lateral)"),
+    "y": ("m", "scan line position (lateral, the slow axis of an image)"),
     "topography": ("m", "measured topography: the Z the controller set, mean over the point"),
     "sample_height": ("m", "true sample height under the tip"),
     "measurement_error": ("m", "topography - sample height"),
     "amplitude_error": ("m", "Fourier amplitude - setpoint amplitude (Asp A0)"),
+    "deflection_error": ("m", "deflection - setpoint deflection (contact mode)"),
 }
 
 
@@ -146,23 +149,48 @@ class History:
     samples: np.ndarray
 
 
+HISTORY_SUFFIX = "_history"     # a history's variable whose name a per-point variable has
+
+
+def _history_samples(flats: list, setup, time, taken=(), z_reference=None) -> dict:
+    """The sampled quantities of time histories (each an (n, width) array of engine
+    history rows) on (history, time), (history, mode, time): deflection, force, gap, gap
+    rate, modal responses and, with `z_reference` [m] (scans), the topography signal
+    Z - z_reference. A history shorter than the longest is padded with NaN. A name in
+    `taken` (a per-point variable of the result) gets the suffix HISTORY_SUFFIX."""
+    n_max = time.size
+    nh = len(flats)
+    lay = setup.layout
+    fields = {"deflection": "signal", "force": "force", "gap": "gap", "gap_rate": "gap_rate"}
+    if z_reference is not None:
+        fields["topography"] = "z"
+    arrays = {k: np.full((nh, n_max), np.nan) for k in fields}
+    modes = np.full((nh, setup.n_modes, n_max), np.nan)
+    for j, flat in enumerate(flats):
+        for k, col in fields.items():
+            arrays[k][j, :flat.shape[0]] = lay.get("history", flat, col)
+        modes[j, :, :flat.shape[0]] = lay.get("history", flat, "q").T
+    if z_reference is not None:
+        arrays["topography"] -= z_reference
+    arrays["mode_displacement"] = modes
+    data = {}
+    for k, v in arrays.items():
+        dims = ("history", "mode", "time") if k == "mode_displacement" else ("history", "time")
+        if k in taken:
+            long_name = ("topography signal in time: the Z the controller set, from the Z of the engage"
+                         if k == "topography" else VARIABLES[k][1] + " (time history)")
+            data[k + HISTORY_SUFFIX] = variable(k, dims, v, long_name=long_name)
+        else:
+            data[k] = variable(k, dims, v)
+    return data
+
+
 def history_dataset(histories: list, setup, drive_frequency: float, samples_per_period: int) -> xr.Dataset:
     """Time histories (a list of History) on dimensions ``history`` and ``time``; a history
     shorter than the longest is padded with NaN (``history_cycles`` says how many it has)."""
     n_max = max(h.samples.shape[0] * h.samples.shape[1] for h in histories)
-    nh = len(histories)
-    fields = {"deflection": "signal", "force": "force", "gap": "gap", "gap_rate": "gap_rate"}
-    arrays = {k: np.full((nh, n_max), np.nan) for k in fields}
-    modes = np.full((nh, setup.n_modes, n_max), np.nan)
-    lay = setup.layout
-    for j, h in enumerate(histories):
-        flat = h.samples.reshape(-1, h.samples.shape[-1])
-        for k, col in fields.items():
-            arrays[k][j, :flat.shape[0]] = lay.get("history", flat, col)
-        modes[j, :, :flat.shape[0]] = lay.get("history", flat, "q").T
     time = np.arange(n_max) / (samples_per_period * drive_frequency)
-    data = {k: variable(k, ("history", "time"), v) for k, v in arrays.items()}
-    data["mode_displacement"] = variable("mode_displacement", ("history", "mode", "time"), modes)
+    data = _history_samples([h.samples.reshape(-1, h.samples.shape[-1]) for h in histories], setup, time)
     coords = {
         "time": variable("time", "time", time),
         "history_amplitude_ratio": xr.Variable("history", [h.ratio for h in histories], {
@@ -175,6 +203,58 @@ def history_dataset(histories: list, setup, drive_frequency: float, samples_per_
         "history_cycles": xr.Variable("history", [h.samples.shape[0] for h in histories],
                                       {"units": "1", "long_name": "drive cycles recorded in the history"}),
     }
+    return xr.Dataset(data, coords=coords)
+
+
+@dataclass(frozen=True)
+class ScanHistory:
+    """One time history of a scan line (tools.histories.ScanHistories).
+
+    ``requested_x`` the x asked for in ``output.time_histories`` [m], ``x`` where the
+    history starts [m], ``y`` the line's y [m] (an image; NaN: a single line), ``label``
+    the A/A0 of its own cycles (AM) or its mean deflection [m] (contact), ``cycles`` the
+    cycles it spans (contact: periods of f_1), ``samples`` (n, width) engine history rows.
+    """
+
+    requested_x: float
+    x: float
+    y: float
+    label: float
+    cycles: float
+    samples: np.ndarray
+
+
+def scan_history_dataset(histories: list, setup, sample_interval: float, *, label: str,
+                         z_reference: float, taken=(), image: bool = False) -> xr.Dataset:
+    """Time histories of a scan (a list of ScanHistory) on ``history`` and ``time`` [s from
+    each history's start, `sample_interval` apart], labelled with their x (requested and
+    actual), the line's y (an image) and `label`: "amplitude_ratio" (AM: A/A0 of the
+    history's cycles) or "deflection" (contact: its mean deflection); the topography signal
+    is Z - `z_reference` [m]; names in `taken` get the suffix HISTORY_SUFFIX."""
+    n_max = max(h.samples.shape[0] for h in histories)
+    time = np.arange(n_max) * sample_interval
+    data = _history_samples([h.samples for h in histories], setup, time, taken, z_reference)
+    coords = {
+        "time": variable("time", "time", time),
+        "history_x": xr.Variable("history", [h.x for h in histories], {
+            "units": "m", "long_name": "x at the start of the history"}),
+        "history_requested_x": xr.Variable("history", [h.requested_x for h in histories], {
+            "units": "m", "long_name": "x requested in output.time_histories"}),
+    }
+    if image:
+        coords["history_y"] = xr.Variable("history", [h.y for h in histories], {
+            "units": "m", "long_name": "y of the history's line"})
+    if label == "amplitude_ratio":
+        coords["history_amplitude_ratio"] = xr.Variable("history", [h.label for h in histories], {
+            "units": "1", "long_name": "A/A0 of the recorded cycles (first-harmonic Fourier "
+                                       "amplitude over the history's cycles / A0, without the "
+                                       "measurement noise)"})
+    else:
+        coords["history_deflection"] = xr.Variable("history", [h.label for h in histories], {
+            "units": "m", "long_name": "mean observed deflection over the history"})
+    coords["history_cycles"] = xr.Variable("history", [h.cycles for h in histories], {
+        "units": "1", "long_name": "drive cycles recorded in the history" if label == "amplitude_ratio"
+        else "periods of f_1 recorded in the history"})
     return xr.Dataset(data, coords=coords)
 
 

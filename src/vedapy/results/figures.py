@@ -11,7 +11,7 @@ import numpy as np
 from .display import format_value, noise_tolerance, unit_reference
 from .panels import Line, by_direction, draw, draw_variables, variable_lines
 
-__all__ = ["approach_figure", "overlay_figure", "single_point_figure", "force_viewer_figure",
+__all__ = ["approach_figure", "single_point_figure", "force_viewer_figure",
            "force_distance_figure", "pyplot"]
 
 # panels of the approach figure (manual figs 7-15, 30-40), each the variables drawn in it
@@ -26,6 +26,18 @@ APPROACH_PANELS = (
     (("dissipated_energy",), ()), (("virial",), ()),
 )
 HISTORY_PANELS = ("deflection", "force")
+
+
+def history_panels(ds) -> list[str]:
+    """The time-history variables the tools' figures draw: HISTORY_PANELS, or their
+    '_history' names where a per-point variable has the name (contact-scan's deflection)."""
+    out = []
+    for base in HISTORY_PANELS:
+        for name in (base, base + "_history"):
+            if name in ds and "time" in ds[name].dims:
+                out.append(name)
+                break
+    return out
 DIRECTION_COLOURS = {"approach": {"color": "tab:blue"}, "retract": {"color": "tab:red"}}
 
 
@@ -67,7 +79,7 @@ def approach_figure(ds, x_axis: str | None = None):
     # an output undefined for the model (NaN throughout: Attard's indentation) gets no panel
     panels = [(names, legends) for names, legends in APPROACH_PANELS
               if all(n in ds and np.isfinite(ds[n].values).any() for n in names)]
-    hist = [n for n in HISTORY_PANELS if n in ds and "time" in ds[n].dims]
+    hist = history_panels(ds)
     fig, axes = _grid(len(panels) + len(hist))
     for ax, (names, legends) in zip(axes, panels):
         draw_variables(ax, ds, names, x, legends=legends,
@@ -144,6 +156,9 @@ def force_viewer_figure(ds):
 SCAN_PANELS = (
     (("topography", "sample_height"), ("topography", "sample height")), (("measurement_error",), ()),
     (("amplitude", "lockin_amplitude"), ("Fourier", "lock-in")), (("phase", "lockin_phase"), ("Fourier", "lock-in")),
+    (("deflection",), ()), (("deflection_error",), ()),
+    # the second drive (bimodal: am-scan-advanced), absent otherwise
+    (("amplitude_2", "lockin_amplitude_2"), ("Fourier", "lock-in")), (("phase_2", "lockin_phase_2"), ("Fourier", "lock-in")),
     (("mean_force",), ()),
     (("peak_force_repulsive", "peak_force_attractive"), ("repulsive", "attractive")),
     (("indentation",), ()), (("contact_time",), ()),
@@ -151,17 +166,35 @@ SCAN_PANELS = (
 )
 
 
-def scan_figure(ds):
+def _dash_retrace(line: Line) -> list:
+    if line.label.endswith("(retrace)"):
+        line.style = {**line.style, "ls": "--"}
+    return [line]
+
+
+def scan_figure(ds, default_title: str = "AM scan"):
     """Topography and sample height, the measurement error, amplitude and phase (Fourier
-    and lock-in), forces, indentation, contact time, dissipation and virial vs x
-    (manual III B, figs 18-24)."""
-    panels = [(names, legends) for names, legends in SCAN_PANELS
-              if all(n in ds and np.isfinite(ds[n].values).any() for n in names)]
-    fig, axes = _grid(len(panels))
+    and lock-in; of the second drive too when there is one, manual III D) or, in contact
+    mode, the deflection and its error, forces, indentation, contact time, dissipation and
+    virial vs x: the panels of the variables the result has (manual III B, figs 18-24;
+    III K, fig. 74); then the time histories (deflection, force vs time; one line per
+    history, labelled with its x), as the approach figure draws them."""
+    panels = [(names, legends) for names, legends in SCAN_PANELS        # (along x: not a history)
+              if all(n in ds and "x" in ds[n].dims and np.isfinite(ds[n].values).any() for n in names)]
+    hist = history_panels(ds)
+    fig, axes = _grid(len(panels) + len(hist))
+    for ax, name in zip(axes[len(panels):], hist):
+        draw_variables(ax, ds, (name,), "time")
     for ax, (names, legends) in zip(axes, panels):
-        draw_variables(ax, ds, names, "x", legends=legends,
-                       ylabel="peak force" if names[0].startswith("peak") else "")
-    _suptitle(fig, _title(ds, "AM scan"), 10)
+        # a recorded retrace (scan.retrace): dashed beside its trace
+        back = tuple(n + "_retrace" for n in names if n != "sample_height" and n + "_retrace" in ds)
+        if back:
+            legends = tuple(legends or names) + tuple(f"{lg} (retrace)" for n, lg in
+                                                      zip(names, legends or names) if n + "_retrace" in back)
+        draw_variables(ax, ds, names + back, "x", legends=legends,
+                       ylabel="peak force" if names[0].startswith("peak") else "",
+                       style=_dash_retrace if back else None)
+    _suptitle(fig, _title(ds, default_title), 10)
     return fig
 
 
@@ -186,8 +219,3 @@ def force_distance_figure(ds):
     _suptitle(fig, title + ("\n" + ", ".join(extra) if extra else ""))
     return fig
 
-
-def overlay_figure(datasets, labels, variables=None, x=None):
-    """``vedapy plot``: see overlay.overlay_figure."""
-    from .overlay import overlay_figure as _overlay
-    return _overlay(datasets, labels, variables, x)

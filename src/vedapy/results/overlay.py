@@ -2,8 +2,8 @@
 VEDA's "All" view).
 
 What is drawn follows the results: by default the variables and the x axis their tool
-declares (``Tool.plot_variables``, ``Tool.plot_x``; an approach's ``output.x_axis``
-wins), any variable against any quantity along one of its dimensions with ``x``, one
+declares (``defaults``: the caller's lookup, tools.plot_defaults for ``vedapy plot``; an
+approach's ``output.x_axis`` wins), any variable against any quantity along one of its dimensions with ``x``, one
 line per file and per mode, harmonic or time history. A variable no file has, a panel
 with nothing to draw, or an x a variable does not run along is an error (ValueError).
 """
@@ -12,28 +12,25 @@ from __future__ import annotations
 from .display import axis_label, noise_tolerance, unit_reference
 from .panels import by_direction, draw, resolve_x, variable_lines
 
-__all__ = ["plot_defaults", "overlay_figure"]
+__all__ = ["overlay_figure"]
 
 CURVE_STYLES = ("-", "--", ":", "-.")
 
 
-def plot_defaults(ds) -> tuple[tuple[str, ...], str | None]:
-    """(variables, x) that `vedapy plot` draws for the result `ds` by default."""
-    from ..tools import TOOLS
-    tool = ds.attrs.get("tool", "")
-    if tool not in TOOLS:
-        return (), ds.attrs.get("x_axis") or None
-    t = TOOLS.get(tool)
-    return t.plot_variables, ds.attrs.get("x_axis") or t.plot_x or None
+def _no_defaults(ds) -> tuple[tuple[str, ...], str | None]:
+    return (), ds.attrs.get("x_axis") or None
 
 
 def _data_names(ds) -> list[str]:
     return [n for n, v in ds.data_vars.items() if v.dtype.kind in "fiu"]
 
 
-def overlay_figure(datasets, labels, variables=None, x: str | None = None):
+def overlay_figure(datasets, labels, variables=None, x: str | None = None, defaults=None):
     """A figure with one panel per variable of `datasets` (labelled `labels`, e.g. the file
-    names), drawn against `x` (default: the first result's tool's x)."""
+    names), drawn against `x` (default: the first result's tool's x). ``defaults(ds)``
+    gives a result's default (variables, x) (tools.plot_defaults; none: no default
+    variables, the result's own x axis)."""
+    plot_defaults = defaults or _no_defaults
     if variables:
         for name in variables:
             if not any(name in ds for ds in datasets):

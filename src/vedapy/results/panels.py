@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .display import axis_label, noise_tolerance, noise_view, scale_for, unit_reference
+from .display import axis_label, format_value, noise_tolerance, noise_view, scale_for, unit_reference
 
 __all__ = ["LINE_DIMS", "MAX_LINES", "Line", "resolve_x", "variable_lines", "by_direction", "draw",
            "draw_variables"]
@@ -90,8 +90,41 @@ def _dims(var) -> str:
     return "(" + ", ".join(var.dims) + ")"
 
 
+# what a time history is labelled with (those its result has), and the coordinate of what was
+# asked for beside each
+HISTORY_LABELS = {"history_x": "history_requested_x", "history_y": None,
+                  "history_amplitude_ratio": "history_requested_ratio", "history_deflection": None}
+
+
+def _history_label(ds, i: int) -> str:
+    """'x = 5.004 nm (asked 5.000 nm), A/A0 = 0.900', 'A/A0 = 0.547 (asked 0.55)'."""
+    parts = []
+    for cname, asked_name in HISTORY_LABELS.items():
+        c = ds.coords.get(cname)
+        if c is None or c.dims != ("history",):
+            continue
+        units = c.attrs.get("units", "")
+        dimensional = units not in ("", "1")
+
+        def show(v, units=units, dimensional=dimensional):
+            return format_value(float(v), units) if dimensional else f"{v:.3g}"
+        text = f"{axis_label(cname)} = {show(c.values[i])}"
+        asked = ds.coords.get(asked_name) if asked_name else None
+        if asked is not None and np.isfinite(asked.values[i]) and asked.values[i] != c.values[i]:
+            wanted = show(asked.values[i]) if dimensional else f"{asked.values[i]:g}"
+            if wanted != show(c.values[i]):
+                text += f" (asked {wanted})"
+        parts.append(text)
+    return ", ".join(parts)
+
+
 def _group_label(ds, dim: str, i: int) -> str:
-    """'mode 2', 'harmonic 7', 'A/A0 = 0.9', 'dmt': the label of entry `i` along `dim`."""
+    """'mode 2', 'harmonic 7', 'A/A0 = 0.9', 'x = 15.00 nm', 'dmt': the label of entry `i`
+    along `dim`."""
+    if dim == "history":
+        text = _history_label(ds, i)
+        if text:
+            return text
     for cname, c in ds.coords.items():
         if cname != dim and c.dims == (dim,):
             v = c.values[i]

@@ -20,9 +20,11 @@ FORMATS = {
     "csv": (".csv",),
     "movie": (".gif", ".mp4"),
     "toml": (".toml",),
+    "gsf": (".gsf",),
+    "gwy": (".gwy",),
 }
 _WHAT = {"result": "a result file", "figure": "a figure", "csv": "a CSV export", "movie": "a movie",
-         "toml": "a TOML config"}
+         "toml": "a TOML config", "gsf": "a Gwyddion Simple Field image", "gwy": "a Gwyddion file"}
 
 
 class OutputPathError(ValueError):

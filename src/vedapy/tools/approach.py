@@ -31,7 +31,7 @@ from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
 from .common import (PERIOD_RECORD_FLOATS, cantilever_and_drive, fourier_frequencies, history_bytes,
                      repeats_every_cycle, require_one_mode_one_drive, transient_cycles, whole_cycles,
                      window_attrs, window_cycles)
-from .histories import HistoryRecorder
+from .histories import HistoryRecorder, advance_window
 from .size import RunSize
 
 __all__ = ["run_approach", "z_range"]
@@ -124,12 +124,11 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
 
     spp = sim.points_per_cycle
     recorder = HistoryRecorder(out.time_histories.amplitude_ratios, out.time_histories.cycles,
-                               velocity < 0, setup, a0, period)
+                               velocity < 0, setup, a0, period, spp)
     rows = []
     strobe = []              # per-cycle monitor records for the Poincare sections
     for p in range(n_points):
-        rec = integ.advance(per_point, history_periods=recorder.cycles_wanted(), samples_per_period=spp)
-        recorder.take(rec)
+        rec = advance_window(integ, per_point, recorder.sampler, p * per_point)
         if out.poincare:
             strobe.append(rec.mon)
         obs = window_observables(setup, rec.quad, rec.mon, period)
@@ -137,7 +136,8 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
         t_mid = (n_trans + (p + 0.5) * per_point) / fd
         obs["z"] = z0 + velocity * (t_mid - n_trans / fd)
         rows.append(obs)
-        recorder.observe(obs["harmonics"][0][0] / a0, z0 + velocity * (p + 1) * per_point / fd)
+        recorder.observe(obs["harmonics"][0][0] / a0, z0 + velocity * (p + 1) * per_point / fd,
+                         (p + 1) * per_point)
     progress.close()
     histories, not_recorded = recorder.finish()
 

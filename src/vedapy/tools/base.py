@@ -10,7 +10,7 @@ from ..config.errors import ConfigError, from_validation_error
 from ..config.sample import SampleSpec, build_sample
 from ..registry import Registry, did_you_mean
 
-__all__ = ["Tool", "ParsedConfig", "TOOLS", "Progress", "unused_setting"]
+__all__ = ["Tool", "ParsedConfig", "TOOLS", "Progress", "unused_setting", "plot_defaults"]
 
 
 class Progress:
@@ -124,3 +124,13 @@ def unused_setting(cfg: ParsedConfig, key: str, why: str) -> None:
 
 
 TOOLS: Registry[Tool] = Registry("tool")
+
+
+def plot_defaults(ds) -> tuple[tuple[str, ...], str | None]:
+    """(variables, x) that `vedapy plot` draws for the result `ds` by default: those its
+    tool declares (Tool.plot_variables, Tool.plot_x; an approach's output.x_axis wins)."""
+    tool = ds.attrs.get("tool", "")
+    if tool not in TOOLS:
+        return (), ds.attrs.get("x_axis") or None
+    t = TOOLS.get(tool)
+    return t.plot_variables, ds.attrs.get("x_axis") or t.plot_x or None

@@ -5,10 +5,11 @@ import math
 
 import numpy as np
 
-from ..cantilever import ModalForcing, ModalProperties, modal_forcing, modal_properties
+from ..cantilever import (ModalForcing, ModalProperties, modal_forcing, modal_forcing_from_drive,
+                          modal_properties)
 from ..config.errors import ConfigError
 
-__all__ = ["cantilever_and_drive", "require_one_mode_one_drive", "fourier_frequencies", "transient_cycles", "whole_cycles",
+__all__ = ["cantilever_and_drive", "undriven_cantilever", "require_one_mode_one_drive", "fourier_frequencies", "transient_cycles", "whole_cycles",
            "window_cycles", "drive_leakage", "window_attrs", "PERIOD_RECORD_FLOATS", "history_bytes"]
 
 WHOLE_PERIODS = 1e-6    # a window holds a whole number of periods of a drive to this (periods)
@@ -25,6 +26,19 @@ def cantilever_and_drive(cant, exc) -> tuple[ModalProperties, ModalForcing]:
                                 cant.observed)
     except ValueError as exc_:
         raise ConfigError(f"cantilever/excitation: {exc_}") from None
+    return modes, forcing
+
+
+def undriven_cantilever(cant) -> tuple[ModalProperties, ModalForcing]:
+    """Modal properties and a zero drive for the tools without excitation (force-distance,
+    contact-scan): VEDA's fexcite = NO_EXC, whose drive frequency is f_1 and force zero."""
+    try:
+        modes = modal_properties(cant.modes, list(cant.k), list(cant.f), list(cant.Q),
+                                 cant.tip_mass_ratio, None if cant.chi is None else list(cant.chi))
+    except ValueError as exc:
+        raise ConfigError(f"cantilever: {exc}") from None
+    forcing = modal_forcing_from_drive("magnetic-lorentz", modes, float(modes.natural_frequency[0]),
+                                       0.0, cant.observed)
     return modes, forcing
 
 

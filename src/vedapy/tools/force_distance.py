@@ -71,7 +71,6 @@ import numpy as np
 import xarray as xr
 from pydantic import Field
 
-from ..cantilever import modal_forcing_from_drive, modal_properties
 from ..config.errors import ConfigError
 from ..config.fields import Quantity, Strict, quantity
 from ..config.sections import CantileverConfig, SimulationConfig
@@ -82,7 +81,7 @@ from ..engine.run import Integrator
 from ..results.dataset import surface_variables, variable
 from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
-from .common import PERIOD_RECORD_FLOATS, history_bytes, transient_cycles
+from .common import PERIOD_RECORD_FLOATS, history_bytes, transient_cycles, undriven_cantilever
 from .size import RunSize
 
 __all__ = ["CurveConfig", "CurvePlan", "plan_curve", "run_force_distance"]
@@ -195,18 +194,6 @@ def _check(cfg: ParsedConfig) -> None:
                        "(curve.triggered = false)")
 
 
-def _cantilever(cant):
-    try:
-        modes = modal_properties(cant.modes, list(cant.k), list(cant.f), list(cant.Q),
-                                 cant.tip_mass_ratio, None if cant.chi is None else list(cant.chi))
-    except ValueError as exc:
-        raise ConfigError(f"cantilever: {exc}") from None
-    # no excitation (VEDA: fexcite = NO_EXC, drive frequency = f_1, zero force)
-    forcing = modal_forcing_from_drive("magnetic-lorentz", modes, float(modes.natural_frequency[0]),
-                                       0.0, cant.observed)
-    return modes, forcing
-
-
 def _sample(integ: Integrator, row: np.ndarray) -> np.ndarray:
     """The instantaneous state at the integrator's current time as a history row."""
     S.afm_sample(integ.t, integ.y, integ.sys, row)
@@ -218,7 +205,7 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
     progress = progress or Progress()
     sim = cfg.simulation
     plan = plan_curve(cfg)
-    modes, forcing = _cantilever(cfg.cantilever)
+    modes, forcing = undriven_cantilever(cfg.cantilever)
     f1 = float(modes.natural_frequency[0])
     omega = 2.0 * math.pi * f1
     n_trans = transient_cycles(sim.transient_cycles, modes, f1)
@@ -389,7 +376,7 @@ def _dataset(plan: CurvePlan, setup, hist: np.ndarray, mon: np.ndarray, t_z: flo
 def estimate_force_distance(cfg: ParsedConfig) -> RunSize:
     """The size of a force-distance run (tools.size): its length in periods of mode 1."""
     plan = plan_curve(cfg)
-    modes, _ = _cantilever(cfg.cantilever)
+    modes, _ = undriven_cantilever(cfg.cantilever)
     f1 = float(modes.natural_frequency[0])
     cycles = transient_cycles(cfg.simulation.transient_cycles, modes, f1) + plan.duration * f1
     points = cfg.simulation.points

@@ -54,7 +54,8 @@ from scipy import integrate, optimize
 
 from ..config.errors import ConfigError
 from ..config.fields import Quantity, Strict, quantity
-from ..engine.path import R_AUX, R_BRANCH, R_FORCE, R_GAP, R_RATE, R_STIFF, integrate_path, path_gap_array, program_params
+from ..engine.path import R_AUX, R_BRANCH, R_FORCE, R_GAP, R_RATE, R_STIFF, path_gap_array, program_params
+from ..engine.path_run import integrate_path
 from ..interactions.kernels import (entry_address, model_force, model_initial_branch,
                                     model_next_branch, model_switch)
 from ..numerics.status import CHATTER, SimulationError

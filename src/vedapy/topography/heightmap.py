@@ -21,7 +21,7 @@ import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple, Optional
+from typing import NamedTuple, NewType, Optional
 
 import numpy as np
 from pydantic import Field, field_validator, model_validator
@@ -37,10 +37,13 @@ __all__ = ["HeightMap", "HeightMapConfig", "LineConvolution", "read_map_file", "
 IMAGE_SUFFIXES = (".png", ".tif", ".tiff")
 TABLE_SUFFIXES = (".csv", ".txt")
 SUFFIXES = (".npy",) + TABLE_SUFFIXES + IMAGE_SUFFIXES
+# a config value that is a 2-D array of numbers (a NumPy array, or nested lists)
+Array2D = NewType("2-D array", object)
 
 
 def _where(name: str, path) -> str:
-    return f"{name} = {str(path)!r}"
+    """How a message names the map: the key and its file, or the key alone (an array)."""
+    return name if path is None else f"{name} = {str(path)!r}"
 
 
 def _as_grid(array: np.ndarray, name: str, path) -> np.ndarray:
@@ -61,7 +64,7 @@ def _as_grid(array: np.ndarray, name: str, path) -> np.ndarray:
     if bad.any():
         j, i = np.argwhere(bad)[0]
         raise ValueError(f"{_where(name, path)}: {int(bad.sum())} values are not finite numbers (first "
-                         f"at row {j + 1}, column {i + 1}: {array[j, i]!r})")
+                         f"at row {j + 1}, column {i + 1}: {float(array[j, i])!r})")
     return array
 
 
@@ -197,13 +200,13 @@ class HeightMap:
         """A map from an array of values: heights = values x `height_scale` [m]; give the
         pixel size [m] or the map's size along x [m] (= nx pixel_size); `material`, an
         array of the same shape, marks the feature's pixels (nonzero, or above one half)."""
-        grid = _as_grid(np.asarray(heights), "heights", "<array>")
+        grid = _as_grid(np.asarray(heights), "heights", None)
         dx = _pixel(pixel_size, size, grid.shape[1])
         if not math.isfinite(height_scale):
             raise ValueError(f"height_scale = {height_scale!r}: expected a finite number")
         mask = None
         if material is not None:
-            m = _as_grid(np.asarray(material), "material", "<array>")
+            m = _as_grid(np.asarray(material), "material", None)
             if m.shape != grid.shape:
                 raise ValueError(f"material: shape {m.shape} differs from the height map's {grid.shape}")
             mask = m > 0.5
@@ -263,26 +266,36 @@ class HeightMap:
             R_j = sqrt(R^2 - (y_j - y)^2),
 
         each row's profile convolved (exactly) with the circle the sphere cuts at y_j, and
-        the interpolated line at y itself. The map is resolved in y at its rows: between
-        rows the image may lie low by about pixel_size^2 / (8 R). Beyond the map's edges
-        the edge row continues (it then dominates, so nothing is lost)."""
+        the interpolated line at y itself (topography.mapconv). The map is resolved in y
+        at its rows: between rows the image may lie low by about pixel_size^2 / (8 R).
+        Beyond the map's edges the edge pixels continue, heights and material (the edge
+        row then dominates, so nothing is lost). The material is that of the pixel the
+        sphere touches."""
+        from .mapconv import rest_on_rows
         R = float(tip_radius)
+        if not (R > 0 and math.isfinite(R)):
+            raise ValueError(f"tip_radius = {tip_radius!r} m: expected a positive, finite radius")
         x = np.asarray(x, dtype=float)
-        here = self.line(y).surface(x, R)
-        best, cx, mat = here.height.copy(), here.contact.copy(), here.material.copy()
-        cy = np.full(x.shape, float(y))
-        for j, yj in enumerate(self.y):
-            dy = yj - float(y)
-            if abs(dy) >= R or dy == 0.0:
-                continue
-            Rj = math.sqrt(R * R - dy * dy)
-            row_material = None if self.material is None else self.material[j]
-            c = self._profile(self.heights[j], row_material).surface(x, Rj)
-            value = c.height + Rj - R
-            better = value > best
-            best[better], cx[better], cy[better], mat[better] = (
-                value[better], c.contact[better], yj, c.material[better])
-        return LineConvolution(best, cx, cy, mat)
+        f = self._row_of(y)
+        j0 = int(math.floor(f))
+        j1 = min(j0 + 1, self.shape[0] - 1)
+        w = f - j0
+        here = (1.0 - w) * self.heights[j0] + w * self.heights[j1]
+        dy = self.y - float(y)
+        rows = np.flatnonzero((np.abs(dy) < R) & (dy != 0.0))
+        profiles = np.vstack([here[None, :], self.heights[rows]])
+        radii = np.concatenate([[R], np.sqrt(R * R - dy[rows] ** 2)])
+        row_of = np.concatenate([[int(round(f))], rows])
+        ys = np.concatenate([[float(y)], self.y[rows]])
+        height, cx, k = rest_on_rows(x.ravel(), profiles, radii, self.pixel_size, R)
+        if self.material is None:
+            mat = np.zeros(x.size, dtype=bool)
+        else:
+            cell = np.clip(np.floor(cx / self.pixel_size).astype(np.int64), 0, self.shape[1] - 1)
+            mat = self.material[row_of[k], cell]
+        shape = x.shape
+        return LineConvolution(height.reshape(shape), cx.reshape(shape), ys[k].reshape(shape),
+                               mat.reshape(shape))
 
 
 def _pixel(pixel_size, size, nx: int) -> float:
@@ -296,26 +309,40 @@ def _pixel(pixel_size, size, nx: int) -> float:
 
 
 class HeightMapConfig(Strict):
-    """A 2-D height map from a file (.npy, .csv, .png, .tif), with its pixel size and height
-    scale, an optional material map and that material."""
+    """``[height_map]``: a 2-D height map to scan (beyond VEDA's single features), from a
+    file (.npy, .csv, .png, .tif) or an array, with its pixel size and height scale, an
+    optional material map and that material. Without ``file`` or ``heights``: no map."""
 
-    file: str = Field(..., description="the height map: .npy, .csv/.txt, .png or .tif/.tiff (grayscale)")
+    file: Optional[str] = Field(
+        None, description="the height map: .npy, .csv/.txt, .png or .tif/.tiff (grayscale); rows "
+        "are y (the first row at y = 0), columns x; or give heights")
+    heights: Optional[Array2D] = Field(
+        None, description="the height map as a 2-D array of numbers (rows = y): a NumPy array given "
+        "to vedapy.run, or an array of arrays in TOML; or give file")
     pixel_size: Optional[Quantity("nm", gt=0)] = quantity(
         None, "side of a (square) pixel; give this or size")
     size: Optional[Quantity("nm", gt=0)] = quantity(
         None, "length of the map along x (columns x pixel size); give this or pixel_size")
     height_scale: Quantity("nm") = quantity(
-        "1 nm", "height of one unit of the file's values (an integer image: of full white)")
+        "1 nm", "height of one unit of the map's values (an integer image: of full white)")
     material_file: Optional[str] = Field(
-        None, description="a map of the same shape marking the feature's material (nonzero, an "
-        "image: above half scale)")
+        None, description="a map of the same shape marking the pixels of the material "
+        "height_map.sample (nonzero; an image: above half scale)")
+    material: Optional[Array2D] = Field(
+        None, description="the material map as a 2-D array of the heights' shape (nonzero or true: "
+        "height_map.sample); or give material_file")
     sample: Optional[dict] = Field(
-        None, description="the material of the marked pixels: a complete [sample] table")
+        None, description="the material of the marked pixels: a complete [sample] table "
+        "([height_map.sample]); the other pixels are [sample]'s")
+    convolution: bool = Field(
+        False, description="image the map as the tip's sphere (radius sample.tip_radius) rests on it "
+        "in 2-D (rows within the radius beside the line included), not its true height (manual IV H)")
 
     @field_validator("file")
     @classmethod
-    def _heights(cls, v):
-        read_map_file(v, "file")
+    def _heights_file(cls, v):
+        if v is not None:
+            read_map_file(v, "file")
         return v
 
     @field_validator("material_file")
@@ -325,34 +352,74 @@ class HeightMapConfig(Strict):
             read_map_file(v, "material_file")
         return v
 
+    @field_validator("heights", "material")
+    @classmethod
+    def _array(cls, v, info):
+        if v is None:
+            return None
+        try:
+            array = np.asarray(v)
+        except ValueError:      # (ragged nested lists)
+            raise ValueError(f"{info.field_name}: rows of different lengths; every row of the map "
+                             "must have as many values") from None
+        if array.dtype == object:
+            raise ValueError(f"{info.field_name}: rows of different lengths or values that are not "
+                             "numbers; expected a 2-D array of numbers")
+        grid = _as_grid(array, info.field_name, None)
+        grid.setflags(write=False)
+        return grid
+
     @field_validator("sample")
     @classmethod
     def _material(cls, v):
-        validated_material(v, "map.sample")
+        validated_material(v, "height_map.sample")
         return v
 
     @model_validator(mode="after")
     def _consistent(self):
+        if self.file is not None and self.heights is not None:
+            raise ValueError("file: give file or heights, not both")
+        if not self.given:
+            extra = sorted(k for k in self.model_fields_set if getattr(self, k) is not None)
+            if extra:
+                raise ValueError(f"{extra[0]}: a height map needs file or heights (the map itself)")
+            return self
+        if self.material_file is not None and self.material is not None:
+            raise ValueError("material_file: give material_file or material, not both")
         if (self.pixel_size is None) == (self.size is None):
             which = "both are given" if self.pixel_size is not None else "neither is given"
             raise ValueError(f"pixel_size: give either pixel_size or size (the map's length along x); "
                              f"{which}")
-        if self.material_file is not None:
-            a = read_map_file(self.file, "file").shape
-            b = read_map_file(self.material_file, "material_file").shape
+        mat = self._material_values()
+        if mat is not None:
+            a, b = self._height_values().shape, mat.shape
+            key = "material_file" if self.material_file is not None else "material"
             if a != b:
-                raise ValueError(f"material_file: its shape {b} (rows, columns) differs from the height "
+                raise ValueError(f"{key}: its shape {b} (rows, columns) differs from the height "
                                  f"map's {a}")
         return self
 
+    @property
+    def given(self) -> bool:
+        """Whether the section gives a map."""
+        return self.file is not None or self.heights is not None
+
+    def _height_values(self) -> np.ndarray:
+        return read_map_file(self.file, "file") if self.file is not None else self.heights
+
+    def _material_values(self):
+        if self.material_file is not None:
+            return read_map_file(self.material_file, "material_file")
+        return self.material
+
     def load(self) -> HeightMap:
         """The map, heights in m."""
-        return load_height_map(self.file, pixel_size=self.pixel_size, size=self.size,
-                               height_scale=self.height_scale, material_file=self.material_file)
+        return HeightMap.from_array(self._height_values(), pixel_size=self.pixel_size, size=self.size,
+                                    height_scale=self.height_scale, material=self._material_values())
 
     def material_spec(self) -> Optional[SampleSpec]:
         """The validated material of the marked pixels, or None."""
-        return validated_material(self.sample, "map.sample")
+        return validated_material(self.sample, "height_map.sample")
 
 
 def load_height_map(path, *, pixel_size: float | None = None, size: float | None = None,

@@ -144,7 +144,7 @@ class AttardParams(SphericalTip):
         return False
 
     def kernel_id(self) -> int:
-        from ..kernels import KERNEL_IDS, register_aux_entry, register_entry
+        from ..kernel_table import KERNEL_IDS, register_aux_entry, register_entry
         if self.pressure is None:
             return KERNEL_IDS["attard"]
         entry, aux_entry = custom_pressure_entries(load_force_function(self.pressure, "pressure"))

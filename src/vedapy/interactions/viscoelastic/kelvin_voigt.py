@@ -1,6 +1,6 @@
 """Kelvin-Voigt viscoelastic contact: linear contact and Hertz (sphere) contact.
 
-Both follow VEDA's corrected (not the "ad-hoc") Kelvin-Voigt models. With the
+Two forms. The default follows VEDA's corrected Kelvin-Voigt models. With the
 indentation delta = a0 - d (a0 = 0 except for DMT) and the gap rate d':
 
 Linear contact (manual IV B 1, eq. 27), tau = eta / k:
@@ -13,10 +13,22 @@ tau = eta / (2 G):
 contact ends when d > a0 or delta - tau d' < 0. DMT adds the saturated van der Waals
 force -H R / (6 max(d, a0)^2) (manual IV B 2, last equation; E* = E / (1 - nu^2)).
 
+The ad-hoc form (``form = "ad-hoc"``; manual eq. 26 and 31, VEDA's "Ad-hoc
+Kelvin-Voigt", its ``VEchoice`` 4, read in its source: module contactModels,
+``Fts_cons`` + ``Fts_nc_vel_dep``, coefficient ``Dts`` of ``computeForceCoeff``) keeps the
+loading law over the whole contact, whatever the sign of d' and of the force:
+    linear:  F = -k d - eta d'                                        d <= 0
+    Hertz:   F = 4/3 E* sqrt(R) delta^(3/2) - eta sqrt(R delta) d'     d <= a0
+(no 2/(1 - nu): the viscous term of eq. 31, not of the corrected eq. 32; E* of the rigid
+tip as for every viscoelastic option in VEDA; DMT adds the saturated attraction). It pulls
+on a withdrawing tip (the manual's objection to it) and is continuous at contact for
+Hertz; for linear contact it jumps by -eta d' there, as the corrected form does.
+
 Branches (both models)
 ----------------------
  0  no contact, d > a0
- 1  loading: in contact, d <= a0 and d' < 0 (indentation increasing)
+ 1  loading: in contact, d <= a0 and d' < 0 (indentation increasing); ad-hoc form: in
+    contact, d <= a0 (the only contact branch)
  2  unloading: in contact, d' > 0, delta - tau d' >= 0
 -1  detached below the undeformed surface: d < a0, d' > 0 and delta - tau d' < 0 (the
     tip withdraws faster than the sample relaxes; no contact force). VEDA's model has no
@@ -29,7 +41,7 @@ contact (0 -> 1) is continuous for Hertz and jumps by -eta d' for linear contact
 
 References
 ----------
-Manual IV B 1, eq. 26-27; IV B 2 (eq. 32-36 and the final piecewise force model).
+Manual IV B 1, eq. 26-27; IV B 2 (eq. 31, eq. 32-36 and the final piecewise force model).
 """
 from __future__ import annotations
 
@@ -49,9 +61,9 @@ __all__ = ["NO_CONTACT", "LOADING", "UNLOADING", "DETACHED",
 
 NO_CONTACT, LOADING, UNLOADING, DETACHED = 0, 1, 2, -1
 
-# packed layouts
-H_A0, H_HR6, H_K, H_D, H_TAU, H_TS = 0, 1, 2, 3, 4, 5     # hertz-kv (Hertz and DMT)
-L_K, L_TAU, L_TS = 0, 1, 2                                 # linear-kv
+# packed layouts (ADHOC: 1.0 for the ad-hoc form, 0.0 for the corrected one)
+H_A0, H_HR6, H_K, H_D, H_TAU, H_TS, H_ADHOC = 0, 1, 2, 3, 4, 5, 6   # hertz-kv (Hertz, DMT)
+L_K, L_TAU, L_TS, L_ADHOC = 0, 1, 2, 3                               # linear-kv
 
 _DEFAULT_TS = 1e-6  # [s] rate scale of the switching functions when tau = 0
 
@@ -61,7 +73,7 @@ def _time_scale(tau: float) -> float:
 
 
 def pack_hertz_kv(e_star_rigid: float, poisson: float, shear_modulus: float, radius: float,
-                  viscosity: float, a0: float = 0.0, hr6: float = 0.0):
+                  viscosity: float, a0: float = 0.0, hr6: float = 0.0, ad_hoc: bool = False):
     """Parameters of the Hertz Kelvin-Voigt kernels.
 
     Parameters
@@ -74,25 +86,33 @@ def pack_hertz_kv(e_star_rigid: float, poisson: float, shear_modulus: float, rad
         Tip radius R [m], sample viscosity eta [Pa s].
     a0, hr6 : float
         DMT contact gap [m] and van der Waals constant H R / 6 [N m] (0 for Hertz).
+    ad_hoc : bool
+        The ad-hoc form (eq. 31): viscous coefficient eta sqrt(R) instead of the corrected
+        2 eta sqrt(R) / (1 - nu), over the whole contact.
     """
     tau = viscosity / (2.0 * shear_modulus)
-    return pack(a0, hr6, hertz_sphere_coefficient(e_star_rigid, radius),
-                2.0 / (1.0 - poisson) * viscosity * math.sqrt(radius), tau, _time_scale(tau))
+    damping = (1.0 if ad_hoc else 2.0 / (1.0 - poisson)) * viscosity * math.sqrt(radius)
+    return pack(a0, hr6, hertz_sphere_coefficient(e_star_rigid, radius), damping, tau,
+                _time_scale(tau), 1.0 if ad_hoc else 0.0)
 
 
-def pack_linear_kv(stiffness: float, damping: float):
-    """Parameters of the linear Kelvin-Voigt kernels: k [N/m], eta [N s/m]."""
+def pack_linear_kv(stiffness: float, damping: float, ad_hoc: bool = False):
+    """Parameters of the linear Kelvin-Voigt kernels: k [N/m], eta [N s/m]; ``ad_hoc``:
+    eq. 26 over the whole contact instead of eq. 27."""
     tau = damping / stiffness
-    return pack(stiffness, tau, _time_scale(tau))
+    return pack(stiffness, tau, _time_scale(tau), 1.0 if ad_hoc else 0.0)
 
 
-# ---- branch logic shared by both models (x = d - a0, tau, ts in seconds) ----------
+# ---- branch logic shared by both models (x = d - a0, tau, ts in seconds; adhoc: the
+# ad-hoc form, whose only contact branch is LOADING, left when d rises above a0) ------
 
 @kernel(inline=True)
-def kv_switch(branch, x, rate, tau, ts):
+def kv_switch(branch, x, rate, tau, ts, adhoc):
     """Switching function of a Kelvin-Voigt branch (>= 0 inside), in metres."""
     if branch == NO_CONTACT:
         return x
+    if adhoc:
+        return -x
     if branch == LOADING:
         return min(-ts * rate, -x)
     if branch == UNLOADING:
@@ -101,8 +121,10 @@ def kv_switch(branch, x, rate, tau, ts):
 
 
 @kernel(inline=True)
-def kv_next_branch(branch, x, rate, tau, ts):
+def kv_next_branch(branch, x, rate, tau, ts, adhoc):
     """Branch entered at an event of `branch` (the function that reached zero decides)."""
+    if adhoc:
+        return LOADING if branch == NO_CONTACT else NO_CONTACT
     if branch == NO_CONTACT:
         if rate <= 0.0:
             return LOADING
@@ -119,11 +141,11 @@ def kv_next_branch(branch, x, rate, tau, ts):
 
 
 @kernel(inline=True)
-def kv_initial_branch(x, rate, tau):
+def kv_initial_branch(x, rate, tau, adhoc):
     """Branch of a state away from the boundaries."""
     if x > 0.0:
         return NO_CONTACT
-    if rate < 0.0:
+    if adhoc or rate < 0.0:
         return LOADING
     if -x - tau * rate >= 0.0:
         return UNLOADING
@@ -149,17 +171,17 @@ def hertz_kv_force(branch, gap, rate, aux, p):
 
 @kernel(inline=True)
 def hertz_kv_switch(branch, gap, rate, aux, p):
-    return kv_switch(branch, gap - p[H_A0], rate, p[H_TAU], p[H_TS])
+    return kv_switch(branch, gap - p[H_A0], rate, p[H_TAU], p[H_TS], p[H_ADHOC] != 0.0)
 
 
 @kernel(inline=True)
 def hertz_kv_next_branch(branch, gap, rate, aux, p):
-    return kv_next_branch(branch, gap - p[H_A0], rate, p[H_TAU], p[H_TS])
+    return kv_next_branch(branch, gap - p[H_A0], rate, p[H_TAU], p[H_TS], p[H_ADHOC] != 0.0)
 
 
 @kernel(inline=True)
 def hertz_kv_initial_branch(gap, rate, aux, p):
-    return kv_initial_branch(gap - p[H_A0], rate, p[H_TAU])
+    return kv_initial_branch(gap - p[H_A0], rate, p[H_TAU], p[H_ADHOC] != 0.0)
 
 
 # ---- linear contact ----------------------------------------------------------------
@@ -173,17 +195,17 @@ def linear_kv_force(branch, gap, rate, aux, p):
 
 @kernel(inline=True)
 def linear_kv_switch(branch, gap, rate, aux, p):
-    return kv_switch(branch, gap, rate, p[L_TAU], p[L_TS])
+    return kv_switch(branch, gap, rate, p[L_TAU], p[L_TS], p[L_ADHOC] != 0.0)
 
 
 @kernel(inline=True)
 def linear_kv_next_branch(branch, gap, rate, aux, p):
-    return kv_next_branch(branch, gap, rate, p[L_TAU], p[L_TS])
+    return kv_next_branch(branch, gap, rate, p[L_TAU], p[L_TS], p[L_ADHOC] != 0.0)
 
 
 @kernel(inline=True)
 def linear_kv_initial_branch(gap, rate, aux, p):
-    return kv_initial_branch(gap, rate, p[L_TAU])
+    return kv_initial_branch(gap, rate, p[L_TAU], p[L_ADHOC] != 0.0)
 
 
 def linear_kv_entry(op, branch, gap, rate, aux, n_aux, p, n_p):

@@ -53,6 +53,12 @@ kept in the model's memory. Every entry and exit of an element is an event (the
 switching function is the smallest of the elements' distances to their boundary, in
 metres); at each event all elements are re-referenced to the event time t_e and the
 one that crossed changes side. The branch is the number of elements in contact.
+The switching function evaluates only the WINDOW elements on either side of the contact
+edge exactly; every other element enters through a lower bound of its distance that
+costs O(K) (its distance at t_e plus the change common to all elements, less the largest
+relaxation term), so the function is exact wherever a crossing is near and never above
+the true smallest distance (a bound that reaches zero first gives an event that changes
+nothing and renews the bounds).
 
 With DMT attraction (``dmt`` with a viscoelastic option) the saturated van der Waals
 force -H R / (6 max(d, a0)^2) of manual IV B 2 is added and the indentation is
@@ -81,9 +87,16 @@ MESH_GRADING = 3.0      # beta of the mesh X sinh(beta i / M) / sinh(beta)
 FLIP_REL, FLIP_MIN = 1e-9, 1e-9
 EARLY_REL = 1e-7        # at most this early (of the indentation) beside a touching element
 
-# header slots: sizes and constants, then memory (t_e .. OUT)
-H_K, H_M, H_EINF, H_E0, H_A0, H_HR6, H_TE, H_NC, H_NT, H_W, H_G, H_OUT = range(12)
-HEADER = 12
+# header slots: sizes and constants, then memory (t_e .. OUT), then the screening of the
+# switching function (see _refresh_bounds): delta at t_e, the exactly scanned window of
+# elements [LO, HI), the smallest distances at t_e of the others in and out of contact,
+# the window's half-width (WINDOW)
+(H_K, H_M, H_EINF, H_E0, H_A0, H_HR6, H_TE, H_NC, H_NT, H_W, H_G, H_OUT,
+ H_DE, H_LO, H_HI, H_DC, H_DF, H_WIN) = range(18)
+HEADER = 18
+# elements on either side of the contact edge whose distances the switching function
+# evaluates exactly; the others enter through a lower bound (_scan)
+WINDOW = 6
 
 
 @kernel(inline=True)
@@ -109,8 +122,17 @@ def _offsets(k, m):
     return ek, tau, lam, u, v, vinv, s, ee, ez, vt, g, dx, flag, data
 
 
+@kernel(inline=True)
+def _bound_offsets(k, m):
+    """Offsets of the screening data behind the per-element data: A_k at t_e, the
+    smallest c_k of the elements in contact outside the window, the largest u_j z_j of
+    the free ones outside it."""
+    ae = _offsets(k, m)[-1] + m * k
+    return ae, ae + k, ae + 2 * k
+
+
 def layout_size(k: int, m: int) -> int:
-    return _offsets(k, m)[-1] + m * k
+    return _bound_offsets(k, m)[-1] + k
 
 
 # ---- packing (Python) --------------------------------------------------------------
@@ -180,6 +202,8 @@ def pack_mdr(e_inf: float, moduli, times, profile_g=None, mesh_radius: float = 0
     p = np.zeros(layout_size(k, m))
     p[H_K], p[H_M], p[H_EINF], p[H_E0], p[H_A0], p[H_HR6] = k, m, e_inf, e0, a0, hr6
     p[H_OUT] = 1.0
+    p[H_HI], p[H_DC], p[H_DF] = m, 1e300, 1e300    # (an exact scan until the first event)
+    p[H_WIN] = WINDOW
     ek, to, lo, uo, vo, io, _, _, _, _, go, do, _, _ = _offsets(k, m)
     p[ek:ek + k] = e
     p[to:to + k] = tau
@@ -274,12 +298,30 @@ def _distance_rate(i, delta, ddelta, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go
 
 
 @kernel(inline=True)
+def _scan_range(lo, hi, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do, best, who):
+    for i in range(lo, hi):
+        val = _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do)
+        if val < best:
+            best = val
+            who = i
+    return best, who
+
+
+@kernel(inline=True)
 def _scan(gap, aux, p):
-    """(smallest distance to a boundary [m], whose: element index, or -1 for the van der
-    Waals kink), with the scratch exponentials current."""
+    """(smallest distance to a boundary [m], whose: element index, -1 for the van der
+    Waals kink, -3 for the bound of the elements outside the window), with the scratch
+    exponentials current.
+
+    Only the elements of the window around the contact edge (and the first untouched
+    one) are evaluated; the others enter through lower bounds of their distances that
+    cost O(K) (_refresh_bounds). The result is the exact smallest distance wherever it
+    is below every bound, in particular near each true crossing; where a bound is the
+    smallest and reaches zero first, the event finds no element crossing, changes
+    nothing and refreshes the bounds (mdr_next_branch)."""
     k = int(p[H_K])
     m = int(p[H_M])
-    ek, _, _, uo, _, _, _, ee, ez, _, go, _, fo, do = _offsets(k, m)
+    ek, tau, _, uo, _, _, _, ee, ez, _, go, _, fo, do = _offsets(k, m)
     delta = p[H_A0] - gap
     best = 1e300
     who = -2
@@ -288,12 +330,83 @@ def _scan(gap, aux, p):
         best = x if p[H_OUT] == 1.0 else -x
         who = -1
     nt = int(p[H_NT])
-    for i in range(min(nt + 1, m)):
-        val = _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do)
-        if val < best:
-            best = val
-            who = i
+    n_scan = min(nt + 1, m)
+    if aux[k] < p[H_TE]:        # (before the last event: the bounds do not hold)
+        return _scan_range(0, n_scan, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do, best, who)
+    lo = int(p[H_LO])
+    hi = min(int(p[H_HI]), n_scan)
+    best, who = _scan_range(lo, hi, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do, best, who)
+    if hi <= nt < m:            # the first untouched element, g - delta
+        best, who = _scan_range(nt, nt + 1, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do, best, who)
+    if p[H_DC] < 1e299 or p[H_DF] < 1e299:
+        ae, cmin, uzmax = _bound_offsets(k, m)
+        dd = delta - p[H_DE]
+        e0 = p[H_E0]
+        if p[H_DC] < 1e299:
+            # in contact: d - d_e = dd - sum E_k dA_k / E0 + sum (E_k / E0)(1 - e_k) c_k
+            b = p[H_DC] + dd
+            for j in range(k):
+                b += p[ek + j] * ((1.0 - p[ee + j]) * p[cmin + j] - (aux[j] - p[ae + j])) / e0
+            if b < best:
+                best = b
+                who = -3
+        if p[H_DF] < 1e299:
+            # free: d - d_e = -dd - sum_j (1 - exp(-lambda_j s)) u_j z_j
+            b = p[H_DF] - dd
+            for j in range(k):
+                b -= (1.0 - p[ez + j]) * p[uzmax + j]
+            if b < best:
+                best = b
+                who = -3
     return best, who
+
+
+@kernel(inline=True)
+def _refresh_bounds(gap, aux, p):
+    """At an event (t = t_e, every exponential 1): the window of elements scanned
+    exactly, H_WIN (WINDOW) on either side of the contact edge (the first elements outside
+    contact), and for the elements outside it the smallest distance in contact and out
+    of it, the smallest c_k and the largest u_j z_j. Between events each distance is at
+    least its value at t_e plus a change common to all elements and a term bounded by
+    these extremes (_scan), since 0 <= 1 - exp(-s / tau) <= 1 for s >= 0."""
+    k = int(p[H_K])
+    m = int(p[H_M])
+    ek, tau, _, uo, _, _, _, ee, ez, _, go, _, fo, do = _offsets(k, m)
+    ae, cmin, uzmax = _bound_offsets(k, m)
+    delta = p[H_A0] - gap
+    nt = int(p[H_NT])
+    n_scan = min(nt + 1, m)
+    edge = 0
+    while edge < n_scan and p[fo + edge] == 1.0:
+        edge += 1
+    lo = max(edge - int(p[H_WIN]), 0)
+    hi = min(edge + int(p[H_WIN]), n_scan)
+    p[H_DE] = delta
+    p[H_LO] = lo
+    p[H_HI] = hi
+    for j in range(k):
+        p[ee + j] = 1.0
+        p[ez + j] = 1.0
+        p[ae + j] = aux[j]
+        p[cmin + j] = 1e300
+        p[uzmax + j] = -1e300
+    dc = 1e300
+    df = 1e300
+    for i in range(min(nt, m)):
+        if lo <= i < hi:
+            continue
+        dist = _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do)
+        base = do + i * k
+        if p[fo + i] == 1.0:
+            dc = min(dc, dist)
+            for j in range(k):
+                p[cmin + j] = min(p[cmin + j], p[base + j])
+        else:
+            df = min(df, dist)
+            for j in range(k):
+                p[uzmax + j] = max(p[uzmax + j], p[uo + j] * p[base + j])
+    p[H_DC] = dc
+    p[H_DF] = df
 
 
 @kernel(inline=True)
@@ -388,6 +501,7 @@ def mdr_next_branch(branch, gap, rate, aux, p):
     if who == -1:
         _rebase(aux, p)
         p[H_OUT] = 1.0 - p[H_OUT]
+        _refresh_bounds(gap, aux, p)
         return int(p[H_NC])
     _rebase(aux, p)
     k = int(p[H_K])
@@ -427,8 +541,11 @@ def mdr_next_branch(branch, gap, rate, aux, p):
     # nothing crossing here (the engine found no way to restart inside: a touch next to
     # a crossing within rounding): the element near its boundary about to cross first
     # changes side
-    if flipped == 0 and soonest >= 0:
+    # (unless a bound of the elements outside the window reached zero first: then
+    # nothing crosses and the bounds are refreshed)
+    if flipped == 0 and soonest >= 0 and who != -3:
         _flip(soonest, aux, p, fo)
+    _refresh_bounds(gap, aux, p)
     return int(p[H_NC])
 
 
@@ -462,6 +579,7 @@ def mdr_initial_branch(gap, rate, aux, p):
     for i in range(m):
         if delta > p[go + i]:
             _attach(i, aux, p)
+    _refresh_bounds(gap, aux, p)
     return int(p[H_NC])
 
 

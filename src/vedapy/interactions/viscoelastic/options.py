@@ -3,7 +3,9 @@
 Kelvin-Voigt (manual IV B 1-2, VEDA's corrected forms):
 ``{ model = "kelvin-voigt", viscosity = "500 Pa s" }`` on ``hertz`` and ``dmt``;
 ``{ model = "kelvin-voigt", damping = "1e-6 N s/m" }`` on ``linear`` (the manual's eta of
-eq. 26-27 is a damping coefficient in N s/m there).
+eq. 26-27 is a damping coefficient in N s/m there). ``form = "ad-hoc"`` selects VEDA's
+older "ad-hoc Kelvin-Voigt" force law instead (eq. 26 and 31: the elastic force plus the
+viscous term over the whole contact, which can pull; viscoelastic/kelvin_voigt.py).
 
 Relaxing samples (manual IV B 4-6), on ``linear``, ``hertz``, ``dmt`` and ``hertz-cone``
 (any contact history, viscoelastic/mdr.py). All moduli are Young's moduli; the sample's
@@ -54,7 +56,11 @@ class KelvinVoigt(Strict):
 
     ``viscosity`` eta [Pa s] is the sample viscosity of Hertz-based contact
     (manual IV B 2); ``damping`` [N s/m] the dashpot of linear contact (eq. 27).
-    Each contact model requires the one that applies to it.
+    Each contact model requires the one that applies to it. ``form`` chooses between
+    VEDA's corrected model (eq. 27; IV B 2, final force model: the sample lets go of a
+    tip that withdraws faster than it relaxes) and its "ad-hoc" one (eq. 26, 31: the
+    viscous force over the whole contact, attractive while the tip withdraws; VEDA's
+    default before 2.0.22, kept in VEDA as "Ad-hoc Kelvin-Voigt (not recommended)").
     """
 
     model: Literal["kelvin-voigt"] = "kelvin-voigt"
@@ -63,6 +69,10 @@ class KelvinVoigt(Strict):
     damping: Optional[Quantity("N s/m", ge=0)] = quantity(
         None, "dashpot damping coefficient eta (linear contact)",
         json_schema_extra={"unit": "N s/m"})
+    form: Literal["corrected", "ad-hoc"] = Field(
+        "corrected", description="corrected: VEDA's Kelvin-Voigt (manual eq. 27, IV B 2); "
+        "ad-hoc: the elastic force plus the viscous term over the whole contact (eq. 26, 31), "
+        "which can pull the tip (VEDA's 'Ad-hoc Kelvin-Voigt')")
 
 
 class _Mesh(Strict):
