@@ -436,6 +436,24 @@ def test_hertz_kv_continuity_at_branch_boundaries():
     assert k.next(0, 0.0, -0.01) == 1 and k.next(-1, 0.0, 0.01) == 0
 
 
+
+@pytest.mark.parametrize("model,a0", [("hertz", 0.0), ("dmt", 0.2 * NM)])
+def test_hertz_kv_branch_after_a_jump_past_boundaries(model, a0):
+    """The gap jumps at a controller sample: a state that lands inside another branch
+    enters that branch, whatever the event's component was. (am-scan-basic/5: unloading,
+    the gap jumped 5e-12 m above a0 while d' > 0; deciding by the smaller switching
+    function alone sent it between loading and unloading until the run stopped.)"""
+    eta, H = 10.0, 1e-19
+    extra = dict(hamaker=H, intermolecular_distance=0.2) if model == "dmt" else {}
+    k = Kernels(params(model, viscoelastic=kv(eta=eta), **HERTZ_KV, **extra))
+    above, below = a0 + 5e-12, a0 - 1 * NM
+    assert k.switch(2, above, 1e-5) < 0.0 and k.switch(1, above, 1e-5) < 0.0
+    for branch in (1, 2, -1):
+        assert k.next(branch, above, 1e-5) == 0          # above a0, withdrawing: no contact
+        assert k.next(branch, above, -1e-5) == 0
+    assert k.next(0, below, 1e-5) == 2 and k.next(-1, below, -0.01) == 1   # deep inside
+    assert k.next(2, below, -0.01) == 1
+
 def test_dmt_kv_is_hertz_kv_below_a0_plus_saturated_vdw():
     eta, H, a0 = 300.0, 7.1e-20, 0.2 * NM
     R = 20 * NM

@@ -24,8 +24,12 @@ A tip-sample model is
         with several exits from a branch return the minimum of their functions.
         Smooth models return 1.0.
     next_branch(branch, gap, rate, aux, p) -> int
-        The branch entered at an event (gap and rate are the values at the event). A
-        model with memory (registered with ``memory=True``, e.g. surface energy
+        The branch entered at an event (gap and rate are the values at the event). It
+        is also called where the gap jumped (a controller sample moves Z and the sample
+        height at once), where the state may lie well inside another branch, past more
+        than one boundary: it must then return that branch (the engine calls it again
+        while the new branch's g < 0, at most four times), never decide by which
+        function is the smaller alone. A model with memory (registered with ``memory=True``, e.g. surface energy
         hysteresis) may also update slots of its packed parameters here (and set them
         in ``initial_branch``): they are the run's own copy.
     initial_branch(gap, rate, aux, p) -> int

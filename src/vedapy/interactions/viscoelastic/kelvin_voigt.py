@@ -122,9 +122,19 @@ def kv_switch(branch, x, rate, tau, ts, adhoc):
 
 @kernel(inline=True)
 def kv_next_branch(branch, x, rate, tau, ts, adhoc):
-    """Branch entered at an event of `branch` (the function that reached zero decides)."""
+    """Branch entered at an event of `branch`.
+
+    A state that lies inside another branch (the gap jumped at a controller sample, or the
+    crossing was located a little past the boundary) enters that branch: the branch is a
+    function of (x, rate), so :func:`kv_initial_branch` names it. Only on the boundary
+    itself, where that says "stay", the function that reached zero decides. (Deciding
+    by the smaller function alone sent a state that had jumped past two boundaries,
+    unloading with d > a0, between loading and unloading forever.)"""
     if adhoc:
         return LOADING if branch == NO_CONTACT else NO_CONTACT
+    inside = kv_initial_branch(x, rate, tau, adhoc)
+    if inside != branch:
+        return inside
     if branch == NO_CONTACT:
         if rate <= 0.0:
             return LOADING
