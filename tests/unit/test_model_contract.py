@@ -270,3 +270,28 @@ def test_next_branch_changes_branch_and_lands_inside(config):
     multi = len(branches) > 1
     if multi:   # a model with branches has exits from every branch found
         assert all(branches[b] for b in branches), {b: len(v) for b, v in branches.items()}
+
+
+def _redecide(config, b, gap, rate, tries=4):
+    """The engine's re-decision after the gap jumped (engine.system.sample_clock): while
+    the branch's switching function is negative, next_branch, at most `tries` times."""
+    for _ in range(tries):
+        if _g(config, b, gap, rate) >= 0.0:
+            break
+        b = _next(config, b, gap, rate)
+    return b
+
+
+@pytest.mark.parametrize("config", CONFIGS, ids=_config_id)
+def test_a_jump_into_another_branch_is_redecided_into_a_branch_that_holds(config):
+    """A controller sample moves the gap at once: from any branch, a state well inside
+    some other branch (past one boundary or several) ends, after the engine's
+    re-decision, in a branch whose switching function holds (g >= 0). Memoryless
+    models only (a model with memory decides by its history)."""
+    if REGISTRIES[config[0]].get(config[1]).memory:
+        pytest.skip("a model with memory: tested with its own physics in tests/physics")
+    branches = explore(config)
+    for b in branches:
+        for gap, rate in GRID[::5]:
+            end = _redecide(config, b, gap, rate)
+            assert _g(config, end, gap, rate) >= 0.0, (b, gap, rate, end)
