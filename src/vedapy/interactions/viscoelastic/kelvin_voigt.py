@@ -66,6 +66,9 @@ H_A0, H_HR6, H_K, H_D, H_TAU, H_TS, H_ADHOC = 0, 1, 2, 3, 4, 5, 6   # hertz-kv (
 L_K, L_TAU, L_TS, L_ADHOC = 0, 1, 2, 3                               # linear-kv
 
 _DEFAULT_TS = 1e-6  # [s] rate scale of the switching functions when tau = 0
+# [m] a state this far outside its branch jumped there: located crossings end within the
+# engine's event tolerance (1e-21 m) plus rounding of a gap of nanometres (~1e-24 m)
+JUMPED = 1e-18
 
 
 def _time_scale(tau: float) -> float:
@@ -124,17 +127,18 @@ def kv_switch(branch, x, rate, tau, ts, adhoc):
 def kv_next_branch(branch, x, rate, tau, ts, adhoc):
     """Branch entered at an event of `branch`.
 
-    A state that lies inside another branch (the gap jumped at a controller sample, or the
-    crossing was located a little past the boundary) enters that branch: the branch is a
-    function of (x, rate), so :func:`kv_initial_branch` names it. Only on the boundary
-    itself, where that says "stay", the function that reached zero decides. (Deciding
-    by the smaller function alone sent a state that had jumped past two boundaries,
-    unloading with d > a0, between loading and unloading forever.)"""
+    On the boundary (a located crossing: the state is within the event tolerance and
+    rounding of it), the function that reached zero decides. A state well outside its
+    branch got there by a jump of the gap (a controller sample moves Z and the sample
+    height at once), perhaps past two boundaries: the branch is a function of (x, rate),
+    so :func:`kv_initial_branch` names it. (Deciding by the smaller function there sent
+    a state that had jumped to d > a0 while unloading between loading and unloading
+    forever; deciding by the classification on the boundary, where rounding picks the
+    side, did the same between unloading and detached when eta = 0.)"""
     if adhoc:
         return LOADING if branch == NO_CONTACT else NO_CONTACT
-    inside = kv_initial_branch(x, rate, tau, adhoc)
-    if inside != branch:
-        return inside
+    if kv_switch(branch, x, rate, tau, ts, adhoc) < -JUMPED:
+        return kv_initial_branch(x, rate, tau, adhoc)
     if branch == NO_CONTACT:
         if rate <= 0.0:
             return LOADING
