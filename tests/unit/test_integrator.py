@@ -46,9 +46,10 @@ def run_osc(c, k_wall, n_periods, rtol, y0=(1.0, 0.0), method="dop853", kind=OSC
     status = PAUSED
     while status == PAUSED:
         n_calls += 1
-        status, t, h = loop(method, y, 0.0, 2 * math.pi, n_periods, sys,
-                            2, 2, 1, 2, rtol, np.full(2, rtol * 1e-3), 0.1, 10**7, 0.0,
-                            quad, mon, mon_out, hist_index, 8, hist, stats, work, stiff)
+        status, t, h = loop(method, y, 0.0, 0.1, 2 * math.pi, n_periods, sys, n_state=4,
+                            rtol=rtol, atol=np.full(2, rtol * 1e-3), quad=quad, mon=mon,
+                            mon_out=mon_out, hist_index=hist_index, hist=hist, stats=stats,
+                            work=work, stiff=stiff)
     if calls is not None:
         calls.append(n_calls)
     return status, y, quad, mon_out, log[1:int(log[0]) + 1], hist, stats
@@ -125,9 +126,10 @@ def test_chattering_stops_with_status():
     stats = np.zeros(4, dtype=np.int64)
     # (CHATTERING: the switching function is always negative, every restart an exit)
     status, t, h = loop(
-        "dop853", y, 0.0, 2 * math.pi, 1, system(CHATTERING, [0.0, 0.5]), 2, 2, 1, 2, 1e-9, np.full(2, 1e-12), 0.1, 10**6, 0.0, np.zeros((1, 2)), np.zeros(2),
-        np.zeros((1, 2)), -np.ones(1, dtype=np.int64), 8, np.zeros((1, 8, 2)), stats,
-        work_array(4, 1), np.zeros(1))
+        "dop853", y, 0.0, 0.1, 2 * math.pi, 1, system(CHATTERING, [0.0, 0.5]), n_state=4,
+        rtol=1e-9, atol=np.full(2, 1e-12), max_steps=10**6, quad=np.zeros((1, 2)),
+        mon=np.zeros(2), mon_out=np.zeros((1, 2)), hist_index=-np.ones(1, dtype=np.int64),
+        hist=np.zeros((1, 8, 2)), stats=stats, work=work_array(4, 1), stiff=np.zeros(1))
     assert status == CHATTER
 
 
@@ -159,9 +161,10 @@ def test_radau_on_a_stiff_relaxation_matches_the_closed_form(rtol):
     stats = np.zeros(4, dtype=np.int64)
     quad = np.zeros((n_periods, 1))
     status, t, h = loop(
-        "radau", y, 0.0, 2 * math.pi, n_periods, system(RELAX, [lam]), 3, 3, 1, 3, rtol, np.full(3, rtol * 1e-3), 1e-9, 10**6, 0.0,
-        quad, np.zeros(1), np.zeros((n_periods, 1)), -np.ones(n_periods, dtype=np.int64), 1,
-        np.zeros((1, 1, 1)), stats, work_array(4, 1), stiff_work(4, 3))
+        "radau", y, 0.0, 1e-9, 2 * math.pi, n_periods, system(RELAX, [lam]), n_state=4,
+        rtol=rtol, atol=np.full(3, rtol * 1e-3), max_steps=10**6, quad=quad, mon=np.zeros(1),
+        mon_out=np.zeros((n_periods, 1)), hist_index=-np.ones(n_periods, dtype=np.int64),
+        hist=np.zeros((1, 1, 1)), stats=stats, work=work_array(4, 1), stiff=stiff_work(4, 3))
     assert status == OK
     tol = 10 * rtol                 # (measured: 3e-8 and 5e-12)
     assert abs(y[0] - 1.0) < tol and abs(y[2] - A) < tol        # t = 4 pi
@@ -230,7 +233,7 @@ def test_event_on_time_alone_is_located_to_rounding(t0, h):
     (ulp(1e6) = 1.2e-10 in t, 1.2e-7 of the step) and exactly zero over a stretch: the
     search must still close its bracket on the far side of that stretch (it once crept
     from the first exact zero in half-tolerance steps and gave up 1e-6 of a step late)."""
-    from vedapy.numerics.integrate import _illinois
+    from vedapy.numerics.event_location import illinois as _illinois
     T = t0 + 0.37 * h
     sys = (np.array([T]), np.zeros(1, dtype=np.int64))
     F = np.zeros((7, 1))
@@ -258,7 +261,7 @@ def test_illinois_closes_its_bracket_in_few_evaluations():
     """Smooth zeros are located to 1e-15 of a step in about 7 evaluations, 10 at most
     (21.5 on average on these roots before the search closed its bracket once the zero
     was found: the last ulps took bisection steps)."""
-    from vedapy.numerics.integrate import _illinois
+    from vedapy.numerics.event_location import illinois as _illinois
     rng = np.random.default_rng(3)
     F = np.zeros((7, 1))
     F[0, 0] = 1.0          # dense output y(th) = th
@@ -278,7 +281,7 @@ def test_illinois_closes_its_bracket_in_few_evaluations():
 
 
 def _g_at_value(switches, F, th, sys, g):
-    from vedapy.numerics.integrate import _g_at
+    from vedapy.numerics.event_location import _g_at
     return _g_at(switches, F, np.zeros(1), th, 0.0, 1.0, sys, 0, 1, np.zeros(1), g)
 
 
@@ -391,9 +394,10 @@ def _run_acting(action, n_periods, on_stop=None):
     status = PAUSED
     while status in (PAUSED, EVENT_STOP):
         status, t, h = loop(
-            "dop853", y, 0.0, 2 * math.pi, n_periods, sys, 2, 2, 1, 2, 1e-10,
-            np.full(2, 1e-13), 0.1, 10**7, 0.0, quad, np.zeros(2), mon_out,
-            -np.ones(n_periods, dtype=np.int64), 8, np.zeros((1, 8, 2)), stats, work, np.zeros(1))
+            "dop853", y, 0.0, 0.1, 2 * math.pi, n_periods, sys, n_state=4, rtol=1e-10,
+            atol=np.full(2, 1e-13), quad=quad, mon=np.zeros(2), mon_out=mon_out,
+            hist_index=-np.ones(n_periods, dtype=np.int64), hist=np.zeros((1, 8, 2)),
+            stats=stats, work=work, stiff=np.zeros(1))
         if status == EVENT_STOP:
             stops.append(t)
             on_stop(fp, t)

@@ -15,38 +15,26 @@ from ..numerics.jit import kernel
 
 
 @kernel
-def afm_integrate_explicit(y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp, quad_start,
-                           rtol, atol, h0, max_steps, ev_tol, quad_out, mon, mon_out,
-                           hist_index, hist_n, hist_out, stats, work, stiff):
+def afm_integrate_explicit(y, t0, h0, period, n_periods, sys, opts, rec, work, stiff):
     """numerics.integrate's DOP853 loop for the cantilever-sample system."""
     return integrate_periods_explicit(
         S.afm_rhs, S.afm_switches, S.afm_on_event, S.afm_on_period_start, S.afm_monitor,
-        S.afm_sample, S.afm_on_period_end, y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp,
-        quad_start, rtol, atol, h0, max_steps, ev_tol, quad_out, mon, mon_out, hist_index,
-        hist_n, hist_out, stats, work, stiff)
+        S.afm_sample, S.afm_on_period_end, y, t0, h0, period, n_periods, sys, opts, rec, work, stiff)
 
 
 @kernel
-def afm_integrate_implicit(y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp, quad_start,
-                           rtol, atol, h0, max_steps, ev_tol, quad_out, mon, mon_out,
-                           hist_index, hist_n, hist_out, stats, work, stiff):
+def afm_integrate_implicit(y, t0, h0, period, n_periods, sys, opts, rec, work, stiff):
     """numerics.integrate's Radau IIA loop for the cantilever-sample system (compiled the
     first time a run asks for it)."""
     return integrate_periods_implicit(
         S.afm_rhs, S.afm_switches, S.afm_on_event, S.afm_on_period_start, S.afm_monitor,
-        S.afm_sample, S.afm_on_period_end, y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp,
-        quad_start, rtol, atol, h0, max_steps, ev_tol, quad_out, mon, mon_out, hist_index,
-        hist_n, hist_out, stats, work, stiff)
+        S.afm_sample, S.afm_on_period_end, y, t0, h0, period, n_periods, sys, opts, rec, work, stiff)
 
 
 @kernel
-def path_integrate_explicit(y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp, quad_start,
-                            rtol, atol, h0, max_steps, ev_tol, quad_out, mon, mon_out,
-                            hist_index, hist_n, hist_out, stats, work, stiff):
+def path_integrate_explicit(y, t0, h0, period, n_periods, sys, opts, rec, work, stiff):
     """numerics.integrate's DOP853 loop for one force component along a prescribed gap
     program (engine.path: the force viewer's history-dependent models)."""
     return integrate_periods_explicit(
         P.path_rhs, P.path_switches, P.path_on_event, P.path_on_period_start, P.path_monitor,
-        P.path_sample, P.path_on_period_end, y, t0, period, n_periods, sys, n_ctrl, n_sw, n_comp,
-        quad_start, rtol, atol, h0, max_steps, ev_tol, quad_out, mon, mon_out, hist_index,
-        hist_n, hist_out, stats, work, stiff)
+        P.path_sample, P.path_on_period_end, y, t0, h0, period, n_periods, sys, opts, rec, work, stiff)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..numerics.integrate import work_array
+from ..numerics.integrate import LoopRecord, loop_options, work_array
 from ..numerics.status import check
 from .loop import path_integrate_explicit
 from .path import (EV_WIDTH, F_T, I_CAP, I_NEV, MON_FMAX, MON_FMIN, R_AUX, R_FORCE, initial_state,
@@ -44,10 +44,11 @@ def integrate_path(component, program: np.ndarray, points: int, *, rtol: float =
     mon_out = np.zeros((1, 2))
     stats = np.zeros(4, dtype=np.int64)
     sys = (fp, ip, ev)
-    status, t, _ = path_integrate_explicit(
-        y, 0.0, T, 1, sys, nq, nq, 2, nq, rtol, atol, T / 200.0, max_steps, 1e-21,
-        quad_out, mon, mon_out, np.zeros(1, dtype=np.int64), hist_n, hist, stats,
-        work_array(n_state, 3), np.zeros(1))
+    opts = loop_options(n_ctrl=nq, n_sw=nq, n_comp=2, quad_start=nq, rtol=rtol, atol=atol,
+                        max_steps=max_steps, ev_tol=1e-21)
+    rec = LoopRecord(quad_out, mon, mon_out, np.zeros(1, dtype=np.int64), hist, stats)
+    status, t, _ = path_integrate_explicit(y, 0.0, T / 200.0, T, 1, sys, opts, rec,
+                                           work_array(n_state, 3), np.zeros(1))
     check(status, f"force viewer, at t = {t:.6g} s of the program")
     last = np.zeros(width)
     path_sample(T, y, sys, last)

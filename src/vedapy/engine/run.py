@@ -8,8 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..numerics.integrate import (METHOD_DOP853, METHOD_RADAU, R_EVENT, R_PERIOD, R_T, ST_EVENTS,
-                                  ST_REJECTED,
-                                  ST_RHS, ST_STEPS, set_step_budget, work_array)
+                                  ST_REJECTED, ST_RHS, ST_STEPS, LoopRecord, loop_options,
+                                  set_step_budget, work_array)
 from ..numerics.radau import stiff_work
 from .loop import afm_integrate_explicit, afm_integrate_implicit
 from ..numerics.status import EVENT_STOP, PAUSED, check
@@ -72,7 +72,11 @@ class Integrator:
         self.stiff = (stiff_work(setup.n_state, setup.quad_start) if self.method == METHOD_RADAU
                       else np.zeros(1))
         self.sys = setup.sys
-        self.ev_tol = 1e-12 * 1e-9   # ignore penetrations below 1e-12 nm
+        self.options = loop_options(
+            n_ctrl=setup.quad_start, n_sw=setup.n_switch_states, n_comp=setup.n_switches,
+            quad_start=setup.quad_start, rtol=self.rtol, atol=self.atol_states,
+            max_steps=self.max_steps,
+            ev_tol=1e-12 * 1e-9)     # ignore penetrations below 1e-12 nm
         self.periods_done = 0
         self.progress = progress     # receives update(periods), fractions included
         # on_stop(integrator, tau, component): the tool's part of an event that the system
@@ -98,13 +102,11 @@ class Integrator:
             timer.start()
         start = time.perf_counter()
         try:
-            self._loop(self.y.copy(), self.t, self.period, 0, self.sys, s.quad_start,
-                       s.n_switch_states, s.n_switches, s.quad_start, self.rtol,
-                       self.atol_states, self.h, self.max_steps, self.ev_tol,
-                       np.zeros((1, s.n_state - s.quad_start)), self.mon.copy(),
-                       np.zeros((1, self.mon.shape[0])), -np.ones(1, dtype=np.int64), 1,
-                       np.zeros((1, 1, s.layout.size("history"))), self.stats.copy(),
-                       self.work.copy(), self.stiff.copy())
+            nothing = LoopRecord(np.zeros((1, s.n_state - s.quad_start)), self.mon.copy(),
+                                 np.zeros((1, self.mon.shape[0])), -np.ones(1, dtype=np.int64),
+                                 np.zeros((1, 1, s.layout.size("history"))), self.stats.copy())
+            self._loop(self.y.copy(), self.t, self.h, self.period, 0, self.sys, self.options,
+                       nothing, self.work.copy(), self.stiff.copy())
         finally:
             if timer is not None:
                 timer.cancel()
@@ -124,16 +126,13 @@ class Integrator:
         hist_index[:nh] = np.arange(nh)
         width = s.layout.size("history")
         hist = np.zeros((max(nh, 1), samples_per_period, width))
+        rec = LoopRecord(quad, self.mon, mon, hist_index, hist, self.stats)
         reported = 0.0
         while True:      # calls of at most self.budget steps each, until the periods are done
             set_step_budget(self.work, self.budget)
             start = time.perf_counter()
-            status, t, h = self._loop(
-                self.y, self.t, self.period, n_periods, self.sys,
-                s.quad_start, s.n_switch_states, s.n_switches, s.quad_start,
-                self.rtol, self.atol_states, self.h, self.max_steps, self.ev_tol,
-                quad, self.mon, mon, hist_index, samples_per_period, hist, self.stats, self.work,
-                self.stiff)
+            status, t, h = self._loop(self.y, self.t, self.h, self.period, n_periods, self.sys,
+                                      self.options, rec, self.work, self.stiff)
             self._tune_budget(time.perf_counter() - start)
             if status == EVENT_STOP and self.on_stop is not None:
                 # an event for the tool (a trigger): it acts, the loop goes on from there

@@ -60,14 +60,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from typing import NamedTuple
+
 from .dop853 import (N_STAGES_EXTENDED, dense_coefficients, dense_eval, dense_eval_prefix, dense_fill,
                      error_norm, rk_step)
+from .event_location import N_SAMPLES, first_crossing, hermite_crossing, illinois
 from .jit import generic, kernel
 from .radau import RADAU_ERROR_EXPONENT, radau_step, stiff_invalidate
 from .status import CHATTER, EVENT_STOP, MAX_STEPS, NON_FINITE, OK, PAUSED, STEP_TOO_SMALL
 from .step_memory import MEMORY_MISS, STEP_MEMORY, memory_cap, memory_new_period, memory_record
 
-N_SAMPLES = 4          # interpolant samples per step at theta = j/4, j = 1..4
 SAFETY = 0.9
 MIN_FACTOR = 0.2
 MIN_FACTOR_OBSERVED = 1e-3   # smallest step cut from an observed error order
@@ -91,6 +93,36 @@ ACT_CONTINUE = 0       # go on
 ACT_END_PERIOD = 1     # the current period ends here (its quadratures are stored; the next
 #                        starts now and lasts a period unless an event ends it earlier)
 ACT_STOP = 2           # return EVENT_STOP to the caller now; called again, the loop goes on
+
+
+class LoopOptions(NamedTuple):
+    """The loop's settings for a run (make them with :func:`loop_options`)."""
+
+    n_ctrl: int          # states under error control: the first n_ctrl
+    n_sw: int            # states the switching functions read: the first n_sw
+    n_comp: int          # switching functions (g[n_comp] is the watch)
+    quad_start: int      # the first quadrature: y[quad_start:]
+    rtol: float          # relative tolerance
+    atol: np.ndarray     # absolute tolerance of each of the first n_ctrl states
+    max_steps: int       # trial steps, all calls together, before MAX_STEPS
+    ev_tol: float        # a switching function above -ev_tol is still inside its branch
+
+
+def loop_options(*, n_ctrl, n_sw, n_comp, quad_start, rtol, atol, max_steps, ev_tol) -> LoopOptions:
+    """LoopOptions with the types the compiled loop was built for (one specialisation)."""
+    return LoopOptions(int(n_ctrl), int(n_sw), int(n_comp), int(quad_start), float(rtol),
+                       np.ascontiguousarray(atol, dtype=np.float64), int(max_steps), float(ev_tol))
+
+
+class LoopRecord(NamedTuple):
+    """The arrays the loop writes its results into, one row per period of a call."""
+
+    quad_out: np.ndarray     # (n_periods, n_state - quad_start): each period's quadratures
+    mon: np.ndarray          # the running monitors of the current period (kept between calls)
+    mon_out: np.ndarray      # (n_periods, n_monitors): the monitors at each period's end
+    hist_index: np.ndarray   # (n_periods,) int64: row of hist_out a period is sampled into, or -1
+    hist_out: np.ndarray     # (rows, samples per period, width): time histories
+    stats: np.ndarray        # (4,) int64: counters ST_* (kept between calls)
 
 
 def work_array(n_state: int, n_comp: int, step_memory: bool = False, time_events=()) -> np.ndarray:
@@ -123,190 +155,6 @@ def set_step_budget(work: np.ndarray, steps: int) -> None:
     chooses the budget so that a call returns within a fraction of a second whatever the
     parameters, and Ctrl-C and progress reports are never far away."""
     work[-1, R_BUDGET] = float(steps)
-
-
-@generic
-def _g_at(switches, F, y, theta, t, h, sys, c, n_sw, ys, g):
-    """g[c] on the dense output at fraction theta of the step."""
-    dense_eval_prefix(F, y, theta, n_sw, ys)
-    switches(t + theta * h, ys, sys, g)
-    return g[c]
-
-
-@generic
-def _illinois(switches, F, y, t, h, sys, c, n_sw, ys, g, a, ga, b, gb, tol):
-    """Zero of g[c] between a and b (ga, gb of opposite sign, ga >= 0 > gb for a switch).
-
-    Returns the end of the final bracket on b's side (for a switch: just outside the
-    old branch, so the restart lies in the new branch's region).
-
-    Two guards keep the bracket closing once the zero is found (without them, the last
-    few ulps of the bracket took bisection steps: 18 evaluations on average instead of
-    7): an evaluation that hits the zero exactly on a's side is followed by one half a
-    tolerance beyond it (on b's side it ends the search), and no evaluation falls within
-    half a tolerance of either end. Where g is exactly zero over a stretch (a function of
-    t alone at large t is a staircase of rounding steps), the search bisects.
-    """
-    side = 0
-    zero_hits = 0      # exact zeros in a row on a's side
-    for _ in range(100):
-        if b - a <= tol:
-            break
-        if zero_hits == 1:
-            m = a + 0.5 * tol
-        elif zero_hits > 1:
-            m = 0.5 * (a + b)      # g is exactly zero over a stretch (rounding): bisect
-        else:
-            m = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
-            if not (a < m < b):
-                m = 0.5 * (a + b)
-            m = min(max(m, a + 0.5 * tol), b - 0.5 * tol)
-        gm = _g_at(switches, F, y, m, t, h, sys, c, n_sw, ys, g)
-        if (gm >= 0.0) == (ga >= 0.0):
-            a = m
-            ga = gm
-            zero_hits = zero_hits + 1 if gm == 0.0 else 0
-            if side == 1:
-                gb *= 0.5
-            side = 1
-        else:
-            b = m
-            gb = gm
-            if gm == 0.0:
-                break     # (only when ga < 0, a watch: an exact zero on b's side)
-            if side == -1:
-                ga *= 0.5
-            side = -1
-    return b
-
-
-@generic
-def _golden_min(switches, F, y, t, h, sys, c, n_sw, ys, g, a, b):
-    """Minimum of g[c] on [a, b] by golden section; returns (theta, g_min)."""
-    r = 0.6180339887498949
-    x1 = b - r * (b - a)
-    x2 = a + r * (b - a)
-    f1 = _g_at(switches, F, y, x1, t, h, sys, c, n_sw, ys, g)
-    f2 = _g_at(switches, F, y, x2, t, h, sys, c, n_sw, ys, g)
-    for _ in range(40):
-        if f1 < f2:
-            b, x2, f2 = x2, x1, f1
-            x1 = b - r * (b - a)
-            f1 = _g_at(switches, F, y, x1, t, h, sys, c, n_sw, ys, g)
-        else:
-            a, x1, f1 = x1, x2, f2
-            x2 = a + r * (b - a)
-            f2 = _g_at(switches, F, y, x2, t, h, sys, c, n_sw, ys, g)
-    return (x1, f1) if f1 < f2 else (x2, f2)
-
-
-@generic
-def _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs):
-    """Earliest theta in [0, 1] where g[c] leaves its branch, or 2.0 if it stays inside.
-
-    gs[j] = g[c] at theta = j/N_SAMPLES on the dense output (gs[0]: the step start,
-    inside by convention even if a rounding error makes it slightly negative).
-    """
-    tol = 1e-15
-    for j in range(1, N_SAMPLES + 1):
-        if gs[j] < -ev_tol:
-            th = j / N_SAMPLES
-            a = (j - 1.0) / N_SAMPLES
-            ga = gs[j - 1]
-            if j == 1 and ga < 0.0:
-                # find a point robustly inside, or exit at once (tangential touch)
-                a = -1.0
-                s = th
-                for _ in range(30):
-                    s *= 0.5
-                    gsv = _g_at(switches, F, y, s, t, h, sys, c, n_sw, ys, g)
-                    if gsv >= 0.0:
-                        a = s
-                        ga = gsv
-                        break
-                if a < 0.0:
-                    return 0.0
-            return _illinois(switches, F, y, t, h, sys, c, n_sw, ys, g, a, max(ga, 0.0), th, gs[j], tol)
-    # no sample outside: a grazing dip between samples? Look at the smallest interior
-    # sample; refine only if a parabola through its neighbours comes near zero.
-    jmin = 1
-    for j in range(2, N_SAMPLES + 1):
-        if gs[j] < gs[jmin]:
-            jmin = j
-    if jmin == N_SAMPLES:
-        # smallest at the step end: a minimum inside (N-1)/N..1 only if g turns up there
-        d = 1e-3 / N_SAMPLES
-        ge = gs[N_SAMPLES]
-        gd = _g_at(switches, F, y, 1.0 - d, t, h, sys, c, n_sw, ys, g)
-        if gd >= ge:
-            return 2.0
-        # the parabola with g and its slope at the end and g at (N-1)/N, as for an
-        # interior minimum: refine only if it comes near zero
-        slope = (ge - gd) / d
-        curv = N_SAMPLES * N_SAMPLES * (gs[N_SAMPLES - 1] - ge + slope / N_SAMPLES)
-        if curv > 0.0 and ge - slope * slope / (4.0 * curv) > 0.5 * ge:
-            return 2.0
-        lo, hi = (N_SAMPLES - 1.0) / N_SAMPLES, 1.0
-    else:
-        gl, gm, gr = gs[jmin - 1], gs[jmin], gs[jmin + 1]
-        curv = gl - 2.0 * gm + gr
-        if not curv > 0.0:
-            return 2.0      # flat or concave around the smallest sample: no dip
-        if abs(gr - gl) >= 2.0 * curv:
-            # the parabola's vertex lies at or beyond a neighbouring sample: g is lowest
-            # at a sample (e.g. rising from a restart on the boundary), no dip between
-            return 2.0
-        pmin = gm - (gr - gl) ** 2 / (8.0 * curv)
-        if pmin > 0.5 * gm:
-            return 2.0
-        lo, hi = (jmin - 1.0) / N_SAMPLES, (jmin + 1.0) / N_SAMPLES
-    thm, gmin = _golden_min(switches, F, y, t, h, sys, c, n_sw, ys, g, lo, hi)
-    # a dip must go below zero and below where the search starts: a restart a rounding
-    # error outside (inside by convention) that only rises is no dip
-    ga = _g_at(switches, F, y, lo, t, h, sys, c, n_sw, ys, g) if lo > 0.0 else gs[0]
-    if gmin < -ev_tol and gmin < ga - ev_tol:
-        return _illinois(switches, F, y, t, h, sys, c, n_sw, ys, g, lo, max(ga, 0.0), thm, gmin, tol)
-    return 2.0
-
-
-@kernel(inline=True)
-def _hermite_coefficients(y0, f0, y1, f1, h, m, F):
-    """The cubic Hermite interpolant of the first m components of a step (y and f at
-    both ends, no extra evaluation) in the dense output's form (dense_eval_prefix):
-    y(th) = y0 + th (D + (1 - th)(h f0 - D + th (2 D - h (f0 + f1)))), D = y1 - y0."""
-    for i in range(m):
-        d = y1[i] - y0[i]
-        F[0, i] = d
-        F[1, i] = h * f0[i] - d
-        F[2, i] = 2.0 * d - h * (f0[i] + f1[i])
-        for r in range(3, 7):
-            F[r, i] = 0.0
-
-
-@generic
-def _hermite_crossing(switches, y, f0, y1, f1, t, h, sys, n_sw, n_comp, ys, g, F, tev):
-    """Earliest fraction of a trial step at which a switch leaves its branch, predicted
-    on the cubic Hermite interpolant (1.0 if none does at the trial end). Time events
-    (tev[c] != 0) are not switches here: steps end on them.
-
-    Overwrites F (dense output is formed anew for every accepted step that needs it)."""
-    _hermite_coefficients(y, f0, y1, f1, h, n_sw, F)
-    best = 1.0
-    g_end_valid = False
-    for c in range(n_comp):
-        if not g_end_valid:     # all components' g at the trial end, anew after a search
-            dense_eval_prefix(F, y, 1.0, n_sw, ys)
-            switches(t + h, ys, sys, g)
-            g_end_valid = True
-        gb = g[c]
-        if not gb < 0.0 or tev[c] != 0.0:
-            continue
-        ga = _g_at(switches, F, y, 0.0, t, h, sys, c, n_sw, ys, g)
-        g_end_valid = False
-        # a prediction to aim a retry at, not an event time: 1e-3 of the trial is enough
-        best = min(best, _illinois(switches, F, y, t, h, sys, c, n_sw, ys, g, 0.0, max(ga, 0.0), 1.0, gb,
-                                   1e-3))
-    return best
 
 
 @kernel
@@ -352,6 +200,179 @@ def _observed_order_step(h, err, h_prev, err_prev, h_proposed):
     return min(h_proposed, h_obs)
 
 
+@generic(inline=True)   # (every step: a call cost measurably more)
+def _switches_into(switches, t, y, sys, n_sw, n_comp, ys, g, gs, j):
+    """All switching functions (and the watch) at the state y, into column j of gs."""
+    for i in range(n_sw):
+        ys[i] = y[i]
+    switches(t, ys, sys, g)
+    for c in range(n_comp + 1):
+        gs[c, j] = g[c]
+
+
+@kernel(inline=True)   # (every step: a call cost measurably more)
+def _time_event_due(gs, tev, n_comp):
+    """The time event due first and its time from now, g = T - t (-1, inf: none)."""
+    c_due = np.int64(-1)
+    wait = np.inf
+    for c in range(n_comp):
+        if tev[c] != 0.0 and gs[c, 0] < wait:
+            c_due = c
+            wait = gs[c, 0]
+    return c_due, wait
+
+
+@kernel(inline=True)   # (every step: a call cost measurably more)
+def _near_a_boundary(gs, tev, n_comp, ev_tol):
+    """Screen a step at its endpoints: does any switching function come near zero (or
+    cross it)? Time events are skipped: steps end on them, none crosses one."""
+    for c in range(n_comp):
+        if tev[c] != 0.0:
+            continue
+        g0 = gs[c, 0]
+        g1 = gs[c, N_SAMPLES]
+        if min(g0, g1) <= 0.25 * abs(g1 - g0) or min(g0, g1) <= ev_tol:
+            return True
+    return False
+    # (no interior screening: a dip of a gap-based switching function inside the step
+    # needs a turning point, which the watch's sign change at the endpoints already
+    # reports; steps resolve the fastest mode, so two turning points never fall within
+    # one step)
+
+
+@generic
+def _locate(switches, F, y, t, h, sys, n_sw, n_comp, ys, g, gs, tev, ev_tol):
+    """Sample every switching function on the dense output at theta = j / N_SAMPLES and
+    find the earliest crossing: (theta, component), (2.0, -1) where none leaves."""
+    for j in range(1, N_SAMPLES):
+        th = j / N_SAMPLES
+        dense_eval_prefix(F, y, th, n_sw, ys)
+        switches(t + th * h, ys, sys, g)
+        for c in range(n_comp + 1):
+            gs[c, j] = g[c]
+    theta_ev = 2.0
+    c_ev = np.int64(-1)    # (a literal -1 would compile a second on_event)
+    for c in range(n_comp):
+        if tev[c] != 0.0:
+            continue
+        th = first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs[c])
+        if th < theta_ev:
+            theta_ev = th
+            c_ev = c
+    return theta_ev, c_ev
+
+
+@generic
+def _monitor_within(switches, monitor, sample, F, y, t, h, sys, n_sw, ys, g, gs, nw, mon,
+                    theta_end, located, t_start, period, slot, next_hist, hist_out, yfull):
+    """Hand the monitor the dense samples and the watch's zeros (turning points) of a step
+    before theta_end, and take the time-history samples due there. Returns (status, time
+    of a sample whose monitor stopped the run, next history sample)."""
+    for j in range(N_SAMPLES):
+        th_a = j / N_SAMPLES
+        th_b = (j + 1.0) / N_SAMPLES
+        if th_a >= theta_end:
+            break
+        wa = gs[nw, j]
+        wb = gs[nw, j + 1]
+        if (wa > 0.0 and wb < 0.0) or (wa < 0.0 and wb > 0.0):
+            # an extremum's value is insensitive to its time (the error is quadratic in
+            # it): a 1e-10 step fraction is far more than enough
+            thw = illinois(switches, F, y, t, h, sys, nw, n_sw, ys, g, th_a, wa, th_b, wb, WATCH_TOL)
+            if thw < theta_end:
+                dense_eval_prefix(F, y, thw, n_sw, ys)
+                st = monitor(t + thw * h, ys, sys, mon)
+                if st != OK:
+                    return st, t + thw * h, next_hist
+        if th_b < theta_end:
+            dense_eval_prefix(F, y, th_b, n_sw, ys)
+            st = monitor(t + th_b * h, ys, sys, mon)
+            if st != OK:
+                return st, t + th_b * h, next_hist
+    if slot >= 0:
+        hist_n = hist_out.shape[1]
+        while next_hist < hist_n:
+            ts = t_start + next_hist * (period / hist_n)
+            th = (ts - t) / h
+            if th >= theta_end or (not located and th >= 1.0):
+                break
+            dense_eval(F, y, max(th, 0.0), yfull)
+            sample(ts, yfull, sys, hist_out[slot, next_hist])
+            next_hist += 1
+    return OK, t, next_hist
+
+
+@generic
+def _discrete_update(on_event, monitor, t, y, sys, c, mon, ys, n_sw, before):
+    """The event of component c at t: the monitor sees the state (before the update
+    too, where ``before``: a located crossing), on_event updates the discrete state.
+    Returns (status, action)."""
+    if before:
+        for i in range(n_sw):
+            ys[i] = y[i]
+        st = monitor(t, ys, sys, mon)
+        if st != OK:
+            return st, ACT_CONTINUE
+    act = on_event(t, y, sys, c, mon)
+    for i in range(n_sw):
+        ys[i] = y[i]
+    return monitor(t, ys, sys, mon), act
+
+
+@kernel(inline=True)   # (every step: a call cost measurably more)
+def _aim_past_crossing(gs, tev, n_comp, ev_tol, dense, h, h_used, hmin):
+    """Aim the next step just past a predicted crossing (the slope of g over the last
+    quarter step, or the whole step): a step that overshoots deep into the kink of the
+    branch's continuation would only be rejected."""
+    for c in range(n_comp):
+        if tev[c] != 0.0:
+            continue
+        ge = gs[c, N_SAMPLES]
+        if dense:
+            slope = (ge - gs[c, N_SAMPLES - 1]) * N_SAMPLES / h_used
+        else:
+            slope = (ge - gs[c, 0]) / h_used
+        if ge > ev_tol and slope < 0.0:
+            t_hit = ge / -slope
+            if h > 1.05 * t_hit:
+                # never below 1/8 of the controller's step: a switching function that
+                # creeps towards zero must not make steps shrink without bound (Zeno)
+                h = max(1.05 * t_hit, 0.125 * h, hmin * 10)
+    return h
+
+
+@generic
+def _retry_size(switches, y, f0, y_new, f_new, t, h, sys, n_sw, n_comp, ys, g, F, tev, err,
+                expo, h_rej, err_rej, retried, hmin):
+    """The size of the retry after a rejected trial step: the controller's (or the
+    observed order's, at a second rejection in a row), or, for a trial that left its
+    branch (integrated across the kink of the force's continuation), aimed just past
+    the predicted crossing. Returns (h, h_rej, err_rej, retried)."""
+    h_err = h * max(MIN_FACTOR, SAFETY * err ** expo)
+    th_c = hermite_crossing(switches, y, f0, y_new, f_new, t, h, sys, n_sw, n_comp, ys, g, F, tev)
+    if th_c >= 1.0:
+        h_err = _observed_order_step(h, err, h_rej, err_rej, h_err)
+        h_rej = h
+        err_rej = err
+    else:
+        err_rej = 0.0
+    if th_c < 1.0 and not retried:
+        return max(th_c * h * 1.001, hmin * 10), h_rej, err_rej, True
+    return (min(h_err, th_c * h * 1.001) if th_c < 1.0 else h_err), h_rej, err_rej, retried
+
+
+@kernel
+def _load_resume(resume):
+    """The loop's state kept by _save_resume: (period, t, h, next history sample, memory
+    cursor, trust, capped, zero-length events, retried, rejections, h and error of the
+    last rejection, g at the start valid, t_base, k_base)."""
+    return (np.int64(resume[R_PERIOD]), resume[R_T], resume[R_H], np.int64(resume[R_NEXT_HIST]),
+            np.int64(resume[R_J_MEM]), resume[R_TRUST] != 0.0, resume[R_CAPPED] != 0.0,
+            np.int64(resume[R_ZERO_EVENTS]), resume[R_RETRIED] != 0.0, np.int64(resume[R_N_REJ]),
+            resume[R_H_REJ], resume[R_ERR_REJ], resume[R_G_START_VALID] != 0.0, resume[R_T_BASE],
+            np.int64(resume[R_K_BASE]))
+
+
 def _build_loop(implicit: bool):
     """The integrate loop for one method: DOP853 (explicit) or Radau IIA (implicit, for
     stiff systems). Built twice from this one definition, with the method a constant of
@@ -361,18 +382,19 @@ def _build_loop(implicit: bool):
 
     @generic
     def loop(rhs, switches, on_event, on_period_start, monitor, sample, on_period_end,
-             y, t0, period, n_periods, sys,
-             n_ctrl, n_sw, n_comp, quad_start, rtol, atol, h0, max_steps, ev_tol,
-             quad_out, mon, mon_out, hist_index, hist_n, hist_out, stats, work, stiff):
-        """Integrate n_periods periods from t0; y is advanced in place.
+             y, t0, h0, period, n_periods, sys, opts, rec, work, stiff):
+        """Integrate n_periods periods from t0 (first step h0); y is advanced in place.
 
-        ``atol`` is an array: the absolute tolerance of each of the first n_ctrl states
-        (states in other units than the rest, e.g. a model's internal variables in SI, get
-        their own). ``work`` comes from :func:`work_array`; ``stiff`` from
-        radau.stiff_work for the implicit loop, a one-element array for the explicit
-        one. Returns (status, t, h): the status code
-        (numerics.status), the time reached and the step size proposed for the next call.
+        ``opts`` (:class:`LoopOptions`) holds the settings, ``rec``
+        (:class:`LoopRecord`) the arrays the loop writes its results into. ``work``
+        comes from :func:`work_array`; ``stiff`` from radau.stiff_work for the implicit
+        loop, a one-element array for the explicit one. Returns (status, t, h): the
+        status code (numerics.status), the time reached and the step size proposed for
+        the next call.
         """
+        n_ctrl, n_sw, n_comp, quad_start = opts.n_ctrl, opts.n_sw, opts.n_comp, opts.quad_start
+        rtol, atol, ev_tol = opts.rtol, opts.atol, opts.ev_tol
+        mon, stats, hist_index = rec.mon, rec.stats, rec.hist_index
         n = y.shape[0]
         K = work[W_K:W_K + N_STAGES_EXTENDED]
         F = work[W_F:W_F + 7]
@@ -399,22 +421,9 @@ def _build_loop(implicit: bool):
         pause_at = stats[ST_STEPS] + stats[ST_REJECTED] + budget
         resuming = resume[R_PAUSED] != 0.0
         resume[R_PAUSED] = 0.0
-        next_hist = 0
-        j_mem = 0
-        trust = remember
-        capped = False
         if resuming:      # go on where the last call paused (f0 and gs[:, 0] kept in work)
-            k_first = np.int64(resume[R_PERIOD])
-            t_base = resume[R_T_BASE]
-            k_base = np.int64(resume[R_K_BASE])
-            t = resume[R_T]
-            h = resume[R_H]
-            zero_events = np.int64(resume[R_ZERO_EVENTS])
-            retried_crossing = resume[R_RETRIED] != 0.0
-            n_rej_here = np.int64(resume[R_N_REJ])
-            h_rej = resume[R_H_REJ]
-            err_rej = resume[R_ERR_REJ]
-            g_start_valid = resume[R_G_START_VALID] != 0.0
+            (k_first, t, h, next_hist, j_mem, trust, capped, zero_events, retried_crossing,
+             n_rej_here, h_rej, err_rej, g_start_valid, t_base, k_base) = _load_resume(resume)
             if resume[R_EVENT] >= 0.0:
                 # after a stop at an event the caller may have changed the system: its
                 # derivative at the restart anew
@@ -429,6 +438,10 @@ def _build_loop(implicit: bool):
             h = h0
             rhs(t, y, sys, f0)
             stats[ST_RHS] += 1
+            next_hist = 0
+            j_mem = 0
+            trust = remember
+            capped = False
             zero_events = np.int64(0)
             retried_crossing = False
             n_rej_here = np.int64(0)
@@ -441,10 +454,6 @@ def _build_loop(implicit: bool):
             slot = hist_index[k]
             if resuming:
                 resuming = False
-                next_hist = np.int64(resume[R_NEXT_HIST])
-                j_mem = np.int64(resume[R_J_MEM])
-                trust = resume[R_TRUST] != 0.0
-                capped = resume[R_CAPPED] != 0.0
             else:
                 for i in range(n_sw):
                     ys[i] = y[i]
@@ -459,7 +468,7 @@ def _build_loop(implicit: bool):
                 trust = remember      # the memory's caps are used until one proves wrong
                 capped = False        # the trial step was cut to the memory's allowance
             while t < t_end - 1e-13 * period:
-                if stats[ST_STEPS] + stats[ST_REJECTED] >= max_steps:
+                if stats[ST_STEPS] + stats[ST_REJECTED] >= opts.max_steps:
                     return MAX_STEPS, t, h
                 if budget > 0 and stats[ST_STEPS] + stats[ST_REJECTED] >= pause_at:
                     _save_resume(resume, k, t, h, next_hist, j_mem, trust, capped, zero_events,
@@ -473,18 +482,9 @@ def _build_loop(implicit: bool):
                 if n_time > 0:
                     # ---- time events: g = T - t, so T = t + g(t) is known: land on it ------
                     if not g_start_valid:
-                        for i in range(n_sw):
-                            ys[i] = y[i]
-                        switches(t, ys, sys, g)
-                        for c in range(n_comp + 1):
-                            gs[c, 0] = g[c]
+                        _switches_into(switches, t, y, sys, n_sw, n_comp, ys, g, gs, 0)
                         g_start_valid = True
-                    c_due = np.int64(-1)
-                    wait = np.inf
-                    for c in range(n_comp):
-                        if tev[c] != 0.0 and gs[c, 0] < wait:
-                            c_due = c
-                            wait = gs[c, 0]
+                    c_due, wait = _time_event_due(gs, tev, n_comp)
                     if c_due >= 0 and wait <= 1e-12 * period:
                         # due now (where a located event or the start fell on it): no step
                         stats[ST_EVENTS] += 1
@@ -493,10 +493,8 @@ def _build_loop(implicit: bool):
                         zero_events += 1
                         if zero_events > MAX_ZERO_LENGTH_EVENTS:
                             return CHATTER, t, h
-                        act = on_event(t, y, sys, c_due, mon)
-                        for i in range(n_sw):
-                            ys[i] = y[i]
-                        st = monitor(t, ys, sys, mon)
+                        st, act = _discrete_update(on_event, monitor, t, y, sys, c_due, mon, ys, n_sw,
+                                                   False)
                         if st != OK:
                             return st, t, h
                         if act == ACT_END_PERIOD:
@@ -534,22 +532,9 @@ def _build_loop(implicit: bool):
                     n_rej_here += 1
                     if n_rej_here > MAX_REJECTIONS_IN_A_ROW:
                         return STEP_TOO_SMALL, t, h
-                    h_err = h * max(MIN_FACTOR, SAFETY * err ** expo)
-                    # a trial that left its branch integrated across the kink of the force's
-                    # continuation: retry aimed just past the predicted crossing
-                    th_c = _hermite_crossing(switches, y, f0, y_new, f_new, t, h, sys, n_sw, n_comp, ys, g, F,
-                                             tev)
-                    if th_c >= 1.0:
-                        h_err = _observed_order_step(h, err, h_rej, err_rej, h_err)
-                        h_rej = h
-                        err_rej = err
-                    else:
-                        err_rej = 0.0
-                    if th_c < 1.0 and not retried_crossing:
-                        retried_crossing = True
-                        h = max(th_c * h * 1.001, hmin * 10)
-                    else:
-                        h = min(h_err, th_c * h * 1.001) if th_c < 1.0 else h_err
+                    h, h_rej, err_rej, retried_crossing = _retry_size(
+                        switches, y, f0, y_new, f_new, t, h, sys, n_sw, n_comp, ys, g, F, tev, err,
+                        expo, h_rej, err_rej, retried_crossing, hmin)
                     if h < hmin:
                         return STEP_TOO_SMALL, t, h
                     continue
@@ -569,90 +554,31 @@ def _build_loop(implicit: bool):
                     trust = False
                 capped = False
 
-                # ---- screen the step at its endpoints ---------------------------------------
+                # ---- screen the step at its endpoints; locate a crossing on dense output ----
                 if not g_start_valid:
-                    for i in range(n_sw):
-                        ys[i] = y[i]
-                    switches(t, ys, sys, g)
-                    for c in range(n_comp + 1):
-                        gs[c, 0] = g[c]
-                for i in range(n_sw):
-                    ys[i] = y_new[i]
-                switches(t + h, ys, sys, g)
-                for c in range(n_comp + 1):
-                    gs[c, N_SAMPLES] = g[c]
-                need_dense = (slot >= 0 and next_hist < hist_n and
-                              t_start + next_hist * (period / hist_n) < t + h)
-                need_dense = need_dense or (gs[nw, 0] > 0.0) != (gs[nw, N_SAMPLES] > 0.0)
-                for c in range(n_comp):
-                    g0 = gs[c, 0]
-                    g1 = gs[c, N_SAMPLES]
-                    if tev[c] != 0.0:
-                        continue        # (a time event: steps end on it, none crosses it)
-                    if min(g0, g1) <= 0.25 * abs(g1 - g0) or min(g0, g1) <= ev_tol:
-                        need_dense = True
-                # (no interior screening: a dip of a gap-based switching function inside the
-                # step needs a turning point, which the watch's sign change at the endpoints
-                # already reports; steps resolve the fastest mode, so two turning points never
-                # fall within one step)
-
+                    _switches_into(switches, t, y, sys, n_sw, n_comp, ys, g, gs, 0)
+                _switches_into(switches, t + h, y_new, sys, n_sw, n_comp, ys, g, gs, N_SAMPLES)
+                need_dense = ((slot >= 0 and next_hist < rec.hist_out.shape[1] and
+                               t_start + next_hist * (period / rec.hist_out.shape[1]) < t + h)
+                              or (gs[nw, 0] > 0.0) != (gs[nw, N_SAMPLES] > 0.0)
+                              or _near_a_boundary(gs, tev, n_comp, ev_tol))
                 theta_ev = 2.0
-                c_ev = np.int64(-1)    # (a literal -1 would compile a second on_event)
+                c_ev = np.int64(-1)
                 if need_dense:
                     if not IMPLICIT:      # (Radau's step already filled F)
                         dense_coefficients(rhs, t, y, y_new, f_new, h, sys, K, F, tmp, n_ctrl, n_sw)
                         stats[ST_RHS] += 3
-                    for j in range(1, N_SAMPLES):
-                        th = j / N_SAMPLES
-                        dense_eval_prefix(F, y, th, n_sw, ys)
-                        switches(t + th * h, ys, sys, g)
-                        for c in range(n_comp + 1):
-                            gs[c, j] = g[c]
-                    for c in range(n_comp):
-                        if tev[c] != 0.0:
-                            continue
-                        th = _first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs[c])
-                        if th < theta_ev:
-                            theta_ev = th
-                            c_ev = c
-                theta_end = theta_ev if c_ev >= 0 else 1.0
-                if need_dense and (c_ev >= 0 or slot >= 0) and not IMPLICIT:
-                    dense_fill(K, F, y, y_new, f_new, h, n_sw, n)   # full state wanted
-
-                # ---- monitor: dense samples and watch zeros before the end of the step -------
-                if need_dense:
-                    for j in range(N_SAMPLES):
-                        th_a = j / N_SAMPLES
-                        th_b = (j + 1.0) / N_SAMPLES
-                        if th_a >= theta_end:
-                            break
-                        wa = gs[nw, j]
-                        wb = gs[nw, j + 1]
-                        if (wa > 0.0 and wb < 0.0) or (wa < 0.0 and wb > 0.0):
-                            # an extremum's value is insensitive to its time (the error is
-                            # quadratic in it): a 1e-10 step fraction is far more than enough
-                            thw = _illinois(switches, F, y, t, h, sys, nw, n_sw, ys, g, th_a, wa, th_b, wb,
-                                            WATCH_TOL)
-                            if thw < theta_end:
-                                dense_eval_prefix(F, y, thw, n_sw, ys)
-                                st = monitor(t + thw * h, ys, sys, mon)
-                                if st != OK:
-                                    return st, t + thw * h, h
-                        if th_b < theta_end:
-                            dense_eval_prefix(F, y, th_b, n_sw, ys)
-                            st = monitor(t + th_b * h, ys, sys, mon)
-                            if st != OK:
-                                return st, t + th_b * h, h
-                    # time-history samples
-                    if slot >= 0:
-                        while next_hist < hist_n:
-                            ts = t_start + next_hist * (period / hist_n)
-                            th = (ts - t) / h
-                            if th >= theta_end or (c_ev < 0 and th >= 1.0):
-                                break
-                            dense_eval(F, y, max(th, 0.0), yfull)
-                            sample(ts, yfull, sys, hist_out[slot, next_hist])
-                            next_hist += 1
+                    theta_ev, c_ev = _locate(switches, F, y, t, h, sys, n_sw, n_comp, ys, g, gs, tev,
+                                             ev_tol)
+                    if (c_ev >= 0 or slot >= 0) and not IMPLICIT:
+                        dense_fill(K, F, y, y_new, f_new, h, n_sw, n)   # full state wanted
+                    # the monitor's dense samples and watch zeros before the end of the step
+                    st, t_st, next_hist = _monitor_within(
+                        switches, monitor, sample, F, y, t, h, sys, n_sw, ys, g, gs, nw, mon,
+                        theta_ev if c_ev >= 0 else 1.0, c_ev >= 0, t_start, period, slot, next_hist,
+                        rec.hist_out, yfull)
+                    if st != OK:
+                        return st, t_st, h
 
                 landed = c_ev < 0 and c_land >= 0
                 if c_ev >= 0 or landed:
@@ -678,13 +604,7 @@ def _build_loop(implicit: bool):
                         t = t + theta_ev * h
                         for i in range(n):
                             y[i] = yfull[i]
-                    for i in range(n_sw):
-                        ys[i] = y[i]
-                    st = monitor(t, ys, sys, mon)
-                    if st != OK:
-                        return st, t, h
-                    act = on_event(t, y, sys, c_ev, mon)
-                    st = monitor(t, ys, sys, mon)
+                    st, act = _discrete_update(on_event, monitor, t, y, sys, c_ev, mon, ys, n_sw, True)
                     if st != OK:
                         return st, t, h
                     if act == ACT_END_PERIOD:
@@ -718,26 +638,7 @@ def _build_loop(implicit: bool):
                     st = monitor(t, ys, sys, mon)
                     if st != OK:
                         return st, t, h
-                    h_used = h
-                    h = h * factor
-                    # aim the next step just past a predicted crossing (slope of g over the
-                    # last quarter step, or the whole step): a step that overshoots deep into
-                    # the kink of the branch's continuation would only be rejected
-                    for c in range(n_comp):
-                        if tev[c] != 0.0:
-                            continue
-                        ge = gs[c, N_SAMPLES]
-                        if need_dense:
-                            slope = (ge - gs[c, N_SAMPLES - 1]) * N_SAMPLES / h_used
-                        else:
-                            slope = (ge - gs[c, 0]) / h_used
-                        if ge > ev_tol and slope < 0.0:
-                            t_hit = ge / -slope
-                            if h > 1.05 * t_hit:
-                                # never below 1/8 of the controller's step: a switching
-                                # function that creeps towards zero must not make steps
-                                # shrink without bound (Zeno)
-                                h = max(1.05 * t_hit, 0.125 * h, hmin * 10)
+                    h = _aim_past_crossing(gs, tev, n_comp, ev_tol, need_dense, h * factor, h, hmin)
                     if trust:
                         h, j_mem, capped = memory_cap(mem, (t - t_start) / period, h, period, j_mem)
                     h = max(h, hmin * 10)
@@ -757,14 +658,14 @@ def _build_loop(implicit: bool):
             stats[ST_RHS] += 1
             g_start_valid = False
             if slot >= 0:
-                while next_hist < hist_n:  # (only if a sample fell exactly on the end)
-                    sample(t, y, sys, hist_out[slot, next_hist])
+                while next_hist < rec.hist_out.shape[1]:  # (only if a sample fell exactly on the end)
+                    sample(t, y, sys, rec.hist_out[slot, next_hist])
                     next_hist += 1
             for i in range(quad_start, n):
-                quad_out[k, i - quad_start] = y[i]
+                rec.quad_out[k, i - quad_start] = y[i]
                 y[i] = 0.0
             for i in range(mon.shape[0]):
-                mon_out[k, i] = mon[i]
+                rec.mon_out[k, i] = mon[i]
         return OK, t, h
 
     return loop
