@@ -17,7 +17,7 @@ import numpy as np
 
 from .engine.build import EngineSetup
 
-__all__ = ["window_observables", "fourier_amplitude_phase", "anczykowski_dissipation"]
+__all__ = ["window_observables", "windows_observables", "fourier_amplitude_phase", "anczykowski_dissipation"]
 
 
 def fourier_amplitude_phase(a: float, b: float, duration: float) -> tuple[float, float]:
@@ -42,59 +42,72 @@ def anczykowski_dissipation(k: float, Q: float, f_natural: float, f_drive: float
 
 def window_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
                        drive_period: float) -> dict:
-    """Observables averaged over the periods of `quad`/`mon` (rows = periods).
+    """Observables averaged over the periods of `quad`/`mon` (rows = periods): one
+    window of :func:`windows_observables`, as floats (``harmonics``: a list of
+    (amplitude [m], phase [deg]) per Fourier frequency of the setup)."""
+    out = windows_observables(setup, quad[np.newaxis], mon[np.newaxis], drive_period)
+    harm = [(float(a[0]), float(p[0])) for a, p in out.pop("harmonics")]
+    return {"harmonics": harm, **{k: v[0] if np.ndim(v) > 1 else float(v[0]) for k, v in out.items()}}
+
+
+def windows_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
+                        drive_period: float) -> dict:
+    """Observables averaged over each window of whole periods.
 
     Parameters
     ----------
     setup : EngineSetup
         Gives the scales and layout.
     quad, mon : ndarray
-        Per-period quadratures and monitors (engine.run.PeriodRecord).
+        Per-period quadratures and monitors (engine.run.PeriodRecord), on (window,
+        period in the window, position).
     drive_period : float
         One period in nondimensional time.
 
     Returns
     -------
     dict
-        ``harmonics`` (list of (amplitude [m], phase [deg]) per Fourier frequency of
-        the setup), ``mean_force`` [N], ``peak_force_repulsive`` / ``_attractive`` [N]
-        (maximum / minimum of the force over the window), ``indentation`` [m]
-        (maximum), ``contact_time`` [s per cycle], ``dissipated_energy`` [J per cycle]
-        (E_ts = -int F d_dot dt), ``virial`` [J] (-(1/T) int F sum q dt, VEDA's sign:
-        negative for attractive interaction), ``impacts`` [per cycle], ``min_gap`` [m],
-        per-mode ``energy_medium``, ``energy_drive``, ``energy_propagated`` [J per cycle]
-        and ``energy_base`` [J per cycle]. ``indentation``, ``contact_time`` and
-        ``impacts`` are NaN (undefined) for a model without a contact branch
-        (``setup.has_contact`` false: Attard's).
+        Arrays over the windows: ``harmonics`` (a list of (amplitude [m], phase [deg])
+        per Fourier frequency of the setup), ``mean_force`` [N],
+        ``peak_force_repulsive`` / ``_attractive`` [N] (maximum / minimum of the force
+        over the window), ``indentation`` [m] (maximum), ``contact_time`` [s per cycle],
+        ``dissipated_energy`` [J per cycle] (E_ts = -int F d_dot dt), ``virial`` [J]
+        (-(1/T) int F sum q dt, VEDA's sign: negative for attractive interaction),
+        ``impacts`` [per cycle], ``min_gap`` [m], per-mode ``energy_medium``,
+        ``energy_drive``, ``energy_propagated`` [J per cycle] (mode on the last axis) and
+        ``energy_base`` [J per cycle]. ``indentation``, ``contact_time`` and ``impacts``
+        are NaN (undefined) for a model without a contact branch (``setup.has_contact``
+        false: Attard's).
     """
-    n_per = quad.shape[0]
+    n_per = quad.shape[1]
     om = setup.time_scale
     lam = setup.length_scale
     duration = n_per * drive_period          # nondim
-    tot = quad.sum(axis=0)
+    tot = quad.sum(axis=1)
+    lay = setup.layout
 
     def q(name):
-        return setup.layout.get("quad", tot, name)
+        return lay.get("quad", tot, name)
 
     def m(name):
-        return setup.layout.get("monitor", mon, name)
+        return lay.get("monitor", mon, name)
     harm = []
-    for a, b in zip(q("fourier_cos"), q("fourier_sin")):
-        amp, ph = fourier_amplitude_phase(a, b, duration)
-        harm.append((amp * lam, ph))
+    for a, b in zip(q("fourier_cos").T, q("fourier_sin").T):
+        harm.append((2.0 * np.hypot(a, b) / duration * lam, np.degrees(np.arctan2(b, a))))
     has_contact = setup.n_components > 0
+    zeros = np.zeros(quad.shape[0])
     per_cycle = 1.0 / (om * n_per)
     out = {
         "harmonics": harm,
         "mean_force": q("force") / duration,
-        "peak_force_repulsive": float(m("force_max").max()) if has_contact else 0.0,
-        "peak_force_attractive": float(m("force_min").min()) if has_contact else 0.0,
-        "indentation": float(m("indentation_max").max()),
+        "peak_force_repulsive": m("force_max").max(axis=1) if has_contact else zeros,
+        "peak_force_attractive": m("force_min").min(axis=1) if has_contact else zeros,
+        "indentation": m("indentation_max").max(axis=1),
         "contact_time": q("contact") * per_cycle,
         "dissipated_energy": -q("force_rate") * per_cycle,
         "virial": -q("force_deflection") / duration,
-        "impacts": float(m("impacts").sum()) / n_per,
-        "min_gap": float(m("gap_min").min()),
+        "impacts": m("impacts").sum(axis=1) / n_per,
+        "min_gap": m("gap_min").min(axis=1),
         "energy_medium": q("energy_medium") * per_cycle,
         "energy_drive": q("energy_drive") * per_cycle,
         "energy_propagated": q("energy_propagated") * per_cycle,
@@ -102,5 +115,5 @@ def window_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
     }
     if not setup.has_contact:
         for name in ("indentation", "contact_time", "impacts"):
-            out[name] = math.nan
+            out[name] = np.full(quad.shape[0], math.nan)
     return out

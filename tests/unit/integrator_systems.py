@@ -121,5 +121,5 @@ def sys_sample(t, y, sys, row):
 
 
 @kernel
-def sys_period_end(t, y, sys):
+def sys_period_end(t, y, sys, mon):
     pass

@@ -12,7 +12,7 @@ from vedapy.engine.layout import Layout
     (1, 1, [], 1, 2, 2, True)])
 def test_layout_covers_the_system_arrays(n_modes, n_drives, aux, n_lockin, order, n_harm, drive_q):
     lay = S.system_layout(n_modes, n_drives, aux, n_lockin, order, n_harm, drive_q)
-    assert lay.size("monitor") == S.n_monitors(n_modes)
+    assert lay.size("monitor") == S.n_monitors(n_modes, n_lockin)
     assert lay.size("history") == S.history_width(n_modes)
     nq = S.n_quadratures(n_modes, n_harm, n_drives if drive_q else 0)
     assert lay.size("quad") == nq

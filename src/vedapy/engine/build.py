@@ -61,15 +61,26 @@ class EngineSetup:
     def lockin(self, y: np.ndarray, noise=()) -> list[tuple[float, float]]:
         """(amplitude [m], phase [deg]) of every lock-in channel for the state y; `noise`:
         per channel, the (X, Y) the measurement noise adds (nondim; instruments.noise_response)."""
-        out = []
         order = int(self.ip[S.IP_LORDER])
         filters = self.layout.get("state", y, "lockin")    # per drive: X's states, Y's states
-        for j in range(int(self.ip[S.IP_NLOCKIN])):
-            dx, dy = noise[j] if j < len(noise) else (0.0, 0.0)
-            x = filters[2 * j * order] + dx
-            yq = filters[(2 * j + 1) * order] + dy
-            out.append((math.hypot(x, yq) * self.length_scale, math.degrees(math.atan2(yq, x))))
-        return out
+        xy = np.array([[filters[2 * j * order], filters[(2 * j + 1) * order]]
+                       for j in range(int(self.ip[S.IP_NLOCKIN]))]).reshape(-1, 2)
+        for j, (dx, dy) in enumerate(noise[:xy.shape[0]]):
+            xy[j] += (dx, dy)
+        amp, phase = self.lockin_polar(xy)
+        return [(float(a), float(p)) for a, p in zip(amp, phase)]
+
+    def lockin_at_period_ends(self, mon: np.ndarray, noise: np.ndarray | None = None):
+        """(amplitude [m], phase [deg]) of every lock-in channel at the ends of the periods
+        whose monitor rows are `mon` (..., n_monitors): arrays (..., channel). `noise`:
+        (..., channel, 2), the X and Y the measurement noise adds (nondim)."""
+        xy = self.layout.get("monitor", mon, "lockin_end").reshape(*np.shape(mon)[:-1], -1, 2)
+        return self.lockin_polar(xy if noise is None else xy + noise)
+
+    def lockin_polar(self, xy: np.ndarray):
+        """(amplitude [m], phase [deg]) of lock-in outputs X, Y (nondim; last axis)."""
+        return (np.hypot(xy[..., 0], xy[..., 1]) * self.length_scale,
+                np.degrees(np.arctan2(xy[..., 1], xy[..., 0])))
 
     @property
     def n_components(self) -> int:

@@ -184,7 +184,7 @@ def path_sample(t, y, sys, row):
 
 
 @kernel
-def path_on_period_end(t, y, sys):
+def path_on_period_end(t, y, sys, mon):
     return
 
 

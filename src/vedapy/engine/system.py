@@ -113,13 +113,14 @@ MON_STROBE_RATE = 7    # gap rate [m/s] at the period start
 MON_IMPACT_T = 8       # tau of the first impact in the period
 MON_IMPACT_RATE = 9    # gap rate [m/s] at that impact
 MON_CTRL_ERROR = 10    # largest |controller error| (eq. 116) at the period's samples
-MON_STROBE_MODES = 11  # then q_i [m], q_i' [m/s] of every mode at the period start
+MON_STROBE_MODES = 11  # then q_i [m], q_i' [m/s] of every mode at the period start, then the
+#                        lock-in's X, Y (nondim) of every channel at the period's end
 N_MON = MON_STROBE_MODES   # per-mode entries follow; see n_monitors
 
 
-def n_monitors(n_modes: int) -> int:
+def n_monitors(n_modes: int, n_lockin: int) -> int:
     """Length of the per-period monitor record."""
-    return MON_STROBE_MODES + 2 * n_modes
+    return MON_STROBE_MODES + 2 * n_modes + 2 * n_lockin
 
 
 def system_layout(n_modes: int, n_drives: int, aux_sizes: list, n_lockin: int, lockin_order: int,
@@ -183,6 +184,8 @@ def system_layout(n_modes: int, n_drives: int, aux_sizes: list, n_lockin: int, l
     m("monitor", "strobe_q", at=MON_STROBE_MODES + 2 * modes, units="m", doc="q_i at the period start")
     m("monitor", "strobe_v", at=MON_STROBE_MODES + 2 * modes + 1, units="m/s",
       doc="dq_i/dt at the period start")
+    m("monitor", "lockin_end", at=MON_STROBE_MODES + 2 * n + np.arange(2 * n_lockin),
+      doc="per lock-in channel, X then Y (the filters' outputs, nondim) at the period's end")
     h = lay.add
     h("history", "time", at=H_TIME, doc="tau")
     h("history", "gap", at=H_GAP, units="m")
@@ -481,10 +484,17 @@ def afm_rhs(t, y, sys, dydt):
 
 
 @kernel
-def afm_on_period_end(t, y, sys):
-    """Reset the drive-phase states to their exact values (no drift over long runs)."""
+def afm_on_period_end(t, y, sys, mon):
+    """Reset the drive-phase states to their exact values (no drift over long runs);
+    keep the lock-in's X and Y at the period's end (a scan's windows read them there)."""
     fp, ip = sys
     drive_trig_reset(t, y, trig_offset(ip), fp, ip[IP_NDRIVES])
+    k = ip[IP_LOFF]
+    order = ip[IP_LORDER]
+    at = MON_STROBE_MODES + 2 * ip[IP_NMODES]
+    for j in range(ip[IP_NLOCKIN]):
+        mon[at + 2 * j] = y[k + 2 * j * order]
+        mon[at + 2 * j + 1] = y[k + (2 * j + 1) * order]
 
 
 @kernel

@@ -25,9 +25,10 @@ Physics-free. A *system* is seven jitted functions sharing an opaque ``sys`` tup
     status.
 ``sample(t, y, sys, row)``
     One row of a time history.
-``on_period_end(t, y, sys)``
+``on_period_end(t, y, sys, mon)``
     Called at the end of every period (t exactly on the period grid), before the
-    quadratures are stored; may adjust the state (e.g. re-normalise carried phases).
+    quadratures and monitors are stored; may adjust the state (e.g. re-normalise carried
+    phases) and keep values of the end state in the monitors.
 
 Components ``y[quad_start:]`` are quadratures: the right-hand side never reads them
 (their stage values are not even formed), they are integrated with the rest, excluded
@@ -653,7 +654,7 @@ def _build_loop(implicit: bool):
                 t_base = t_end
                 k_base = k + 1
             t = t_end
-            on_period_end(t, y, sys)
+            on_period_end(t, y, sys, mon)
             rhs(t, y, sys, f0)
             stats[ST_RHS] += 1
             g_start_valid = False

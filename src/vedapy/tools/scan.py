@@ -58,7 +58,7 @@ from ..instruments.noise import NOISE_GAUSSIAN, NOISE_UNIFORM, noise_half_width
 from ..instruments.noise_response import noise_response
 from ..instruments.pi import am_pi_params
 from ..numerics.status import CONTROLLER_NOT_SETTLED, SimulationError
-from ..observables import window_observables
+from ..observables import window_observables, windows_observables
 from ..results.dataset import point_variables, scan_history_dataset, variable
 from ..topography import FeatureConfig, HeightMapConfig
 from ..units import format_quantity
@@ -289,24 +289,36 @@ class AMScanner:
         sin_at = lay.index("quad", "fourier_sin")
         th = self.cfg.output.time_histories
         hist = ScanHistories(self.grid, th.x, th.cycles, y) if forward and th.x and line in th.lines else None
+        # the whole pass in one call of the engine (windows are consecutive runs of periods;
+        # the lock-in is read at each window's last period end, from the monitors)
+        n, pp = self.n_points, self.per_point
+        rec = advance_window(integ, n * pp, hist.sampler if hist else None, 0)
+        quad = rec.quad.reshape(n, pp, -1)
+        mon = rec.mon.reshape(n, pp, -1)
+        z = lay.get("quad", quad.sum(axis=1), "z")
+        points = np.arange(self.done * n, (self.done + 1) * n)
+        lockin_noise = None
+        if noise is not None:         # the measurement noise's part of the Fourier integrals
+            quad = quad.copy()
+            for j, nj in enumerate(noise):
+                quad[:, 0, cos_at[j]] += nj.cos_sums[points]
+                quad[:, 0, sin_at[j]] += nj.sin_sums[points]
+            lockin_noise = np.stack([np.stack([nj.x_at[self.n_all + points], nj.y_at[self.n_all + points]],
+                                              axis=-1) for nj in noise], axis=1)
+        obs = windows_observables(setup, quad, mon, self.period)
+        amp, phase = setup.lockin_at_period_ends(mon[:, -1], lockin_noise)
+        topography = z / duration * a0 - self.z_engaged + self.h0
+        run = speed * (np.arange(n) + 0.5) * duration / omega      # (at each window's middle)
+        x = run if forward else self.x_end - run
+        harmonics = obs.pop("harmonics")
         rows = []
-        for i, p in enumerate(range(self.done * self.n_points, (self.done + 1) * self.n_points)):
-            rec = advance_window(integ, self.per_point, hist.sampler if hist else None, i * self.per_point)
-            quad = rec.quad
-            lockin_noise = ()
-            if noise is not None:         # the measurement noise's part of the Fourier integrals
-                quad = quad.copy()
-                for j, nj in enumerate(noise):
-                    quad[0, cos_at[j]] += nj.cos_sums[p]
-                    quad[0, sin_at[j]] += nj.sin_sums[p]
-                lockin_noise = [(nj.x_at[self.n_all + p], nj.y_at[self.n_all + p]) for nj in noise]
-            obs = window_observables(setup, quad, rec.mon, self.period)
-            obs["lockin"] = setup.lockin(integ.y, lockin_noise)
-            obs["topography"] = (float(lay.get("quad", rec.quad.sum(axis=0), "z")) / duration * a0
-                                 - self.z_engaged + self.h0)
-            run = speed * (integ.t - 0.5 * duration - t_pass) / omega
-            obs["x"] = run if forward else self.x_end - run
-            rows.append(obs)
+        for i in range(n):
+            row = {k: (v[i] if np.ndim(v) > 1 else float(v[i])) for k, v in obs.items()}
+            row["harmonics"] = [(float(a[i]), float(p_[i])) for a, p_ in harmonics]
+            row["lockin"] = [(float(a), float(p_)) for a, p_ in zip(amp[i], phase[i])]
+            row["topography"] = float(topography[i])
+            row["x"] = float(x[i])
+            rows.append(row)
         self.done += 1
         if self.done == self.passes:
             self.progress.close()
