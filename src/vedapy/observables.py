@@ -17,7 +17,7 @@ import numpy as np
 
 from .engine.build import EngineSetup
 
-__all__ = ["window_observables", "windows_observables", "fourier_amplitude_phase", "anczykowski_dissipation"]
+__all__ = ["window_observables", "windows_observables", "window_rows", "fourier_amplitude_phase", "anczykowski_dissipation"]
 
 
 def fourier_amplitude_phase(a: float, b: float, duration: float) -> tuple[float, float]:
@@ -45,9 +45,22 @@ def window_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
     """Observables averaged over the periods of `quad`/`mon` (rows = periods): one
     window of :func:`windows_observables`, as floats (``harmonics``: a list of
     (amplitude [m], phase [deg]) per Fourier frequency of the setup)."""
-    out = windows_observables(setup, quad[np.newaxis], mon[np.newaxis], drive_period)
-    harm = [(float(a[0]), float(p[0])) for a, p in out.pop("harmonics")]
-    return {"harmonics": harm, **{k: v[0] if np.ndim(v) > 1 else float(v[0]) for k, v in out.items()}}
+    return window_rows(windows_observables(setup, quad[np.newaxis], mon[np.newaxis], drive_period))[0]
+
+
+def window_rows(obs: dict, **columns) -> list[dict]:
+    """The windows of :func:`windows_observables`, and further per-window `columns`
+    (arrays over the windows, or lists of (amplitude, phase) arrays as ``harmonics``), as
+    one dict per window, of floats (per-mode quantities: arrays over the modes)."""
+    obs = {**obs, **columns}
+    pairs = {k: obs.pop(k) for k in list(obs) if isinstance(obs[k], list)}
+    rows = []
+    for i in range(len(next(iter(obs.values())))):
+        row = {k: (v[i] if np.ndim(v) > 1 else float(v[i])) for k, v in obs.items()}
+        for k, v in pairs.items():
+            row[k] = [(float(a[i]), float(p[i])) for a, p in v]
+        rows.append(row)
+    return rows
 
 
 def windows_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,

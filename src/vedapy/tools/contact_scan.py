@@ -66,7 +66,7 @@ from ..engine.build import ZProgram, build_engine
 from ..engine.run import Integrator
 from ..instruments.pi import contact_pi_params
 from ..numerics.status import CONTROLLER_NOT_SETTLED
-from ..observables import window_observables
+from ..observables import window_rows, windows_observables
 from ..results.dataset import scan_history_dataset, variable
 from ..topography import FeatureConfig, HeightMapConfig
 from ..units import format_quantity, from_si
@@ -235,17 +235,15 @@ class ContactScanner:
         th = self.cfg.output.time_histories
         hist = (ScanHistories(plan.grid, th.x, th.cycles, y)
                 if forward and th.x and line in th.lines else None)
-        rows = []
-        for w in range(plan.points):
-            rec = advance_window(integ, 1, hist.sampler if hist else None, w)
-            obs = window_observables(setup, rec.quad, rec.mon, period)
-            tot = rec.quad[0]
-            obs["topography"] = (float(lay.get("quad", tot, "z")) / period * LENGTH_SCALE
-                                 - self.z_engaged + self.h0)
-            obs["deflection"] = float(lay.get("quad", tot, "fourier_cos")[0]) / period * LENGTH_SCALE
-            run = plan.speed * (integ.t - 0.5 * period - t_pass) / omega
-            obs["x"] = run if forward else self.x_end - run
-            rows.append(obs)
+        # the whole pass in one call of the engine (a window is one period here)
+        n = plan.points
+        rec = advance_window(integ, n, hist.sampler if hist else None, 0)
+        obs = windows_observables(setup, rec.quad[:, np.newaxis], rec.mon[:, np.newaxis], period)
+        topography = lay.get("quad", rec.quad, "z") / period * LENGTH_SCALE - self.z_engaged + self.h0
+        deflection = lay.get("quad", rec.quad, "fourier_cos")[:, 0] / period * LENGTH_SCALE
+        run = plan.speed * (np.arange(n) + 0.5) * period / omega      # (at each window's middle)
+        rows = window_rows(obs, topography=topography, deflection=deflection,
+                           x=run if forward else self.x_end - run)
         self.done += 1
         if self.done == self.passes:
             self.progress.close()

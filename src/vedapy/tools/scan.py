@@ -58,7 +58,7 @@ from ..instruments.noise import NOISE_GAUSSIAN, NOISE_UNIFORM, noise_half_width
 from ..instruments.noise_response import noise_response
 from ..instruments.pi import am_pi_params
 from ..numerics.status import CONTROLLER_NOT_SETTLED, SimulationError
-from ..observables import window_observables, windows_observables
+from ..observables import window_observables, window_rows, windows_observables
 from ..results.dataset import point_variables, scan_history_dataset, variable
 from ..topography import FeatureConfig, HeightMapConfig
 from ..units import format_quantity
@@ -309,16 +309,8 @@ class AMScanner:
         amp, phase = setup.lockin_at_period_ends(mon[:, -1], lockin_noise)
         topography = z / duration * a0 - self.z_engaged + self.h0
         run = speed * (np.arange(n) + 0.5) * duration / omega      # (at each window's middle)
-        x = run if forward else self.x_end - run
-        harmonics = obs.pop("harmonics")
-        rows = []
-        for i in range(n):
-            row = {k: (v[i] if np.ndim(v) > 1 else float(v[i])) for k, v in obs.items()}
-            row["harmonics"] = [(float(a[i]), float(p_[i])) for a, p_ in harmonics]
-            row["lockin"] = [(float(a), float(p_)) for a, p_ in zip(amp[i], phase[i])]
-            row["topography"] = float(topography[i])
-            row["x"] = float(x[i])
-            rows.append(row)
+        rows = window_rows(obs, lockin=list(zip(amp.T, phase.T)), topography=topography,
+                           x=run if forward else self.x_end - run)
         self.done += 1
         if self.done == self.passes:
             self.progress.close()
