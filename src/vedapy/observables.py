@@ -17,7 +17,7 @@ import numpy as np
 
 from .engine.build import EngineSetup
 
-__all__ = ["window_observables", "fourier_amplitude_phase", "anczykowski_dissipation"]
+__all__ = ["window_observables", "windows_observables", "fourier_amplitude_phase", "anczykowski_dissipation"]
 
 
 def fourier_amplitude_phase(a: float, b: float, duration: float) -> tuple[float, float]:
@@ -51,7 +51,9 @@ def window_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
     quad, mon : ndarray
         Per-period quadratures and monitors (engine.run.PeriodRecord).
     drive_period : float
-        One period in nondimensional time.
+        One period in nondimensional time (with the ``duration`` quadrature, a drive
+        whose frequency changes: the window's own length is used instead, and every
+        period is one drive cycle).
 
     Returns
     -------
@@ -67,34 +69,50 @@ def window_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
         ``impacts`` are NaN (undefined) for a model without a contact branch
         (``setup.has_contact`` false: Attard's).
     """
-    n_per = quad.shape[0]
+    out = windows_observables(setup, np.asarray(quad)[None], np.asarray(mon)[None], drive_period)
+    harm = [(float(a), float(p)) for a, p in out.pop("harmonics")[0]]
+    rows = {k: (v[0] if np.ndim(v) > 1 else float(v[0])) for k, v in out.items()}
+    return {"harmonics": harm, **rows}
+
+
+def windows_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
+                        drive_period: float) -> dict:
+    """:func:`window_observables` of many windows at once: `quad`, `mon` of shape
+    (windows, periods, entries); every value gets the windows as its first axis
+    (``harmonics``: (windows, Fourier frequencies, 2), amplitude and phase)."""
+    n_per = quad.shape[1]
     om = setup.time_scale
     lam = setup.length_scale
-    duration = n_per * drive_period          # nondim
-    tot = quad.sum(axis=0)
+    tot = quad.sum(axis=1)
 
     def q(name):
         return setup.layout.get("quad", tot, name)
 
     def m(name):
         return setup.layout.get("monitor", mon, name)
-    harm = []
-    for a, b in zip(q("fourier_cos"), q("fourier_sin")):
-        amp, ph = fourier_amplitude_phase(a, b, duration)
-        harm.append((amp * lam, ph))
+    # nondim; a drive whose frequency changes (periods ending at its cycles) keeps each
+    # period's length as a quadrature (engine.drive): the window's length is their sum
+    duration = (q("duration") if "duration" in setup.layout.names("quad")
+                else np.full(quad.shape[0], n_per * drive_period))
+    harm = np.zeros((quad.shape[0], len(setup.harmonic_frequencies), 2))
+    for w, (cos_w, sin_w) in enumerate(zip(q("fourier_cos"), q("fourier_sin"))):
+        for h, (a, b) in enumerate(zip(cos_w, sin_w)):
+            amp, ph = fourier_amplitude_phase(a, b, duration[w])
+            harm[w, h] = amp * lam, ph
     has_contact = setup.n_components > 0
     per_cycle = 1.0 / (om * n_per)
+    zeros = np.zeros(quad.shape[0])
     out = {
         "harmonics": harm,
         "mean_force": q("force") / duration,
-        "peak_force_repulsive": float(m("force_max").max()) if has_contact else 0.0,
-        "peak_force_attractive": float(m("force_min").min()) if has_contact else 0.0,
-        "indentation": float(m("indentation_max").max()),
+        "peak_force_repulsive": m("force_max").max(axis=-1) if has_contact else zeros,
+        "peak_force_attractive": m("force_min").min(axis=-1) if has_contact else zeros,
+        "indentation": m("indentation_max").max(axis=-1),
         "contact_time": q("contact") * per_cycle,
         "dissipated_energy": -q("force_rate") * per_cycle,
         "virial": -q("force_deflection") / duration,
-        "impacts": float(m("impacts").sum()) / n_per,
-        "min_gap": float(m("gap_min").min()),
+        "impacts": m("impacts").sum(axis=-1) / n_per,
+        "min_gap": m("gap_min").min(axis=-1),
         "energy_medium": q("energy_medium") * per_cycle,
         "energy_drive": q("energy_drive") * per_cycle,
         "energy_propagated": q("energy_propagated") * per_cycle,
@@ -102,5 +120,5 @@ def window_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
     }
     if not setup.has_contact:
         for name in ("indentation", "contact_time", "impacts"):
-            out[name] = math.nan
+            out[name] = np.full(quad.shape[0], math.nan)
     return out

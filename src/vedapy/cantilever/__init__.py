@@ -33,6 +33,7 @@ from .steady_state import (
 from .transfer import (
     OBSERVED,
     SOURCES,
+    acoustic_load,
     modal_force_per_drive,
     modal_transfer_function,
     transfer_function,
@@ -48,6 +49,7 @@ __all__ = [
     "OBSERVED",
     "SOURCES",
     "ModalForcing",
+    "acoustic_load",
     "modal_force_per_drive",
     "modal_forcing",
     "modal_forcing_from_drive",

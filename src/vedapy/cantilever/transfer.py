@@ -19,6 +19,7 @@ from .modal import ModalProperties
 __all__ = [
     "SOURCES",
     "OBSERVED",
+    "acoustic_load",
     "modal_force_per_drive",
     "modal_transfer_function",
     "transfer_function",
@@ -60,6 +61,29 @@ def _mechanical_gain(modes: ModalProperties, w: np.ndarray) -> np.ndarray:
     return 1.0 / (1.0 - w**2 + 1j * w / modes.quality_factor[:, None])
 
 
+def acoustic_load(modes: ModalProperties) -> tuple[np.ndarray, np.ndarray]:
+    """The two parts of an acoustic drive's modal force, per mode.
+
+    A base moving as ``y(t)`` loads mode ``i`` with the distributed inertial force and
+    the drag of the moving base, ``F_i = -k_i [a_i y''/w_i^2 + b_i y'/w_i]`` (eqs.
+    109-111); for ``y = A_base cos(w t)`` this is ``Re[k_i A_base N^AC_i e^{iwt}]``,
+    ``N^AC_i = W^2 a_i - i W b_i``. Written through the base motion's derivatives it
+    holds for any base motion, a drive whose frequency changes included (a sweep).
+
+    Returns
+    -------
+    (a, b) : ndarrays, shape (n_modes,)
+        ``a_i = (beta_i + m)/(mu_i + m)`` (inertia) and ``b_i = beta_i/(mu_i Q_i)`` (drag).
+
+    References
+    ----------
+    VEDA manual, eqs. 109-111.
+    """
+    modes = _check_modes(modes)
+    m = modes.tip_mass_ratio
+    return (modes.beta + m) / (modes.mu + m), modes.beta / (modes.mu * modes.quality_factor)
+
+
 def modal_force_per_drive(source: str, modes: ModalProperties, frequency) -> np.ndarray:
     """Complex modal force per unit drive amplitude.
 
@@ -86,9 +110,8 @@ def modal_force_per_drive(source: str, modes: ModalProperties, frequency) -> np.
     modes = _check_modes(modes)
     w = _freq_ratio(modes, frequency)
     if source == "acoustic":
-        m = modes.tip_mass_ratio
-        beta, mu = modes.beta[:, None], modes.mu[:, None]
-        numerator = w**2 * (beta + m) / (mu + m) - 1j * w * beta / (mu * modes.quality_factor[:, None])
+        inertia, drag = acoustic_load(modes)
+        numerator = w**2 * inertia[:, None] - 1j * w * drag[:, None]
         return modes.stiffness[:, None] * numerator
     weights = modes.beta if source == "magnetic-lorentz" else np.ones(modes.n_modes)
     return np.broadcast_to(weights[:, None], w.shape).astype(complex)

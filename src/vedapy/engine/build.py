@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..cantilever import ModalForcing, ModalProperties, steady_state_initial_conditions
+from ..cantilever import ModalForcing, ModalProperties, acoustic_load, steady_state_initial_conditions
 from ..config.sample import SampleSpec
 from ..interactions.kernels import aux_entry_address, entry_address
 from . import system as S
@@ -15,7 +15,7 @@ from .clock import CK_GAP0, SampleClock, pack_clock
 from .drive import pack_drive
 from .zstage import ZProgram, pack_program
 
-__all__ = ["ZProgram", "EngineSetup", "build_engine"]
+__all__ = ["ZProgram", "EngineSetup", "build_engine", "lockin_reading"]
 
 
 @dataclass
@@ -54,9 +54,11 @@ class EngineSetup:
 
     @property
     def n_switch_states(self) -> int:
-        """Leading states the switching functions read: q, v, the drive phases and the
-        models' internal states."""
-        return 2 * self.n_modes + 2 * int(self.ip[S.IP_NDRIVES]) + int(self.ip[S.IP_NAUX])
+        """Leading states the switching functions and monitors read: q, v, the drive
+        phases, the models' internal states and the lock-in's filters (the monitor
+        strobe_lockin)."""
+        return (2 * self.n_modes + 2 * int(self.ip[S.IP_NDRIVES]) + int(self.ip[S.IP_NAUX])
+                + 2 * int(self.ip[S.IP_LORDER]) * int(self.ip[S.IP_NLOCKIN]))
 
     def lockin(self, y: np.ndarray, noise=()) -> list[tuple[float, float]]:
         """(amplitude [m], phase [deg]) of every lock-in channel for the state y; `noise`:
@@ -68,7 +70,7 @@ class EngineSetup:
             dx, dy = noise[j] if j < len(noise) else (0.0, 0.0)
             x = filters[2 * j * order] + dx
             yq = filters[(2 * j + 1) * order] + dy
-            out.append((math.hypot(x, yq) * self.length_scale, math.degrees(math.atan2(yq, x))))
+            out.append(lockin_reading(x, yq, self.length_scale))
         return out
 
     @property
@@ -97,13 +99,18 @@ class EngineSetup:
         return 2.0 * math.pi * self.time_scale / (2.0 * math.pi * drive_frequency)
 
 
+def lockin_reading(x: float, y: float, length_scale: float) -> tuple[float, float]:
+    """(amplitude [m], phase [deg]) of a lock-in's outputs X, Y (nondim, manual IV D)."""
+    return math.hypot(x, y) * length_scale, math.degrees(math.atan2(y, x))
+
+
 def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSpec | None,
                  z: ZProgram, *, time_scale: float, length_scale: float,
                  harmonic_frequencies=(), z_drag: float = 0.0,
                  max_indentation: float | None = None,
                  lockin_time_constant: float | None = None, lockin_order: int = 2,
                  clock: SampleClock | None = None, feature: SampleSpec | None = None,
-                 drive_quadratures: bool = False) -> EngineSetup:
+                 drive_quadratures: bool = False, drive_law: bool = False) -> EngineSetup:
     """Pack modal, drive, Z-program and sample data into fp/ip/pp arrays.
 
     Parameters
@@ -135,6 +142,12 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         Keep per period the quadratures ``duration`` and ``drive_phase`` (per drive), for
         a drive whose frequency changes (engine.drive): each period's length and mean
         frequency. Off, the state has no such components (they cost every step).
+    drive_law
+        The drive forces follow the drives' frequencies (engine.system.drive_forces): an
+        acoustic drive's modal forces are written through its base motion, so that they
+        are right at every frequency a program or a controller sets (eqs. 109-111); off,
+        they are the forces at the built frequency (a drive whose frequency never
+        changes: the existing tools, bit for bit).
     """
     n = modes.n_modes
     om, lam = float(time_scale), float(length_scale)
@@ -176,15 +189,24 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         fp[m + S.M_MEDIUM] = k[i] / (w[i] * Q[i])
     d0 = S.drive_offset(n)
     ds = S.drive_stride(n)
+    acoustic_law = drive_law and forcing.source == "acoustic"
+    inertia, drag = acoustic_load(modes)
     for j in range(n_drives):
         pack_drive(fp, j, 2.0 * math.pi * forcing.drive_frequency[j] / om)
+        b = d0 + j * ds
         if forcing.source == "acoustic":
-            fp[d0 + j * ds] = forcing.drive_amplitude[j] / lam
+            fp[b] = forcing.drive_amplitude[j] / lam
         for i in range(n):
+            if acoustic_law:      # F = R w^2 cos phi - (T w - R w') sin phi (system.drive_forces)
+                om_i = w[i] / om
+                load = k[i] * forcing.drive_amplitude[j]
+                fp[b + 1 + 2 * n + 2 * i] = load * inertia[i] / om_i**2
+                fp[b + 2 + 2 * n + 2 * i] = -load * drag[i] / om_i
+                continue
             a = forcing.amplitude[i, j]
             ph = forcing.phase[i, j]
-            fp[d0 + j * ds + 1 + 2 * i] = a * math.cos(ph)
-            fp[d0 + j * ds + 2 + 2 * i] = a * math.sin(ph)
+            fp[b + 1 + 2 * i] = a * math.cos(ph)
+            fp[b + 2 + 2 * i] = a * math.sin(ph)
     h0 = S.harmonic_offset(n, n_drives)
     fp[h0:h0 + harm.size] = 2.0 * math.pi * harm / om
 
@@ -207,6 +229,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
     ip[S.IP_LOFF] = loff
     ip[S.IP_NAUX] = n_aux
     ip[S.IP_DRIVE_Q] = 1 if drive_quadratures else 0
+    ip[S.IP_DRIVE_LAW] = 1 if drive_law else 0
     if n_lockin:
         fp[S.FP_LTAU] = lockin_time_constant / (2.0 * math.pi) * om
     if harm.size > S.IP_MAX_HARM:

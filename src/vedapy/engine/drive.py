@@ -54,7 +54,7 @@ from .clock import CK_END
 
 __all__ = ["DR_FP", "DR_END", "MAX_DRIVES", "MAX_SEGMENTS", "pack_drive", "set_program", "set_frequency",
            "ramp", "program_segments", "end_periods_at_cycles", "phase", "frequency", "trig_correction",
-           "drive_phase", "drive_omega"]
+           "drive_phase", "drive_omega", "drive_rate"]
 
 TWO_PI = 2.0 * math.pi
 # 2 pi in two parts (Cody and Waite): m TWO_PI_HI is exact for m < 2^30 cycles, so a wrap
@@ -91,6 +91,12 @@ def drive_omega(t, fp, j):
     """omega_j at tau t (nondim)."""
     b = DR_FP + j * DR_STRIDE
     return fp[b + D_OMEGA] + fp[b + D_RATE] * (t - fp[b + D_TAU])
+
+
+@kernel(inline=True)
+def drive_rate(fp, j):
+    """d omega_j / d tau (nondim) of the law in force (constant between its changes)."""
+    return fp[DR_FP + j * DR_STRIDE + D_RATE]
 
 
 @kernel(inline=True)

@@ -42,7 +42,7 @@ from .clock import (CK_END, CK_HEIGHT, CK_ON, clock_contact_gap, clock_error, cl
                     clock_tick)
 from .zstage import Z_END, z_on_event, z_position, z_switch
 from .clock import CK_DRIVE_FREQ, CK_NEXT
-from .drive import DR_END, drive_omega, drive_on_event, drive_switch, drive_trig_reset, set_frequency
+from .drive import DR_END, drive_omega, drive_on_event, drive_rate, drive_switch, drive_trig_reset, set_frequency
 
 # ---- float parameters fp ---------------------------------------------------------
 FP_LAMBDA = 0      # length scale [m]
@@ -77,7 +77,8 @@ IP_GROUP = IP_NAUX + 3     # the active group (material)
 IP_CONTACT = IP_NAUX + 4   # the active contact model (a component index)
 IP_GROUP1 = IP_NAUX + 5    # the first component of group 1 (= the count: no group 1)
 IP_DRIVE_Q = IP_NAUX + 6   # 1: the drive's quadratures (duration, drive_phase) are kept
-IP_COMP = IP_NAUX + 7
+IP_DRIVE_LAW = IP_NAUX + 7  # 1: the drive forces follow the drives' frequencies (drive_forces)
+IP_COMP = IP_NAUX + 8
 COMP_STRIDE = 7    # per component: kernel entry address, parameter offset in fp, aux offset,
 C_ENTRY, C_POFF, C_AOFF, C_NAUX, C_AUXENTRY, C_BRANCH, C_GROUP = 0, 1, 2, 3, 4, 5, 6
 # n aux, derivative entry (0: none), the component's current branch and its group. The system is
@@ -113,7 +114,8 @@ MON_STROBE_RATE = 7    # gap rate [m/s] at the period start
 MON_IMPACT_T = 8       # tau of the first impact in the period
 MON_IMPACT_RATE = 9    # gap rate [m/s] at that impact
 MON_CTRL_ERROR = 10    # largest |controller error| (eq. 116) at the period's samples
-MON_STROBE_MODES = 11  # then q_i [m], q_i' [m/s] of every mode at the period start
+MON_STROBE_LOCKIN = 11  # the first lock-in's X, Y at the period start (nondim; 0: no lock-in)
+MON_STROBE_MODES = 13  # then q_i [m], q_i' [m/s] of every mode at the period start
 N_MON = MON_STROBE_MODES   # per-mode entries follow; see n_monitors
 
 
@@ -180,6 +182,9 @@ def system_layout(n_modes: int, n_drives: int, aux_sizes: list, n_lockin: int, l
     m("monitor", "impact_time", at=MON_IMPACT_T, doc="tau of the period's first impact (NaN: none)")
     m("monitor", "impact_rate", at=MON_IMPACT_RATE, units="m/s", doc="gap rate at that impact")
     m("monitor", "controller_error", at=MON_CTRL_ERROR, doc="largest |e| (eq. 116) at the samples")
+    m("monitor", "strobe_lockin", at=MON_STROBE_LOCKIN + np.arange(2),
+      doc="the first lock-in's X, Y outputs at the period start / Lambda (the previous period's "
+          "end: a lock-in reading per period without stopping the loop)")
     m("monitor", "strobe_q", at=MON_STROBE_MODES + 2 * modes, units="m", doc="q_i at the period start")
     m("monitor", "strobe_v", at=MON_STROBE_MODES + 2 * modes + 1, units="m/s",
       doc="dq_i/dt at the period start")
@@ -198,14 +203,36 @@ def system_layout(n_modes: int, n_drives: int, aux_sizes: list, n_lockin: int, l
 
 @kernel(inline=True)
 def drive_offset(n_modes: int) -> int:
-    """Start of the drive forces in fp: per drive y_j, then (F cos phi, F sin phi) per mode
-    (the drive's frequency and phase: engine.drive)."""
+    """Start of the drive forces in fp: per drive y_j, then (F cos phi, F sin phi) per mode,
+    then the frequency law's (R, T) per mode (drive_forces; the drive's frequency and
+    phase: engine.drive)."""
     return FP_MODES + MODE_STRIDE * n_modes
 
 
 @kernel(inline=True)
 def drive_stride(n_modes: int) -> int:
-    return 1 + 2 * n_modes
+    return 1 + 4 * n_modes
+
+
+@kernel(inline=True)
+def drive_forces(fp, ip, b, i, n, w, rate):
+    """(F cos phi_ij, F sin phi_ij) [N] of drive j (its block at fp[b]) on mode i at the
+    drive's frequency w and rate w' (nondim).
+
+    Without the frequency law (IP_DRIVE_LAW 0) they are the constants the engine was
+    built with. With it they add R w^2 and T w - R w' (R, T per mode after the constants):
+    an acoustic drive's modal force written through its base motion y = y_j cos phi,
+    -k [a y''/Omega_i^2 + b y'/Omega_i] with y'' = -y_j (w^2 cos phi + w' sin phi)
+    (cantilever.acoustic_load; eqs. 109-111), R = k y_j a / Omega_i^2, T = -k y_j b / Omega_i,
+    exact for any drive program (a sweep's chirp, a stair, a controller's frequency); a
+    magnetic drive's force does not depend on the frequency (R = T = 0)."""
+    fc = fp[b + 1 + 2 * i]
+    fs = fp[b + 2 + 2 * i]
+    if ip[IP_DRIVE_LAW] == 1:
+        r = fp[b + 1 + 2 * n + 2 * i]
+        fc += r * w * w
+        fs += fp[b + 2 + 2 * n + 2 * i] * w - r * rate
+    return fc, fs
 
 
 @kernel(inline=True)
@@ -437,11 +464,15 @@ def afm_rhs(t, y, sys, dydt):
     vscale = lam * fp[FP_OMEGA]
     u = 0.0
     sum_q = 0.0
+    r1 = drive_rate(fp, 0)
+    r2 = drive_rate(fp, 1) if two else 0.0
     for i in range(n):
         m = FP_MODES + i * MODE_STRIDE
-        fdrive = fp[d0 + 1 + 2 * i] * c1 - fp[d0 + 2 + 2 * i] * s1
+        fc, fs = drive_forces(fp, ip, d0, i, n, w1, r1)
+        fdrive = fc * c1 - fs * s1
         if two:
-            fdrive += fp[d0 + ds + 1 + 2 * i] * c2 - fp[d0 + ds + 2 + 2 * i] * s2
+            fc, fs = drive_forces(fp, ip, d0 + ds, i, n, w2, r2)
+            fdrive += fc * c2 - fs * s2
         q = y[i]
         v = y[n + i]
         om_i = fp[m + M_OMEGA]
@@ -600,6 +631,9 @@ def afm_on_period_start(t, ys, sys, mon):
     mon[MON_STROBE_RATE] = rate0
     mon[MON_IMPACT_T] = math.nan
     mon[MON_IMPACT_RATE] = math.nan
+    if ip[IP_NLOCKIN] > 0:
+        mon[MON_STROBE_LOCKIN] = ys[ip[IP_LOFF]]
+        mon[MON_STROBE_LOCKIN + 1] = ys[ip[IP_LOFF] + ip[IP_LORDER]]
     n = ip[IP_NMODES]
     lam = fp[FP_LAMBDA]
     for i in range(n):
