@@ -288,7 +288,7 @@ FUZZ_VALUES = [None, True, "x", [], {}, [1, 2, 3], -1, 1e300, "1e999", "3 kHz", 
 
 @pytest.mark.parametrize("example", ["am-approach-basic/3", "am-approach-advanced/2", "am-scan-advanced/1",
                                      "force-distance/3",
-                                     "force-viewer/2", "force-viewer/3"])
+                                     "force-viewer/2", "force-viewer/3", "frequency-sweep/1"])
 def test_any_wrong_value_of_any_key_is_a_config_error_in_the_configs_terms(example):
     """Every key of an example (each tool, sample models with viscoelastic options) given
     each of a set of wrong values: parse accepts it or raises ConfigError naming the
@@ -311,3 +311,45 @@ def test_any_wrong_value_of_any_key_is_a_config_error_in_the_configs_terms(examp
                     assert not [p for p in PYDANTIC_PHRASES if p in msg], (key, value, msg)
                 tried += 1
     assert tried > 100
+
+
+# --- frequency sweeps --------------------------------------------------------------------
+
+def sweep_cfg(**sections):
+    cfg = vedapy.examples.load("frequency-sweep/1")
+    for sec, values in sections.items():
+        cfg.setdefault(sec, {}).update(values)
+    return cfg
+
+
+@pytest.mark.parametrize("sweep, needles", [
+    ({"start": "44 kHz", "stop": "44 kHz"},
+     ["frequency_sweep.start = frequency_sweep.stop = 44 kHz", "the sweep range is empty"]),
+    ({"start": "-43.5 kHz"}, ["frequency_sweep.start", "allowed > 0 kHz"]),      # across zero
+    ({"stop": "-44.5 kHz"}, ["frequency_sweep.stop", "allowed > 0 kHz"]),
+    ({"stop": 0}, ["frequency_sweep.stop", "allowed > 0 kHz"]),
+    ({"duration": "100 us"}, ["frequency_sweep.duration = 100 us is out of range", "allowed >= 227",
+                              "10 cycles of the mean drive frequency 44 kHz"]),
+    ({"duration": "0 s"}, ["frequency_sweep.duration", "allowed > 0 s"]),
+    ({"duration": "10 ms", "program": "stair"},
+     ["frequency_sweep.duration = 10 ms is out of range for a stair of simulation.points = 1000",
+      "allowed >= 22.99 ms", "0.435 cycles per step"]),
+    ({"program": "chirp"}, ["frequency_sweep.program", "'ramp' or 'stair'"]),
+    ({"settle": 1}, ["frequency_sweep.settle", "allowed >= 0 and < 1"]),
+    ({"z": "-1 nm"}, ["frequency_sweep.z", "allowed >= 0 nm"]),
+])
+def test_bad_sweep_names_the_parameter_value_range_and_unit(sweep, needles):
+    with pytest.raises(ConfigError) as err:
+        vedapy.parse(sweep_cfg(frequency_sweep=sweep))
+    msg = str(err.value)
+    for text in needles:
+        assert text in msg, msg
+    for phrase in PYDANTIC_PHRASES:
+        assert phrase not in msg
+
+
+def test_sweep_refuses_keys_it_does_not_use():
+    with pytest.raises(ConfigError, match="excitation.frequency: not used by tool 'frequency-sweep'"):
+        vedapy.parse(sweep_cfg(excitation={"frequency": "44 kHz"}))
+    with pytest.raises(ConfigError, match="excitation.free_amplitude: give one amplitude"):
+        vedapy.parse(sweep_cfg(excitation={"free_amplitude": ["89 nm", "1 nm"]}))

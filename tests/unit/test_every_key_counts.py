@@ -278,6 +278,45 @@ CASES = {
 }
 
 
+# a 5 ms sweep 43.5 -> 44.5 kHz (220 cycles in 10 windows) of example 1's cantilever, its
+# orbit reaching into the van der Waals force and the DMT contact at the top
+BASES["frequency-sweep"] = {
+    "cantilever": {"k": "0.87 N/m", "Q": 33.3, "f": "44 kHz"},
+    "excitation": {"free_amplitude": "90 nm"},
+    "frequency_sweep": {"start": "43.5 kHz", "stop": "44.5 kHz", "duration": "5 ms", "z": "90 nm"},
+    "lockin": {"time_constant": "200 us"},
+    "sample": {"model": "dmt", "tip_radius": "10 nm", "intermolecular_distance": "0.38 nm",
+               "hamaker": "2.96e-19 J", "youngs_modulus": "10 GPa"},
+    "simulation": {"points": 10}}
+STAIR = {"frequency_sweep": {"program": "stair"}}
+CASES["frequency-sweep"] = {
+    **CANTILEVER_CASES,
+    "cantilever.f": [("44.2 kHz", {}, "changes")],
+    "cantilever.z_drag": [(1e-6, {}, "warned")],                 # Z does not move
+    "excitation.source": [("magnetic-lorentz", {}, "changes")],
+    "excitation.frequency": [("44 kHz", {}, "rejected")],       # the sweep sets it
+    "excitation.free_amplitude": [("89.5 nm", {}, "changes")],
+    "frequency_sweep.start": [("43.6 kHz", {}, "changes")],
+    "frequency_sweep.stop": [("44.4 kHz", {}, "changes")],
+    "frequency_sweep.duration": [("4 ms", {}, "changes")],
+    "frequency_sweep.program": [("stair", {}, "changes")],
+    "frequency_sweep.z": [("90.5 nm", {}, "changes")],
+    "frequency_sweep.settle": [(0.5, STAIR, "changes"), (0.5, {}, "warned")],
+    "lockin.order": [(4, {}, "changes")],
+    "lockin.time_constant": [("100 us", {}, "changes")],
+    "simulation.points": [(5, {}, "changes")],
+    "simulation.points_per_cycle": [(200, {}, "rejected")],     # no time histories
+    "simulation.rtol": [(1e-9, {}, "changes")],
+    "simulation.atol": [(1e-13, {}, "changes")],
+    "simulation.method": [("radau", {}, "changes")],
+    "simulation.transient_cycles": [(10, {}, "changes")],
+    "simulation.max_steps": [(100, {}, "changes")],
+    # (44 million cycles: guarded by its time)
+    "simulation.allow_long_run": [(True, {"frequency_sweep": {"duration": "1000 s"},
+                                          "simulation": {"points": 1000, "max_steps": 100}}, "unblocks")],
+}
+
+
 def schema_keys(tool) -> set:
     """Dotted keys of a tool's sections (a nested table's keys, or the table itself where
     the tool rejects it); [sample] is the models' own schema (test_model_contract)."""

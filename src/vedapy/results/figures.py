@@ -12,7 +12,7 @@ from .display import format_value, noise_tolerance, unit_reference
 from .panels import Line, by_direction, draw, draw_variables, variable_lines
 
 __all__ = ["approach_figure", "single_point_figure", "force_viewer_figure",
-           "force_distance_figure", "pyplot"]
+           "force_distance_figure", "pyplot", "SWEEP_PANELS"]
 
 # panels of the approach figure (manual figs 7-15, 30-40), each the variables drawn in it
 # and their legend entries; panels whose variables the result lacks are left out
@@ -25,6 +25,11 @@ APPROACH_PANELS = (
     (("indentation",), ()), (("contact_time",), ()),
     (("dissipated_energy",), ()), (("virial",), ()),
 )
+# the frequency sweep's panels (manual figs 54-58): the lock-in beside the Fourier integrals
+SWEEP_PANELS = (
+    (("amplitude", "lockin_amplitude"), ("Fourier", "lock-in")),
+    (("phase", "lockin_phase"), ("Fourier", "lock-in")),
+) + APPROACH_PANELS[6:]
 HISTORY_PANELS = ("deflection", "force")
 
 
@@ -71,19 +76,20 @@ def _title(ds, default: str) -> str:
     return ds.attrs.get("example") or ds.attrs.get("title") or ds.attrs.get("tool", default)
 
 
-def approach_figure(ds, x_axis: str | None = None):
+def approach_figure(ds, x_axis: str | None = None, panels=APPROACH_PANELS):
     """Amplitude, phase (and at the second drive, the harmonics), forces, indentation,
     contact time, dissipation and virial vs Z or A/A0 (manual figs 7-15), and the time
-    histories (deflection, force; one line per history)."""
+    histories (deflection, force; one line per history). `panels`: the variables of each
+    panel and their legend entries (the frequency sweep's: SWEEP_PANELS)."""
     x = x_axis if x_axis in ds.variables else "z"
     # an output undefined for the model (NaN throughout: Attard's indentation) gets no panel
-    panels = [(names, legends) for names, legends in APPROACH_PANELS
+    panels = [(names, legends) for names, legends in panels
               if all(n in ds and np.isfinite(ds[n].values).any() for n in names)]
     hist = history_panels(ds)
     fig, axes = _grid(len(panels) + len(hist))
     for ax, (names, legends) in zip(axes, panels):
         draw_variables(ax, ds, names, x, legends=legends,
-                       ylabel="peak force" if len(names) > 1 else "")
+                       ylabel="peak force" if names[0] == "peak_force_repulsive" else "")
         lo, hi = ax.get_ylim()
         if names[0] == "phase" and lo < 90.0 < hi:    # attractive (> 90) / repulsive regime
             ax.axhline(90.0, color="0.6", lw=0.6, ls=":")

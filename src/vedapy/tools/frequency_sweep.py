@@ -51,8 +51,8 @@ from ..engine.build import ZProgram, build_engine, lockin_reading
 from ..engine.run import Integrator
 from ..observables import windows_observables
 from ..results.dataset import point_variables
-from ..units import format_quantity
-from .base import TOOLS, ParsedConfig, Progress, Tool
+from ..units import format_quantity, from_si
+from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
 from .common import PERIOD_RECORD_FLOATS, transient_cycles, whole_cycles
 from .size import RunSize
 
@@ -131,6 +131,11 @@ def sweep_plan(cfg: ParsedConfig) -> SweepPlan:
     return SweepPlan(cfg)
 
 
+def _about(value_si: float, unit: str) -> str:
+    """A derived limit for a message, to 4 digits."""
+    return f"{from_si(value_si, unit):.4g} {unit}"
+
+
 def _check(cfg: ParsedConfig) -> None:
     sw = cfg.frequency_sweep
     if len(cfg.excitation.free_amplitude) != 1:
@@ -144,7 +149,7 @@ def _check(cfg: ParsedConfig) -> None:
     f_mean = 0.5 * (sw.start + sw.stop)
     if f_mean * sw.duration < MIN_SWEEP_CYCLES:
         raise ConfigError(f"frequency_sweep.duration = {format_quantity(sw.duration, 'us')} is out of "
-                          f"range: allowed >= {format_quantity(MIN_SWEEP_CYCLES / f_mean, 'us')} "
+                          f"range: allowed >= {_about(MIN_SWEEP_CYCLES / f_mean, 'us')} "
                           f"({MIN_SWEEP_CYCLES} cycles of the mean drive frequency {khz(f_mean)}); it "
                           f"lasts {f_mean * sw.duration:.3g} cycles")
     points = cfg.simulation.points
@@ -154,13 +159,14 @@ def _check(cfg: ParsedConfig) -> None:
             raise ConfigError(
                 f"frequency_sweep.duration = {format_quantity(sw.duration, 'ms')} is out of range for "
                 f"a stair of simulation.points = {points} steps: allowed >= "
-                f"{format_quantity(points / min(sw.start, sw.stop), 'ms')} (one drive cycle per "
+                f"{_about(points / min(sw.start, sw.stop), 'ms')} (one drive cycle per "
                 f"step at {khz(min(sw.start, sw.stop))}); it gives {per_step:.3g} cycles per step: "
                 "lengthen the sweep or lower the points")
     elif "settle" in sw.model_fields_set:
-        from .base import unused_setting
         unused_setting(cfg, "frequency_sweep.settle", "a ramp has no steps to settle "
                        "(frequency_sweep.program = 'ramp')")
+    unused_setting(cfg, "cantilever.z_drag", "Z does not move during a frequency sweep (the drag acts "
+                   "on the Z motion; manual IV C: in the sweep tool Z is constant)")
 
 
 def _lockin_tc(cfg: ParsedConfig) -> float:
@@ -282,8 +288,8 @@ def estimate_frequency_sweep(cfg: ParsedConfig) -> RunSize:
 
 
 def _figure(ds):
-    from ..results.figures import approach_figure
-    return approach_figure(ds, "frequency")
+    from ..results.figures import SWEEP_PANELS, approach_figure
+    return approach_figure(ds, "frequency", SWEEP_PANELS)
 
 
 TOOLS.add("frequency-sweep", Tool(
