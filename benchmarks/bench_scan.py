@@ -25,8 +25,11 @@ FOLDERS = {"am-scan-basic/1": "AMS_Ex1", "am-scan-basic/2": "AMS_Ex2", "am-scan-
 COUNTERS = ("rhs_evaluations", "steps", "rejected_steps", "events")
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__)
+def main(argv=None, folders=None, doc=None) -> int:
+    """Time the examples of `folders` (example -> VEDA's reference folder; default the
+    scanning examples) against VEDA, with the yardstick before and after."""
+    folders = FOLDERS if folders is None else folders
+    ap = argparse.ArgumentParser(description=doc or __doc__)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--only", action="append", help="an example (repeatable); default: all")
     ap.add_argument("--set", action="append", default=[], help="a config override for every example, "
@@ -36,7 +39,7 @@ def main(argv=None) -> int:
     sys.path.insert(0, str(SHARED / "benchmarks"))
     from yardstick import REFERENCE_WARM_S, warm_seconds
     import vedapy
-    names = args.only or [n for n in FOLDERS if n in vedapy.examples.names()]
+    names = args.only or [n for n in folders if n in vedapy.examples.names()]
     yard_before = warm_seconds()
     rows = []
     for name in names:
@@ -44,7 +47,8 @@ def main(argv=None) -> int:
         ds = vedapy.run(cfg)                                   # compile and warm up
         best = min(_timed(vedapy.run, cfg) for _ in range(args.repeat))
         cycles = ds.attrs.get("drive_cycles", 0) + ds.attrs.get("engage_cycles", 0)
-        rows.append(dict(example=name, folder=FOLDERS[name], vedapy_s=best, cycles=cycles,
+        cycles += ds.attrs.get("transient_cycles", 0) if "frequency" in ds.dims else 0
+        rows.append(dict(example=name, folder=folders[name], vedapy_s=best, cycles=cycles,
                          samples=ds.attrs.get("controller_samples"),
                          **{c: ds.attrs.get(f"integrator_{c}") for c in COUNTERS}))
     yard_after = warm_seconds()

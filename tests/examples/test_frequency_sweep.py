@@ -3,7 +3,7 @@
 backbone of the free-amplitude series, the modulus series, the sweep up vs down.
 
 VEDA's windows: through a missing 1/(2 pi) in its cycle count (docs/veda-algorithms.md
-3.17) VEDA's sweeps of 4400 cycles at 1000 points use windows of 28 cycles (157 points),
+3.15) VEDA's sweeps of 4400 cycles at 1000 points use windows of 28 cycles (157 points),
 and it labels each with the frequency at its end. The comparisons run vedapy with
 simulation.points = 158, whose windows are the same 28 cycles, and read VEDA's curve half
 a window (14 cycles, 3.18 Hz on these 10 kHz/s sweeps) lower.

@@ -215,6 +215,7 @@ def test_x_is_selectable():
     ("single-point", ("deflection", "force"), "time"),
     ("force-viewer", ("force", "interaction_stiffness"), "gap"),
     ("force-distance", ("deflection", "force"), "z"),
+    ("frequency-sweep", ("amplitude", "phase", "lockin_amplitude", "mean_force"), "frequency"),
 ])
 def test_default_variables_follow_the_tool(tool, variables, x):
     assert plot_defaults(xr.Dataset(attrs={"tool": tool})) == (variables, x)
@@ -298,6 +299,7 @@ RUNS = {
     "viewer": ("force-viewer/1", ["motion.points=200"]),
     "viewer-timed": ("force-viewer/1", ["motion.points=200", "motion.program=triangle"]),
     "fz": ("force-distance/1", ["simulation.points=100"]),
+    "sweep": ("frequency-sweep/3", ['frequency_sweep.duration="10 ms"', "simulation.points=100"]),
 }
 
 

@@ -265,14 +265,11 @@ def _rows(integ, rec, per: int, period: float) -> list:
     mean_w = lay.get("quad", tot, "drive_phase")[:, 0] / lay.get("quad", tot, "duration")
     xy = lay.get("monitor", mon[:, 0], "strobe_lockin")        # (each window's start)
     ends = [lockin_reading(x, y, setup.length_scale) for x, y in xy[1:]] + setup.lockin(integ.y)[:1]
-    rows = []
-    for i in range(n):
-        row = {k: (v[i] if np.ndim(v) > 1 else float(v[i])) for k, v in obs.items() if k != "harmonics"}
-        row["harmonics"] = [tuple(map(float, h)) for h in obs["harmonics"][i]]
-        row["lockin"] = [ends[i]]
-        row["frequency"] = float(mean_w[i]) * setup.time_scale / (2.0 * math.pi)
-        rows.append(row)
-    return rows
+    cols = {k: (list(v) if np.ndim(v) > 1 else v.tolist()) for k, v in obs.items() if k != "harmonics"}
+    harm = obs["harmonics"].tolist()
+    freq = (mean_w * (setup.time_scale / (2.0 * math.pi))).tolist()
+    return [{**{k: c[i] for k, c in cols.items()}, "harmonics": [tuple(h) for h in harm[i]],
+             "lockin": [ends[i]], "frequency": freq[i]} for i in range(n)]
 
 
 def estimate_frequency_sweep(cfg: ParsedConfig) -> RunSize:
