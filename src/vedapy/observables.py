@@ -75,7 +75,9 @@ def windows_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
         Per-period quadratures and monitors (engine.run.PeriodRecord), on (window,
         period in the window, position).
     drive_period : float
-        One period in nondimensional time.
+        One period in nondimensional time (with the ``duration`` quadrature, a drive
+        whose frequency changes: the window's own length is used instead, and every
+        period is one drive cycle).
 
     Returns
     -------
@@ -95,7 +97,6 @@ def windows_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
     n_per = quad.shape[1]
     om = setup.time_scale
     lam = setup.length_scale
-    duration = n_per * drive_period          # nondim
     tot = quad.sum(axis=1)
     lay = setup.layout
 
@@ -104,6 +105,9 @@ def windows_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
 
     def m(name):
         return lay.get("monitor", mon, name)
+    # nondim; a drive whose frequency changes (periods ending at its cycles) keeps each
+    # period's length as a quadrature (engine.drive): the window's length is their sum
+    duration = q("duration") if "duration" in lay.names("quad") else n_per * drive_period
     harm = []
     for a, b in zip(q("fourier_cos").T, q("fourier_sin").T):
         harm.append((2.0 * np.hypot(a, b) / duration * lam, np.degrees(np.arctan2(b, a))))
