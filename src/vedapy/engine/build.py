@@ -147,7 +147,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         a drive whose frequency changes (engine.drive): each period's length and mean
         frequency. Off, the state has no such components (they cost every step).
     drive_law
-        The drive forces follow the drives' frequencies (engine.system.drive_forces): an
+        The drive forces follow the drives' frequencies (engine.system.drive_law_force): an
         acoustic drive's modal forces are written through its base motion, so that they
         are right at every frequency a program or a controller sets (eqs. 109-111); off,
         they are the forces at the built frequency (a drive whose frequency never
@@ -201,7 +201,7 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
         if forcing.source == "acoustic":
             fp[b] = forcing.drive_amplitude[j] / lam
         for i in range(n):
-            if acoustic_law:      # F = R w^2 cos phi - (T w - R w') sin phi (system.drive_forces)
+            if acoustic_law:      # F = R w^2 cos phi - (T w - R w') sin phi (system.drive_law_force)
                 om_i = w[i] / om
                 load = k[i] * forcing.drive_amplitude[j]
                 fp[b + 1 + 2 * n + 2 * i] = load * inertia[i] / om_i**2

@@ -77,7 +77,7 @@ IP_GROUP = IP_NAUX + 3     # the active group (material)
 IP_CONTACT = IP_NAUX + 4   # the active contact model (a component index)
 IP_GROUP1 = IP_NAUX + 5    # the first component of group 1 (= the count: no group 1)
 IP_DRIVE_Q = IP_NAUX + 6   # 1: the drive's quadratures (duration, drive_phase) are kept
-IP_DRIVE_LAW = IP_NAUX + 7  # 1: the drive forces follow the drives' frequencies (drive_forces)
+IP_DRIVE_LAW = IP_NAUX + 7  # 1: the drive forces follow the drives' frequencies (drive_law_force)
 IP_COMP = IP_NAUX + 8
 COMP_STRIDE = 7    # per component: kernel entry address, parameter offset in fp, aux offset,
 C_ENTRY, C_POFF, C_AOFF, C_NAUX, C_AUXENTRY, C_BRANCH, C_GROUP = 0, 1, 2, 3, 4, 5, 6
@@ -203,7 +203,7 @@ def system_layout(n_modes: int, n_drives: int, aux_sizes: list, n_lockin: int, l
 @kernel(inline=True)
 def drive_offset(n_modes: int) -> int:
     """Start of the drive forces in fp: per drive y_j, then (F cos phi, F sin phi) per mode,
-    then the frequency law's (R, T) per mode (drive_forces; the drive's frequency and
+    then the frequency law's (R, T) per mode (drive_law_force; the drive's frequency and
     phase: engine.drive)."""
     return FP_MODES + MODE_STRIDE * n_modes
 
@@ -214,24 +214,19 @@ def drive_stride(n_modes: int) -> int:
 
 
 @kernel(inline=True)
-def drive_forces(fp, ip, b, i, n, w, rate):
-    """(F cos phi_ij, F sin phi_ij) [N] of drive j (its block at fp[b]) on mode i at the
-    drive's frequency w and rate w' (nondim).
+def drive_law_force(fp, b, i, n, w, rate, c, s):
+    """The part of drive j's force on mode i [N] (its block at fp[b]) that follows the
+    drive's frequency w and rate w' (nondim), with c, s = cos, sin of its phase.
 
-    Without the frequency law (IP_DRIVE_LAW 0) they are the constants the engine was
-    built with. With it they add R w^2 and T w - R w' (R, T per mode after the constants):
-    an acoustic drive's modal force written through its base motion y = y_j cos phi,
+    With the frequency law (IP_DRIVE_LAW 1) the constant slots (F cos phi, F sin phi)
+    gain R w^2 and T w - R w' (R, T per mode after the constants): an acoustic drive's
+    modal force written through its base motion y = y_j cos phi,
     -k [a y''/Omega_i^2 + b y'/Omega_i] with y'' = -y_j (w^2 cos phi + w' sin phi)
     (cantilever.acoustic_load; eqs. 109-111), R = k y_j a / Omega_i^2, T = -k y_j b / Omega_i,
     exact for any drive program (a sweep's chirp, a stair, a controller's frequency); a
     magnetic drive's force does not depend on the frequency (R = T = 0)."""
-    fc = fp[b + 1 + 2 * i]
-    fs = fp[b + 2 + 2 * i]
-    if ip[IP_DRIVE_LAW] == 1:
-        r = fp[b + 1 + 2 * n + 2 * i]
-        fc += r * w * w
-        fs += fp[b + 2 + 2 * n + 2 * i] * w - r * rate
-    return fc, fs
+    r = fp[b + 1 + 2 * n + 2 * i]
+    return r * w * w * c - (fp[b + 2 + 2 * n + 2 * i] * w - r * rate) * s
 
 
 @kernel(inline=True)
@@ -463,15 +458,16 @@ def afm_rhs(t, y, sys, dydt):
     vscale = lam * fp[FP_OMEGA]
     u = 0.0
     sum_q = 0.0
-    r1 = drive_rate(fp, 0)
-    r2 = drive_rate(fp, 1) if two else 0.0
+    law = ip[IP_DRIVE_LAW] == 1         # (loop-invariant: the constant drive's path is as before)
     for i in range(n):
         m = FP_MODES + i * MODE_STRIDE
-        fc, fs = drive_forces(fp, ip, d0, i, n, w1, r1)
-        fdrive = fc * c1 - fs * s1
+        fdrive = fp[d0 + 1 + 2 * i] * c1 - fp[d0 + 2 + 2 * i] * s1
         if two:
-            fc, fs = drive_forces(fp, ip, d0 + ds, i, n, w2, r2)
-            fdrive += fc * c2 - fs * s2
+            fdrive += fp[d0 + ds + 1 + 2 * i] * c2 - fp[d0 + ds + 2 + 2 * i] * s2
+        if law:
+            fdrive += drive_law_force(fp, d0, i, n, w1, drive_rate(fp, 0), c1, s1)
+            if two:
+                fdrive += drive_law_force(fp, d0 + ds, i, n, w2, drive_rate(fp, 1), c2, s2)
         q = y[i]
         v = y[n + i]
         om_i = fp[m + M_OMEGA]

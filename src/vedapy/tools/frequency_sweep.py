@@ -6,7 +6,7 @@ The drive is calibrated as VEDA's sweep calibrates it: ``excitation.free_amplitu
 the unconstrained amplitude at the first natural frequency (VEDA's "Unconstrained Amp. @
 Nat. Freq."), not at the start frequency. An acoustic drive then keeps that base
 amplitude while the frequency changes, and its modal forces follow the frequency
-(the engine's frequency law, engine.system.drive_forces: the base motion's inertia and
+(the engine's frequency law, engine.system.drive_law_force: the base motion's inertia and
 drag, eqs. 109-111, written through its derivatives, exact for a chirp); a magnetic
 drive keeps its force.
 
