@@ -296,3 +296,13 @@ def test_default_names_of_plot_and_fit_prony_never_replace_a_file(short_toml, ca
     assert Path("r-overlay.png").read_bytes() == b"kept"
     status, _, err = run_cli(capsys, "plot", "r.nc", "-o", "r.nc")     # the input: refused
     assert status == 2 and "figure needs the extension" in err
+
+
+def test_a_failing_contact_scan_counts_output_windows_not_drive_periods():
+    """Contact mode has no drive: a run that cannot proceed says where in its own terms."""
+    import vedapy
+    from vedapy.numerics.status import SimulationError
+    cfg = vedapy.examples.load("contact-scan/1")
+    with pytest.raises(SimulationError) as err:
+        vedapy.run(cfg, overrides="simulation.max_steps=2000")
+    assert "output windows" in str(err.value) and "drive periods" not in str(err.value)

@@ -52,7 +52,8 @@ class Integrator:
 
     def __init__(self, setup: EngineSetup, period: float, *, rtol: float = 1e-8,
                  atol: float | None = None, max_steps: int = 10**9, t0: float = 0.0,
-                 method: str = "dop853", repeating: bool = True, progress=None, on_stop=None):
+                 method: str = "dop853", repeating: bool = True, progress=None, on_stop=None,
+                 period_name: str = "drive periods"):
         self.setup = setup
         self.period = float(period)
         self.rtol = float(rtol)
@@ -82,6 +83,7 @@ class Integrator:
         # on_stop(integrator, tau, component): the tool's part of an event that the system
         # hands back (ACT_STOP: a trigger); it may change the setup's parameters
         self.on_stop = on_stop
+        self.period_name = period_name   # what a period is, for messages ("drive periods")
         self.budget = FIRST_BUDGET
         self._loop = afm_integrate_implicit if self.method == METHOD_RADAU else afm_integrate_explicit
         self._compile()
@@ -145,7 +147,7 @@ class Integrator:
             reported = self._report(done, reported)
         self.t, self.h, t_call = t, h, self.t
         check(status, f"at t = {t / s.time_scale:.6g} s, after "
-                      f"{self.periods_done + int((t - t_call) / self.period)} drive periods")
+                      f"{self.periods_done + int((t - t_call) / self.period)} {self.period_name}")
         self._report(n_periods, reported)
         self.periods_done += n_periods
         return PeriodRecord(quad, mon, hist if nh else None)

@@ -19,12 +19,13 @@ MESSAGES = {
                 "or check the parameters"),
     NON_FINITE: ("the state became non-finite (NaN or infinity); check the force model "
                  "parameters (e.g. a zero intermolecular distance) and the drive"),
-    STEP_TOO_SMALL: ("the step size fell below 1e-14 of a drive period; the force is probably "
+    STEP_TOO_SMALL: ("the step size fell below 1e-14 of a period (a drive cycle, or a contact scan's output "
+                     "window); the force is probably "
                      "discontinuous in a way the model does not declare, or far too stiff"),
     CHATTER: ("more than 50 consecutive zero-length events: the tip is chattering on a "
               "switching boundary; check the force model's switching functions"),
     TIP_THROUGH_SAMPLE: ("the tip passed through the sample (indentation beyond 10 times the "
-                         "larger of tip radius and free amplitude: the sample's repulsion cannot "
+                         "larger of tip radius and free amplitude (contact mode: the tip radius): the sample's repulsion cannot "
                          "stop the tip, or beyond a relaxing sample's element mesh, "
                          "sample.viscoelastic.max_indentation); use a stiffer sample, raise "
                          "max_indentation or check the model parameters"),

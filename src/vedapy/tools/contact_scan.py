@@ -197,7 +197,7 @@ class ContactScanner:
         self.period = plan.window * omega           # one output window (nondim)
         self.integ = Integrator(self.setup, self.period, rtol=sim.rtol, atol=sim.atol,
                                 max_steps=sim.max_steps, method=sim.method, repeating=False,
-                                progress=self.progress)
+                                progress=self.progress, period_name="output windows")
         self.x_end = plan.speed * plan.points * plan.window       # where a trace ends [m]
         self.done = 0                # passes scanned
         self.recorded = []           # the time histories (results.dataset.ScanHistory)

@@ -222,7 +222,7 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
 
     integ = Integrator(setup, period, rtol=sim.rtol, atol=sim.atol, max_steps=sim.max_steps,
                        method=sim.method, repeating=False, progress=progress,
-                       on_stop=reverse_at_trigger)
+                       on_stop=reverse_at_trigger, period_name="output intervals")
     total = plan.n_intervals if plan.n_intervals is not None else sim.points
     progress.start(total + 1, cfg.tool)
     # (the trigger is armed after the transient: fired while Z is held, Z would reverse
