@@ -155,6 +155,7 @@ def models_page(families: list[dict], intro: str = "") -> str:
 
 def config_page(intro: str = "") -> str:
     """config-reference.md: the tools, then every section class once with its keys."""
+    from .config.presets import PRESETS
     from .interactions import ADDITIVE_FORCES, MODELS
     from .tools import TOOLS
     lines = [GENERATED, "", "# Configuration reference", "", intro.strip(), ""]
@@ -189,7 +190,9 @@ def config_page(intro: str = "") -> str:
               "| key | allowed |", "|---|---|",
               "| `model` | " + ", ".join(f"[`{n}`](models.md#model-{n})" for n in MODELS.names()) + " |",
               "| additive force tables | " + ", ".join(f"[`{n}`](models.md#additive-{n})"
-                                                      for n in ADDITIVE_FORCES.names()) + " |", ""]
+                                                      for n in ADDITIVE_FORCES.names()) + " |",
+              "| `preset` | " + "; ".join(f"`{n}`: {p['title']}" for n, p in PRESETS.items())
+              + " (a named sample to start from: its keys, then the table's own) |", ""]
     return "\n".join(lines).rstrip() + "\n"
 
 

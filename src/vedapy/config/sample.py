@@ -2,7 +2,8 @@
 
 ``model`` names the contact model (``vedapy models`` lists them); every other key is a
 parameter of that model, except the tables named after registered additive forces
-(``capillary = {...}``), which are added on top.
+(``capillary = {...}``), which are added on top, and ``preset``, a named sample to start
+from (config.presets: VEDA's material presets).
 """
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from ..interactions import ADDITIVE_FORCES, MODELS
 from ..interactions.base import n_internal_states
 from ..registry import did_you_mean
 from .errors import ConfigError, from_validation_error, show_value
+from .presets import apply_preset
 
 __all__ = ["SampleSpec", "build_sample", "Component"]
 
@@ -79,7 +81,7 @@ def build_sample(raw: dict, prefix: str = "sample") -> SampleSpec:
     """Validate a ``[sample]`` table."""
     if not isinstance(raw, dict):
         raise ConfigError(f"{prefix}: expected a table, got {raw!r}")
-    raw = dict(raw)
+    raw = dict(apply_preset(raw, prefix))
     name = raw.pop("model", None)
     if name is None:
         raise ConfigError(f"{prefix}.model is missing; choose one of: {', '.join(MODELS.names())}")
