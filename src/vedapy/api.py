@@ -1,6 +1,8 @@
 """The one entry point: ``vedapy.run(config) -> xarray.Dataset``."""
 from __future__ import annotations
 
+import re
+
 from typing import Any
 
 import xarray as xr
@@ -57,9 +59,23 @@ def progress_sink(progress) -> Progress:
     return progress
 
 
+# a second "section.key=" after whitespace: several overrides written as one string
+_SEVERAL_OVERRIDES = re.compile(r"\s+[A-Za-z_][\w-]*(?:\.[A-Za-z_][\w-]*)+\s*=")
+
+
+def _split(text: str) -> list[str]:
+    """The overrides a string of several holds, split where each key starts."""
+    starts = [0] + [m.start() + len(m.group(0)) - len(m.group(0).lstrip()) for m in _SEVERAL_OVERRIDES.finditer(text)]
+    return [text[a:b].strip() for a, b in zip(starts, starts[1:] + [len(text)])]
+
+
 def parse(config: Any, overrides=()) -> ParsedConfig:
     """Validate a config (path, result file, dict or ParsedConfig) for its tool."""
     if isinstance(overrides, str):
+        several = _SEVERAL_OVERRIDES.findall(overrides)
+        if several:
+            raise ConfigError(f"overrides = {overrides!r} holds more than one override (one string is one "
+                              f"key=value); pass a list, e.g. [{', '.join(repr(o) for o in _split(overrides))}]")
         overrides = (overrides,)
     elif not all(isinstance(o, str) for o in overrides or ()):
         raise ConfigError(f"overrides: expected \"section.key=value\" strings, got {overrides!r}")

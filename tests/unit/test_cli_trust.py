@@ -306,3 +306,15 @@ def test_a_failing_contact_scan_counts_output_windows_not_drive_periods():
     with pytest.raises(SimulationError) as err:
         vedapy.run(cfg, overrides="simulation.max_steps=2000")
     assert "output windows" in str(err.value) and "drive periods" not in str(err.value)
+
+
+def test_several_overrides_in_one_string_are_an_error_that_shows_the_list():
+    import vedapy
+    from vedapy.config.errors import ConfigError
+    cfg = vedapy.examples.load("am-approach-basic/1")
+    with pytest.raises(ConfigError, match=r"more than one override.*\['approach.z_start=\"31 nm\"', "
+                                          r"'simulation.points=5'\]"):
+        vedapy.parse(cfg, overrides='approach.z_start="31 nm" simulation.points=5')
+    # one override whose value holds spaces and "=" is still one
+    one = vedapy.parse(cfg, overrides="output.time_histories={ amplitude_ratios = [0.5], cycles = 3 }")
+    assert one.raw["output"]["time_histories"]["cycles"] == 3
