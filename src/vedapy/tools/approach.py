@@ -29,7 +29,7 @@ from ..results.dataset import history_dataset, poincare_dataset, point_variables
 from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
 from .common import (PERIOD_RECORD_FLOATS, cantilever_and_drive, fourier_frequencies, history_bytes,
-                     repeats_every_cycle, require_one_mode_one_drive, transient_cycles, whole_cycles,
+                     internal_values, repeats_every_cycle, require_one_mode_one_drive, transient_cycles, whole_cycles,
                      window_attrs, window_cycles)
 from .histories import HistoryRecorder, advance_window
 from .size import RunSize
@@ -163,6 +163,7 @@ def run_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.Data
         **_history_attrs(not_recorded),
         "transient_cycles": n_trans,
         "base_amplitude_m": float(forcing.drive_amplitude[0]) if forcing.source == "acoustic" else 0.0,
+        **internal_values(modes, forcing, cfg.sample),
         "z_start_m": z0,
         "z_end_m": zf,
         **{f"integrator_{k}": v for k, v in integ.counters().items() if not isinstance(v, list)},

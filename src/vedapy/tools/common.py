@@ -10,7 +10,8 @@ from ..cantilever import (ModalForcing, ModalProperties, modal_forcing, modal_fo
 from ..config.errors import ConfigError
 
 __all__ = ["cantilever_and_drive", "undriven_cantilever", "require_one_mode_one_drive", "fourier_frequencies", "transient_cycles", "whole_cycles",
-           "window_cycles", "drive_leakage", "window_attrs", "PERIOD_RECORD_FLOATS", "history_bytes"]
+           "window_cycles", "drive_leakage", "window_attrs", "PERIOD_RECORD_FLOATS", "history_bytes",
+           "internal_values"]
 
 WHOLE_PERIODS = 1e-6    # a window holds a whole number of periods of a drive to this (periods)
 # floats kept per integrated period (its quadratures and monitors), for size estimates
@@ -133,3 +134,34 @@ def require_one_mode_one_drive(cfg, advanced: str) -> None:
     if len(cfg.excitation.frequency) != 1:
         raise ConfigError(f"excitation.frequency: {cfg.tool} drives one frequency; "
                           f"use {advanced} for a bimodal drive")
+
+
+def internal_values(modes: ModalProperties, forcing: ModalForcing, sample=None) -> dict:
+    """VEDA's "Misc internal values" (its output_string_Misc) as result attributes: the
+    scaling frequency (the first drive's), per mode the natural frequency, stiffness, Q,
+    chi and the eigenmode constants alpha, mu, beta (manual eq. 71-91), the calibrated
+    modal forces [N] and phases [rad] of each drive (mode-major: F[mode, drive], eq.
+    109-112), the base amplitude (acoustic) and, with a sample, the contact gap a0 and the
+    effective modulus E* its model uses (VEDA's "Estar (subs)": the rigid tip's E/(1 -
+    nu^2) under a viscoelastic option, manual IV B 2)."""
+    out = {
+        "scaling_frequency_hz": float(forcing.drive_frequency[0]),
+        "natural_frequencies_hz": [float(v) for v in modes.natural_frequency],
+        "stiffnesses_n_per_m": [float(v) for v in modes.stiffness],
+        "quality_factors": [float(v) for v in modes.quality_factor],
+        "chi": [float(v) for v in modes.chi],
+        "eigenmode_alpha": [float(v) for v in modes.modes.alpha[:modes.n_modes]],
+        "eigenmode_mu": [float(v) for v in modes.mu],
+        "eigenmode_beta": [float(v) for v in modes.beta],
+        "modal_forces_n": [float(v) for v in np.ravel(forcing.amplitude)],
+        "modal_force_phases_rad": [float(v) for v in np.ravel(forcing.phase)],
+        "base_amplitudes_m": [float(v) for v in forcing.drive_amplitude] if forcing.source == "acoustic"
+                             else [0.0] * len(forcing.drive_frequency),
+    }
+    if sample is not None:
+        p = sample.params
+        out["contact_gap_m"] = float(sample.contact_gap())
+        if hasattr(p, "e_star"):
+            rigid = getattr(p, "viscoelastic", None) is not None and hasattr(p, "e_star_rigid_tip")
+            out["effective_modulus_pa"] = float(p.e_star_rigid_tip() if rigid else p.e_star())
+    return out

@@ -71,7 +71,7 @@ from ..results.dataset import scan_history_dataset, variable
 from ..topography import FeatureConfig, HeightMapConfig
 from ..units import format_quantity, from_si
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
-from .common import PERIOD_RECORD_FLOATS, history_bytes, undriven_cantilever, whole_cycles
+from .common import PERIOD_RECORD_FLOATS, history_bytes, internal_values, undriven_cantilever, whole_cycles
 from .histories import SampleGrid, ScanHistories, advance_window, check_scan_histories
 from .raster import (check_raster, raster_plan, raster_scan, sample_name, scan_surface, second_material,
                      pass_table, settle_controller)
@@ -175,6 +175,7 @@ class ContactScanner:
         self.cfg, self.progress, self.passes = cfg, progress or Progress(), passes
         sim = cfg.simulation
         modes, forcing = undriven_cantilever(cfg.cantilever)
+        self.internal = internal_values(modes, forcing, cfg.sample)
         self.plan = plan = ScanPlan(cfg, modes, size)
         self.size = size
         self.omega = omega = 2.0 * math.pi * plan.f1
@@ -267,6 +268,7 @@ class ContactScanner:
         cfg, plan = self.cfg, self.plan
         return {
             "tool": cfg.tool, "title": f"contact scan: {cfg.sample.model}, {sample_name(cfg)}",
+            **self.internal,
             "setpoint_deflection_m": cfg.controller.setpoint,
             "setpoint_force_n": float(cfg.cantilever.k[0]) * cfg.controller.setpoint,
             "samples_per_point": plan.per_point, "window_s": plan.window,

@@ -81,7 +81,7 @@ from ..engine.run import Integrator
 from ..results.dataset import surface_variables, variable
 from ..units import format_length_nm as nm
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
-from .common import PERIOD_RECORD_FLOATS, history_bytes, transient_cycles, undriven_cantilever
+from .common import PERIOD_RECORD_FLOATS, history_bytes, internal_values, transient_cycles, undriven_cantilever
 from .size import RunSize
 
 __all__ = ["CurveConfig", "CurvePlan", "plan_curve", "run_force_distance"]
@@ -286,6 +286,7 @@ def run_force_distance(cfg: ParsedConfig, progress: Progress | None = None) -> x
                           "reversal_z_m": reversal["z"] * lam}
     ds.attrs.update({
         "tool": cfg.tool,
+        **internal_values(modes, forcing, cfg.sample),
         "title": f"force-distance: {cfg.sample.model}, {plan.program}"
                  + (" (triggered)" if plan.triggered else ""),
         "program": plan.program,

@@ -53,7 +53,7 @@ from ..observables import window_rows, windows_observables
 from ..results.dataset import point_variables
 from ..units import format_quantity, from_si
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
-from .common import PERIOD_RECORD_FLOATS, transient_cycles, whole_cycles
+from .common import PERIOD_RECORD_FLOATS, internal_values, transient_cycles, whole_cycles
 from .size import RunSize
 
 __all__ = ["FrequencySweepConfig", "run_frequency_sweep", "sweep_drive", "sweep_plan", "MIN_SWEEP_CYCLES"]
@@ -233,6 +233,7 @@ def run_frequency_sweep(cfg: ParsedConfig, progress: Progress | None = None) -> 
         "transient_cycles": n_trans,
         "z_m": sw.z,
         "base_amplitude_m": float(forcing.drive_amplitude[0]) if forcing.source == "acoustic" else 0.0,
+        **internal_values(modes, forcing, cfg.sample),
         "lockin_time_constant_s": tc,
         "drive_trig_correction": D.trig_correction(fp),
         **{f"integrator_{k}": v for k, v in integ.counters().items()},

@@ -63,7 +63,7 @@ from ..results.dataset import point_variables, scan_history_dataset, variable
 from ..topography import FeatureConfig, HeightMapConfig
 from ..units import format_quantity
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
-from .common import (cantilever_and_drive, history_bytes, repeats_every_cycle,
+from .common import (cantilever_and_drive, history_bytes, internal_values, repeats_every_cycle,
                      require_one_mode_one_drive, whole_cycles, window_attrs, window_cycles)
 from .histories import SampleGrid, ScanHistories, advance_window, check_scan_histories
 from .raster import (check_raster, raster_plan, raster_scan, sample_name, scan_surface, second_material,
@@ -198,6 +198,7 @@ class AMScanner:
         self.cfg, self.progress, self.passes = cfg, progress or Progress(), passes
         sim = cfg.simulation
         modes, forcing = cantilever_and_drive(cfg.cantilever, cfg.excitation)
+        self.internal = internal_values(modes, forcing, cfg.sample)
         self.drives = drives = list(cfg.excitation.frequency)
         self.fd = fd = drives[0]
         self.a0 = a0 = cfg.excitation.free_amplitude[0]
@@ -353,6 +354,7 @@ class AMScanner:
         cfg = self.cfg
         return {
             "tool": cfg.tool, "title": f"AM scan: {cfg.sample.model}, {sample_name(cfg)}",
+            **self.internal,
             "drive_cycles": self.done * self.n_points * self.per_point, "cycles_per_point": self.per_point,
             **window_attrs(self.per_point, self.drives),
             "engage_cycles": self.engage_cycles, "z_engaged_m": self.z_engaged,

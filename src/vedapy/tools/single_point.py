@@ -26,7 +26,7 @@ from ..observables import anczykowski_dissipation, window_observables
 from ..results.dataset import History, history_dataset, poincare_dataset, point_variables
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
 from .common import (PERIOD_RECORD_FLOATS, cantilever_and_drive, fourier_frequencies, history_bytes,
-                     repeats_every_cycle, transient_cycles, window_attrs)
+                     internal_values, repeats_every_cycle, transient_cycles, window_attrs)
 from .size import RunSize
 
 __all__ = ["PointConfig", "run_single_point"]
@@ -107,6 +107,7 @@ def run_single_point(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
         ds = ds.merge(poincare_dataset(mon, setup, (n_trans + k) * period, np.full(k.size, pt.z), period))
     ds.attrs.update({"tool": cfg.tool, "transient_cycles": n_trans, "cycles": pt.cycles,
                      **window_attrs(pt.cycles, drives),   # the recorded cycles are the window
+                     **internal_values(modes, forcing, cfg.sample),
                      **{f"integrator_{k}": v for k, v in integ.counters().items()}})
     return ds
 
