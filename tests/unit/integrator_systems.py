@@ -21,6 +21,10 @@ Kinds (the state y = [x, v, quadratures...]):
                 nothing is ever crossed
   CHATTER       OSC whose switching function is always negative (every restart exits)
   ACTING        OSC whose events return the action fp[2] (numerics.integrate ACT_*)
+  EMERGING      OSC (no wall force) whose event at x = -fp[1] enters branch 1, where the
+                switching function restarts outside, -fp[2] + fp[3] (t - t_event), and
+                emerges after fp[2] / fp[3] (as a relaxing sample's element that touched
+                its boundary and moves back); fp[4] keeps t_event
 """
 import math
 
@@ -29,7 +33,7 @@ import numpy as np
 
 from vedapy.numerics.jit import kernel
 
-OSC, SQRT_WALL, DRIVEN_HERTZ, RELAX, CHATTER, ACTING = range(6)
+OSC, SQRT_WALL, DRIVEN_HERTZ, RELAX, CHATTER, ACTING, EMERGING = range(7)
 
 
 def system(kind, fp, branch=0, log_size=64):
@@ -78,6 +82,8 @@ def sys_switches(t, ys, sys, g):
         return
     if kind == CHATTER:
         g[0] = -1.0
+    elif kind == EMERGING and br[0] == 1:
+        g[0] = -fp[2] + fp[3] * (t - fp[4])
     else:
         g[0] = ys[0] + fp[1] if br[0] == 0 else -fp[1] - ys[0]
     g[1] = ys[1]          # watch: velocity zeros are the turning points
@@ -89,6 +95,8 @@ def sys_on_event(t, y, sys, c, mon):
     if br[1] == RELAX:
         return 0
     br[0] = 1 - br[0]
+    if br[1] == EMERGING:
+        fp[4] = t
     k = int(log[0])
     if k + 1 < log.shape[0]:
         log[k + 1] = t

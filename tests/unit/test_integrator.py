@@ -14,7 +14,7 @@ from vedapy.numerics.integrate import set_step_budget, work_array
 from vedapy.numerics.radau import stiff_work
 from vedapy.numerics.status import CHATTER, OK, PAUSED
 from tests.unit.integrator_loops import loop
-from tests.unit.integrator_systems import (ACTING, CHATTER as CHATTERING, DRIVEN_HERTZ, OSC, RELAX,
+from tests.unit.integrator_systems import (ACTING, CHATTER as CHATTERING, DRIVEN_HERTZ, EMERGING, OSC, RELAX,
                                            SQRT_WALL, system)
 
 
@@ -131,6 +131,18 @@ def test_chattering_stops_with_status():
         mon=np.zeros(2), mon_out=np.zeros((1, 2)), hist_index=-np.ones(1, dtype=np.int64),
         hist=np.zeros((1, 8, 2)), stats=stats, work=work_array(4, 1), stiff=np.zeros(1))
     assert status == CHATTER
+
+
+@pytest.mark.parametrize("method", ["dop853", "radau"])
+def test_a_restart_outside_that_emerges_is_not_an_exit(method):
+    """After its event the switching function restarts outside (-1e-3) and rises, inside
+    after 0.5 time units, far longer than a step's first quarter: one event, no chatter
+    (each restart was taken for an exit before: CHATTER; am-scan-basic/2 at rtol 1e-11)."""
+    status, y, quad, mon, events, hist, stats = run_osc(0.0, 0.0, 1, 1e-10, method=method, kind=EMERGING,
+                                                        y0=(1.0, 0.0), extra=(1e-3, 2e-3, 0.0))
+    assert status == OK
+    assert events.size == 1 and abs(events[0] - math.pi / 2) < 1e-9          # x = cos t = 0
+    assert abs(y[0] - 1.0) < 1e-8 and abs(y[1]) < 1e-8       # the free oscillator, a period on
 
 
 def test_radau_and_dop853_agree_across_events():

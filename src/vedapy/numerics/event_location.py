@@ -100,14 +100,26 @@ def first_crossing(switches, F, y, t, h, sys, c, n_sw, ys, g, ev_tol, gs):
 
     gs[j] = g[c] at theta = j/N_SAMPLES on the dense output (gs[0]: the step start,
     inside by convention even if a rounding error makes it slightly negative).
+
+    A step that starts outside (a restart after an event, inside by convention: e.g. a
+    relaxing sample's element that touched its boundary and is moving back, emerging
+    only after a while) leaves where g does not rise above where it started, until a
+    sample shows it inside: g rising towards zero is the emergence, not an exit (taken
+    for one, each restart was a zero-length event, and the run stopped chattering once
+    the steps were shorter than the emergence, at tight tolerances). A g that stays
+    put or falls there still leaves at once (a wrong branch chatters, and is stopped).
     """
     tol = 1e-15
+    start_outside = gs[0] < 0.0
+    outside = start_outside        # (no sample inside yet)
     for j in range(1, N_SAMPLES + 1):
-        if gs[j] < -ev_tol:
+        if gs[j] >= 0.0:
+            outside = False
+        if (gs[j] <= gs[0]) if outside else (gs[j] < -ev_tol):
             th = j / N_SAMPLES
             a = (j - 1.0) / N_SAMPLES
             ga = gs[j - 1]
-            if j == 1 and ga < 0.0:
+            if ga < 0.0 and (j == 1 or start_outside):
                 # find a point robustly inside, or exit at once (tangential touch)
                 a = -1.0
                 s = th
