@@ -268,6 +268,50 @@ def _cmd_fit_prony(args) -> int:
     return 0
 
 
+def _cmd_import_veda(args) -> int:
+    """VEDA's driver.xml / run.xml as a vedapy config (or, --results, its curves as a
+    result file); every output checked before anything is read or written."""
+    from .results.atomic import atomic_path
+    from .results.targets import check_target
+    from .veda_files import import_inputs, import_results
+    source = Path(args.file)
+    if args.results:
+        out, note = _output(args.output, source.with_name(f"{source.stem}-veda.nc"), [source])
+        check_target("-o", out, "result", [source])
+        from .results.io import write_netcdf
+        ds = import_results(source, args.veda_tool)
+        write_netcdf(ds, out, ds.attrs.get("config", ""))
+        names = [n for n in ds.data_vars if not n.startswith("veda_")]
+        kept = [n for n in ds.data_vars if n.startswith("veda_")]
+        print(f"VEDA's {ds.attrs['veda_tool']} run as {len(ds.data_vars)} variables: {', '.join(names)}"
+              + (f"; kept under VEDA's names: {', '.join(kept)}" if kept else ""))
+        print(f"wrote {out}{note}")
+        return 0
+    out, note = _output(args.output, source.with_suffix(".toml") if source.suffix != ".toml"
+                        else source.with_name(source.stem + "-vedapy.toml"), [source])
+    check_target("-o", out, "toml", [source])
+    imported = import_inputs(source, args.veda_tool)
+    if imported.config is None:
+        reasons = "; ".join(f"{n}: {r}" for n, r in imported.unmapped)
+        raise UsageError(f"import-veda: {source} cannot be imported: {reasons}")
+    text = imported.toml()
+    try:
+        with atomic_path(out, suffix=".toml") as tmp:
+            tmp.write_text(text)
+    except OSError as exc:
+        raise UsageError(f"import-veda: cannot write {exc.filename or out}: {exc.strerror}") from None
+    print(f"VEDA tool rappture/{imported.veda_tool} -> vedapy tool {imported.tool}: "
+          f"{len(imported.mapped)} inputs mapped")
+    if imported.unmapped:
+        print(f"not mapped ({len(imported.unmapped)}, kept as comments in {out.name}):")
+        for name, reason in imported.unmapped:
+            print(f"  {name}: {reason}")
+    if imported.defaulted:
+        print(f"taken from the VEDA tool's defaults: {', '.join(imported.defaulted)}")
+    print(f"wrote {out}{note}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
     p = argparse.ArgumentParser(prog="vedapy", description="Virtual Environment for Dynamic AFM")
@@ -339,6 +383,19 @@ def build_parser() -> argparse.ArgumentParser:
                     "[sample] (default DATA-prony.toml)")
     fp.add_argument("--plot", type=Path, help="figure of data and fit (default DATA-prony.png)")
     fp.set_defaults(func=_cmd_fit_prony)
+
+    iv = sub.add_parser("import-veda", help="import a VEDA file: its inputs as a vedapy config, "
+                        "or (--results) its curves as a result file")
+    iv.add_argument("file", help="VEDA's driver.xml or run.xml (Rappture)")
+    iv.add_argument("-o", "--output", type=Path, help="the config (.toml; default FILE.toml) or, "
+                    "with --results, the result file (.nc; default FILE-veda.nc)")
+    iv.add_argument("--results", action="store_true", help="read VEDA's output curves of a run.xml "
+                    "into a result file (vedapy's variable names), for `vedapy plot veda.nc mine.nc`")
+    iv.add_argument("--veda-tool", choices=["dac", "adac", "scanbasic", "scanning", "scan_contact",
+                                            "fzcurves_new", "forceViewer", "freqsweep", "fmac",
+                                            "amp_red_avg", "peakforcebasic"],
+                    help="the VEDA tool that wrote the file (default: recognised from its inputs)")
+    iv.set_defaults(func=_cmd_import_veda)
     return p
 
 
