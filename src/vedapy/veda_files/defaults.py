@@ -2,8 +2,8 @@
 
 Values as VEDA writes them (GUI units, "yes"/"no", choice values), by tool (the rappture folder
 name) and input name (ids joined by dots; ``:kind`` where two inputs share a name). Facts taken
-from the tool definitions' defaults as the reference runs recorded them (VEDA's inputs in
-shared/veda-reference, "tool_default"), the tip-sample and simulation tabs being shared fragments
+from the tool definitions' defaults as VEDA's reference runs of the manual's examples recorded them
+("tool_default"), the tip-sample and simulation tabs being shared fragments
 of every tool (docs/veda-algorithms.md 6.2-6.3), and docs/veda-algorithms.md 6.1 for the
 operating conditions the runs always set. An input with no entry here and none in the file
 stops the import with a message naming it.
