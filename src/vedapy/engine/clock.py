@@ -39,7 +39,7 @@ from ..instruments.pi import PI_PARAM_SIZE, PI_SCALE, PI_STATE_SIZE, pi_error, p
 from ..numerics.jit import kernel
 from .zstage import SEG_WIDTH, Z_END, Z_OFFSET, Z_SEGS, current_segment
 
-__all__ = ["CK_FP", "CK_END", "CK_DRIVE_FREQ", "TABLE_WIDTH", "INPUTS", "SampleClock", "pack_clock", "engage", "recenter",
+__all__ = ["CK_FP", "CK_END", "CK_PEAK", "CK_AT_PERIOD_ENDS", "IN_PEAK_FORCE", "CK_DRIVE_FREQ", "TABLE_WIDTH", "INPUTS", "SampleClock", "pack_clock", "engage", "recenter",
            "start_table", "write_table", "samples_taken", "next_sample_time", "sample_period",
            "controller_offset"]
 
@@ -59,7 +59,11 @@ CK_MATERIAL = CK_FP + 12   # the material under the tip now (0 substrate, 1 feat
 CK_GAP0 = CK_FP + 13       # the contact gap [m] of material 0, then of material 1
 CK_PI_PAR = CK_FP + 15     # the PI's parameters (instruments.pi), output in units of Lambda
 CK_PI_STATE = CK_PI_PAR + PI_PARAM_SIZE
-CK_END = CK_PI_STATE + PI_STATE_SIZE
+CK_PI_END = CK_PI_STATE + PI_STATE_SIZE
+# (slots appended after the PI's: a new controller adds its own here)
+CK_PEAK = CK_PI_END        # peak-force input: the largest tip-sample force [N] of the period just ended
+CK_AT_PERIOD_ENDS = CK_PI_END + 1   # 1.0: the clock samples at the loop's period ends, not on f_s
+CK_END = CK_PI_END + 2
 
 
 @kernel(inline=True)
@@ -75,7 +79,8 @@ TABLE_WIDTH = 4            # per sample: height, noise X, noise Y (nondim), mate
 # the controller's inputs: name -> code (CK_INPUT). A new sampled controller (FM: the
 # frequency shift) adds its code here and its branch in clock_tick.
 IN_AMPLITUDE, IN_DEFLECTION = 0.0, 1.0
-INPUTS = {"lockin_amplitude": IN_AMPLITUDE, "deflection": IN_DEFLECTION}
+IN_PEAK_FORCE = 2.0        # peak force tapping: the largest force of the last Z cycle [N]
+INPUTS = {"lockin_amplitude": IN_AMPLITUDE, "deflection": IN_DEFLECTION, "peak_force": IN_PEAK_FORCE}
 
 
 @kernel(inline=True)
@@ -94,11 +99,13 @@ def clock_tick(t, x, y, u, table, fp):
         fp[CK_MATERIAL] = table[j + 3]
     if fp[CK_INPUT] == IN_DEFLECTION:
         measured = u * fp[CK_INPUT_SCALE]
+    elif fp[CK_INPUT] == IN_PEAK_FORCE:
+        measured = fp[CK_PEAK] * fp[CK_INPUT_SCALE]
     else:
         measured = math.hypot(x, y) * fp[CK_INPUT_SCALE]
     fp[CK_MEASURED] = measured
     if fp[CK_ENGAGED] == 1.0:
-        fp[Z_OFFSET] = pi_update(fp[CK_PI_STATE:CK_END], measured, fp[CK_PI_PAR:CK_PI_STATE])
+        fp[Z_OFFSET] = pi_update(fp[CK_PI_STATE:CK_PI_END], measured, fp[CK_PI_PAR:CK_PI_STATE])
     fp[CK_INDEX] = n + 1
     fp[CK_NEXT] += fp[CK_PERIOD]       # (on the exact grid, not from the located time)
 
@@ -132,8 +139,13 @@ class SampleClock:
     Y (or of a deflection input) [m] and the material there (0 substrate, 1 feature)
     (shape (samples, TABLE_WIDTH); empty: flat, no noise, one material);
     ``first_sample`` [s]: the time of sample 0; ``input``: what the controller reads, a
-    key of INPUTS: "lockin_amplitude" (A/A0) or "deflection" (the observed deflection
-    [m], its setpoint a deflection in metres).
+    key of INPUTS: "lockin_amplitude" (A/A0), "deflection" (the observed deflection
+    [m], its setpoint a deflection in metres) or "peak_force" (the largest tip-sample force
+    of the loop period that the sample ends [N], its setpoint a force in newtons; with
+    ``at_period_ends``); ``at_period_ends``: the clock samples at the end of every
+    period of the integrate loop (engine.system.afm_on_period_end: peak force tapping's
+    once per Z cycle, reading that cycle's monitors) instead of on the grid of f_s
+    (``sampling_frequency`` is then only the nominal rate: 1 / period).
     """
 
     sampling_frequency: float
@@ -142,6 +154,7 @@ class SampleClock:
     table: np.ndarray = field(default_factory=lambda: np.zeros((0, TABLE_WIDTH)))
     first_sample: float = 0.0
     input: str = "lockin_amplitude"
+    at_period_ends: bool = False
 
 
 def pack_clock(fp: np.ndarray, clock: SampleClock, length_scale: float, time_scale: float) -> np.ndarray:
@@ -157,8 +170,13 @@ def pack_clock(fp: np.ndarray, clock: SampleClock, length_scale: float, time_sca
     fp[CK_INPUT] = INPUTS[clock.input]
     if clock.input == "lockin_amplitude":
         fp[CK_INPUT_SCALE] = lam / clock.free_amplitude
+    elif clock.input == "peak_force":        # a force, in newtons (the monitors' unit)
+        fp[CK_INPUT_SCALE] = 1.0
     else:                                   # a deflection, in metres
         fp[CK_INPUT_SCALE] = lam
+    if clock.at_period_ends:                # (no time event: CK_NEXT never comes)
+        fp[CK_AT_PERIOD_ENDS] = 1.0
+        fp[CK_NEXT] = math.inf
     if clock.pi is not None:
         par = np.array(clock.pi, dtype=float)
         par[PI_SCALE] /= lam                     # (Z in units of Lambda)
@@ -214,7 +232,7 @@ def recenter(fp: np.ndarray) -> None:
     b = Z_SEGS + SEG_WIDTH * current_segment(fp)
     fp[b + 2] += fp[Z_OFFSET]
     fp[Z_OFFSET] = 0.0
-    fp[CK_PI_STATE:CK_END] = 0.0
+    fp[CK_PI_STATE:CK_PI_END] = 0.0
 
 
 def engage(fp: np.ndarray, on: bool = True) -> None:

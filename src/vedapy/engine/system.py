@@ -41,7 +41,7 @@ from .layout import Layout
 from .clock import (CK_END, CK_HEIGHT, CK_ON, clock_contact_gap, clock_error, clock_material, clock_switch,
                     clock_tick)
 from .zstage import Z_END, z_on_event, z_position, z_switch
-from .clock import CK_DRIVE_FREQ, CK_NEXT
+from .clock import CK_AT_PERIOD_ENDS, CK_DRIVE_FREQ, CK_NEXT, CK_PEAK
 from .drive import DR_END, drive_omega, drive_on_event, drive_rate, drive_switch, drive_trig_reset, set_frequency
 
 # ---- float parameters fp ---------------------------------------------------------
@@ -509,9 +509,15 @@ def afm_rhs(t, y, sys, dydt):
 @kernel
 def afm_on_period_end(t, y, sys, mon):
     """Reset the drive-phase states to their exact values (no drift over long runs);
-    keep the lock-in's X and Y at the period's end (a scan's windows read them there)."""
+    keep the lock-in's X and Y at the period's end (a scan's windows read them there).
+    A clock that samples at period ends (peak force tapping: a period is one Z cycle)
+    samples here, its peak-force input the period's largest force (before the loop
+    stores the monitors and the next period resets them)."""
     fp, ip = sys
     drive_trig_reset(t, y, trig_offset(ip), fp, ip[IP_NDRIVES])
+    if fp[CK_ON] == 1.0 and fp[CK_AT_PERIOD_ENDS] == 1.0:
+        fp[CK_PEAK] = mon[MON_FMAX]
+        sample_clock(t, y, fp, ip, mon)
     k = ip[IP_LOFF]
     order = ip[IP_LORDER]
     at = MON_STROBE_MODES + 2 * ip[IP_NMODES]

@@ -69,6 +69,8 @@ VARIABLES = {
     "measurement_error": ("m", "topography - sample height"),
     "amplitude_error": ("m", "Fourier amplitude - setpoint amplitude (Asp A0)"),
     "deflection_error": ("m", "deflection - setpoint deflection (contact mode)"),
+    "peak_force_error": ("N", "peak force - setpoint peak force (peak force tapping, per Z cycle)"),
+    "adhesion": ("N", "adhesion: the largest attractive force of the Z cycle (-min F, 0 if none)"),
 }
 
 
@@ -249,12 +251,15 @@ def scan_history_dataset(histories: list, setup, sample_interval: float, *, labe
             "units": "1", "long_name": "A/A0 of the recorded cycles (first-harmonic Fourier "
                                        "amplitude over the history's cycles / A0, without the "
                                        "measurement noise)"})
+    elif label == "peak_force":
+        coords["history_peak_force"] = xr.Variable("history", [h.label for h in histories], {
+            "units": "N", "long_name": "largest tip-sample force over the history's Z cycles"})
     else:
         coords["history_deflection"] = xr.Variable("history", [h.label for h in histories], {
             "units": "m", "long_name": "mean observed deflection over the history"})
+    unit = {"amplitude_ratio": "drive cycles", "peak_force": "Z cycles"}.get(label, "periods of f_1")
     coords["history_cycles"] = xr.Variable("history", [h.cycles for h in histories], {
-        "units": "1", "long_name": "drive cycles recorded in the history" if label == "amplitude_ratio"
-        else "periods of f_1 recorded in the history"})
+        "units": "1", "long_name": f"{unit} recorded in the history"})
     return xr.Dataset(data, coords=coords)
 
 

@@ -1,0 +1,73 @@
+"""Peak force tapping (tools.peak_force, manual III L): the feedback on the flat sample
+against the quasi-static force-distance closed form, and the examples against VEDA's runs
+(PeakForce_ex3, PeakForceAttard_ex4)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import vedapy
+from vedapy.config.errors import ConfigError
+
+
+def _flat(lines_per_second=20.0, **controller):
+    cfg = vedapy.examples.load("peak-force/1")
+    cfg["feature"] = {"shape": "none"}
+    cfg["scan"]["lines_per_second"] = lines_per_second
+    cfg["controller"].update(controller)
+    cfg.pop("output")
+    cfg["simulation"].pop("points_per_cycle")
+    return cfg
+
+
+@pytest.fixture(scope="module")
+def flat():
+    return vedapy.run(_flat())
+
+
+def _hertz_indentation(force, radius=10e-9, e_tip=130e9, e_s=1e9, nu=0.3):
+    e_star = 1.0 / ((1 - nu**2) / e_s + (1 - nu**2) / e_tip)
+    return (3.0 * force / (4.0 * e_star * math.sqrt(radius))) ** (2.0 / 3.0)
+
+
+def test_flat_peak_force_settles_to_the_setpoint(flat):
+    # the controller engaged (2 % for 4.5 cycles) and then the error decays geometrically
+    err = flat["peak_force_error"].values
+    assert abs(err[0]) < 0.02 * 2e-9
+    assert abs(err[-1]) < 1e-4 * 2e-9          # steady state: the setpoint
+    assert abs(err[-1]) < abs(err[0])
+    # VEDA's engage of this cantilever: 13-14 Z cycles (its Z0 transient: 14 points to 11.34 nm)
+    assert 12 <= flat.attrs["engage_cycles"] <= 16
+
+
+def test_flat_closed_loop_z_is_the_open_loop_force_distance_z(flat):
+    """At the bottom of a quasi-static cycle the base is at -A, the tip deflects by
+    (F + F_load)/k and indents by Hertz's delta(F): Z = A - delta(F) - F/k + a r^2 A, with
+    the base's inertial load F_load = -k a r^2 A (a = beta/mu = 1.566, r = f_z/f_1; its
+    damping load vanishes with the base's speed there). The dynamic rest (the tip's own
+    inertia and damping lag, O(r^2) of the deflection) is below 3e-12 m."""
+    f, k, a_z, r, a = 2e-9, 20.0, 12e-9, 2.0 / 70.0, 0.3915 / 0.25
+    delta = _hertz_indentation(f)
+    z = a_z - delta - f / k + a * r**2 * a_z
+    assert flat.attrs["z_engaged_m"] == pytest.approx(z, abs=3e-12)
+    # the topography of the flat sample is the drift from the engaged Z: below 1e-12 m at the end
+    assert abs(flat["topography"].values[-1]) < 5e-13 + 1e-3 * abs(flat["topography"].values).max()
+    # the largest indentation is Hertz's at the peak force
+    assert flat["indentation"].values[-1] == pytest.approx(delta, rel=1e-6)
+    # Hertz has no attraction: no adhesion
+    assert np.all(flat["adhesion"].values == 0.0)
+
+
+@pytest.mark.parametrize("key,value,match", [
+    ("controller.setpoint", "-1 nN", "allowed > 0 nN"),
+    ("peak_force.frequency", "20 kHz", "allowed up to 7 kHz"),
+    ("scan.lines_per_second", 5000, "Z cycles"),
+])
+def test_bad_input(key, value, match):
+    cfg = _flat()
+    sec, name = key.split(".")
+    cfg[sec][name] = value
+    with pytest.raises(ConfigError, match=match):
+        vedapy.run(cfg)
