@@ -10,6 +10,7 @@ import pytest
 
 import vedapy
 from vedapy.config.errors import ConfigError
+from tests.conftest import veda_curve
 
 
 def _flat(lines_per_second=20.0, **controller):
@@ -71,3 +72,44 @@ def test_bad_input(key, value, match):
     cfg[sec][name] = value
     with pytest.raises(ConfigError, match=match):
         vedapy.run(cfg)
+
+
+# ---- peak-force/1 against VEDA's run of its example (PeakForce_ex3) ------------------------
+def _veda(run: str, curve: str) -> np.ndarray:
+    return np.column_stack(veda_curve(run, curve))
+
+
+@pytest.fixture(scope="module")
+def example1():
+    return vedapy.run(vedapy.examples.load("peak-force/1"))
+
+
+def test_example1_matches_veda(example1):
+    """Point for point (1000 Z cycles over 100 nm) after the x labels' offsets: VEDA labels a
+    point with the x at its cycle's end (vedapy: the middle, 0.05 nm earlier), its ErrorZ is
+    the Z just set minus the height there (vedapy's topography of the cycle centred at that x
+    minus the true height), its Topog the mean of the held Z over that cycle and the one
+    before (its anti-aliasing filter: vedapy's topography 1.5 cycles, 0.15 nm, earlier; the
+    filter's first points, which average the pre-engage Z, left out)."""
+    ds = example1
+    x, topo = ds["x"].values * 1e9, ds["topography"].values * 1e9
+    height = ds["sample_height"].values * 1e9
+    peak = ds["peak_force_repulsive"].values * 1e9
+    assert x.size == 1000
+    err = _veda("PeakForce_ex3", "ErrorZ")
+    mine = np.interp(err[:, 0], x, topo) - np.interp(err[:, 0], x, height)
+    assert np.max(np.abs(mine - err[:, 1])) < 0.005          # nm (VEDA's range -0.41 .. 0.58 nm)
+    tg = _veda("PeakForce_ex3", "Topog")[3:]
+    assert np.max(np.abs(np.interp(tg[:, 0] - 0.15, x, topo) - tg[:, 1])) < 0.005     # nm
+    pk = _veda("PeakForce_ex3", "PeakDistR")
+    d = np.interp(pk[:, 0] - 0.05, x, peak) - pk[:, 1]
+    assert np.max(np.abs(d)) < 0.02 and np.sqrt(np.mean(d**2)) < 0.01      # nN (range 0.12 .. 3.88)
+    # the shape: the peak force rises on the way up the feature and falls on the way down
+    assert peak.max() == pytest.approx(3.884, abs=0.01) and peak.min() == pytest.approx(0.119, abs=0.01)
+    assert 36.0 < x[np.argmax(peak)] < 39.5 and 61.5 < x[np.argmin(peak)] < 64.5
+    # the force curves at x = 30, 50, 60 nm: their peak forces (VEDA's Fts1-3 maxima)
+    for j, curve in enumerate(("Fts1", "Fts2", "Fts3")):
+        veda = _veda("PeakForce_ex3", curve)[:, 1].max()
+        assert ds["history_peak_force"].values[j] * 1e9 == pytest.approx(veda, abs=0.01)
+    gap = _veda("PeakForce_ex3", "gap1")[:, 1].min()
+    assert ds["gap"].isel(history=0).min().item() * 1e9 == pytest.approx(gap, abs=0.005)
