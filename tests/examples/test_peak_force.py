@@ -113,3 +113,45 @@ def test_example1_matches_veda(example1):
         assert ds["history_peak_force"].values[j] * 1e9 == pytest.approx(veda, abs=0.01)
     gap = _veda("PeakForce_ex3", "gap1")[:, 1].min()
     assert ds["gap"].isel(history=0).min().item() * 1e9 == pytest.approx(gap, abs=0.005)
+
+
+# ---- peak-force/2 (Attard, two materials) against VEDA's PeakForceAttard_ex4 -------------
+@pytest.fixture(scope="module")
+def example2_short():
+    """The example at 40 lines/s (50 Z cycles, 2 nm each) instead of 10: the plateaus on each
+    material are the same steady state (the full example takes about 30 s)."""
+    cfg = vedapy.examples.load("peak-force/2")
+    cfg["scan"]["lines_per_second"] = 40
+    cfg.pop("output")
+    cfg["simulation"].pop("points_per_cycle")
+    return vedapy.run(cfg)
+
+
+def _plateau(x, y, lo, hi):
+    sel = (x > lo) & (x < hi)
+    return float(np.mean(y[sel]))
+
+
+def test_example2_images_the_materials_like_veda(example2_short):
+    """The adhesion separates the materials (H = 3.4e-22 vs 3.4e-20 J) while the peak force is
+    held: on the substrate VEDA's most attractive force is -0.004755 nN, on the feature
+    -0.49988 nN (vedapy: 1.6 % and 2.5 % less, within 3 %); the topography reads the softer,
+    more adhesive feature 0.0381 nm higher in VEDA, 0.061 nm in vedapy (within 0.03 nm:
+    Attard's surface discretisations differ; the step is 0.4 % of the indentation)."""
+    ds = example2_short
+    x = ds["x"].values * 1e9
+    low = ds["peak_force_attractive"].values * 1e9
+    vx, vlow = veda_curve("PeakForceAttard_ex4", "PeakDistA")
+    for lo, hi in ((5.0, 20.0), (35.0, 70.0), (85.0, 98.0)):
+        veda = _plateau(vx, vlow, lo, hi)
+        assert _plateau(x, low, lo, hi) == pytest.approx(veda, rel=0.03)
+    assert np.all(ds["adhesion"].values == np.maximum(0.0, -ds["peak_force_attractive"].values))
+    topo = ds["topography"].values * 1e9
+    tx, ty = veda_curve("PeakForceAttard_ex4", "Topog")
+    step = _plateau(x, topo, 35.0, 70.0) - _plateau(x, topo, 5.0, 20.0)
+    veda_step = _plateau(tx, ty, 35.0, 70.0) - _plateau(tx, ty, 5.0, 20.0)
+    assert veda_step == pytest.approx(0.0381, abs=0.001)
+    assert step == pytest.approx(veda_step, abs=0.03) and step > 0.0
+    peak = ds["peak_force_repulsive"].values * 1e9
+    for lo, hi in ((5.0, 20.0), (35.0, 70.0)):
+        assert _plateau(x, peak, lo, hi) == pytest.approx(2.0, abs=2e-3)
