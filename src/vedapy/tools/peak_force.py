@@ -292,6 +292,7 @@ class PeakForceScanner:
             "tool": cfg.tool, "title": f"peak force tapping: {cfg.sample.model}, {sample_name(cfg)}",
             "setpoint_force_n": cfg.controller.setpoint, "z_frequency_hz": plan.fz,
             "z_amplitude_m": self.amplitude, "z_cycles_per_line": plan.cycles,
+            "drive_cycles": self.done * plan.cycles,
             "scan_speed_m_per_s": plan.speed, "engage_cycles": self.engage_cycles,
             "z_engaged_m": self.z_engaged, "controller_samples": C.samples_taken(self.setup.fp),
             **{f"integrator_{k}": v for k, v in self.integ.counters().items()}}
