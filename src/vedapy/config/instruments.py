@@ -14,7 +14,7 @@ from pydantic import Field, field_validator
 
 from .fields import Quantity, Strict, quantity
 
-__all__ = ["ControllerConfig", "ContactControllerConfig", "LockinConfig", "NoiseConfig",
+__all__ = ["FMConfig", "ControllerConfig", "ContactControllerConfig", "LockinConfig", "NoiseConfig",
            "AUTO_TIME_CONSTANT_CYCLES"]
 
 # VEDA's automatic lock-in time constant: RC = 10 / omega_d, i.e. TC = 2 pi RC = 10 drive periods
@@ -95,3 +95,33 @@ class NoiseConfig(Strict):
         1000, ge=16, le=100000, description="noise values per drive cycle, each held for its "
         "interval (the noise's bandwidth; VEDA draws one per integration step: 750 to 1000 per "
         "cycle); the scatter of the lock-in's output depends on it")
+
+
+Gain = Union[Literal["auto"], float]
+
+
+class FMConfig(Strict):
+    """The FM loop (manual IV F, III I 1; section VIII "Frequency Modulation"): a PLL on the
+    drive frequency and an amplitude controller on the drive amplitude, sampled at
+    ``sampling_frequency``. Gains in VEDA's units (instruments.fm): 'auto' computes each
+    by the Ziegler-Nichols rule on the loop's envelope model (Kilpatrick et al. 2009),
+    a number overrides it."""
+
+    direct_control: bool = Field(
+        True, description="true: the errors are the lock-in's amplitude and phase (VEDA's "
+        "Direct Amp/Phase control); false: its X and Y channels (A sin, A cos of the phase error)")
+    pll_proportional_gain: Gain = Field("auto", description="PLL Kp [nondim frequency per rad]; 'auto': Ziegler-Nichols")
+    pll_integral_gain: Gain = Field("auto", description="PLL Ki [per rad per unit of omega_d0 t]; 'auto': Ziegler-Nichols")
+    amplitude_proportional_gain: Gain = Field("auto", description="amplitude controller Kp [1]; 'auto': Ziegler-Nichols")
+    amplitude_integral_gain: Gain = Field("auto", description="amplitude controller Ki [per unit of omega_d0 t]; "
+                                          "'auto': Ziegler-Nichols")
+    sampling_frequency: Quantity("MHz", gt=0) = quantity(
+        "1 MHz", "f_s: the PLL and the amplitude controller read the lock-in at t_n = n / f_s")
+
+    @field_validator("pll_proportional_gain", "pll_integral_gain", "amplitude_proportional_gain",
+                     "amplitude_integral_gain")
+    @classmethod
+    def _gain(cls, v, info):
+        if v != "auto" and not (isinstance(v, (int, float)) and not isinstance(v, bool) and 0 <= v < float("inf")):
+            raise ValueError(f"{info.field_name} = {v!r} is out of range: allowed 'auto' or a finite number >= 0")
+        return v

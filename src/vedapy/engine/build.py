@@ -211,6 +211,8 @@ def build_engine(modes: ModalProperties, forcing: ModalForcing, sample: SampleSp
             ph = forcing.phase[i, j]
             fp[b + 1 + 2 * i] = a * math.cos(ph)
             fp[b + 2 + 2 * i] = a * math.sin(ph)
+        size = S.drive_block(n)          # the built values, which a drive factor scales
+        fp[b + size:b + 2 * size] = fp[b:b + size]
     h0 = S.harmonic_offset(n, n_drives)
     fp[h0:h0 + harm.size] = 2.0 * math.pi * harm / om
 

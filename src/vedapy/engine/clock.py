@@ -35,13 +35,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..instruments.fm import FM_DRIVE, FM_OMEGA, FM_OMEGA0, FM_PARAM_SIZE, FM_STATE_SIZE, fm_update
 from ..instruments.pi import PI_PARAM_SIZE, PI_SCALE, PI_STATE_SIZE, pi_error, pi_update
 from ..numerics.jit import kernel
 from .zstage import SEG_WIDTH, Z_END, Z_OFFSET, Z_SEGS, current_segment
 
 __all__ = ["CK_FP", "CK_END", "CK_DRIVE_FREQ", "TABLE_WIDTH", "INPUTS", "SampleClock", "pack_clock", "engage", "recenter",
            "start_table", "write_table", "samples_taken", "next_sample_time", "sample_period",
-           "controller_offset"]
+           "controller_offset", "CK_DRIVE_AMP", "CK_FM_PAR", "CK_FM_STATE", "fm_state", "fm_params_view"]
 
 CK_FP = Z_END + 3          # (after engine.system's FP_MAX_INDENT, FP_CONTACT_GAP, FP_LTAU)
 CK_ON = CK_FP              # 1.0: the clock runs
@@ -59,7 +60,11 @@ CK_MATERIAL = CK_FP + 12   # the material under the tip now (0 substrate, 1 feat
 CK_GAP0 = CK_FP + 13       # the contact gap [m] of material 0, then of material 1
 CK_PI_PAR = CK_FP + 15     # the PI's parameters (instruments.pi), output in units of Lambda
 CK_PI_STATE = CK_PI_PAR + PI_PARAM_SIZE
-CK_END = CK_PI_STATE + PI_STATE_SIZE
+# FM (input "fm"): the PLL and the amplitude controller (instruments.fm)
+CK_DRIVE_AMP = CK_PI_STATE + PI_STATE_SIZE   # a controller's drive factor (< 0: none)
+CK_FM_PAR = CK_DRIVE_AMP + 1
+CK_FM_STATE = CK_FM_PAR + FM_PARAM_SIZE
+CK_END = CK_FM_STATE + FM_STATE_SIZE
 
 
 @kernel(inline=True)
@@ -75,7 +80,8 @@ TABLE_WIDTH = 4            # per sample: height, noise X, noise Y (nondim), mate
 # the controller's inputs: name -> code (CK_INPUT). A new sampled controller (FM: the
 # frequency shift) adds its code here and its branch in clock_tick.
 IN_AMPLITUDE, IN_DEFLECTION = 0.0, 1.0
-INPUTS = {"lockin_amplitude": IN_AMPLITUDE, "deflection": IN_DEFLECTION}
+IN_FM = 2.0            # FM: the PLL and amplitude controller act; the Z PI reads df / f_d0
+INPUTS = {"lockin_amplitude": IN_AMPLITUDE, "deflection": IN_DEFLECTION, "fm": IN_FM}
 
 
 @kernel(inline=True)
@@ -94,6 +100,15 @@ def clock_tick(t, x, y, u, table, fp):
         fp[CK_MATERIAL] = table[j + 3]
     if fp[CK_INPUT] == IN_DEFLECTION:
         measured = u * fp[CK_INPUT_SCALE]
+    elif fp[CK_INPUT] == IN_FM:
+        # the PLL's frequency and the amplitude controller's drive factor, for the engine
+        # to hand to the first drive at this sample; the Z PI reads the normalised
+        # frequency shift (omega - omega_0) / omega_0
+        omega, drive = fm_update(fp[CK_FM_STATE:CK_END], x, y, fp[CK_FM_PAR:CK_FM_STATE])
+        fp[CK_DRIVE_FREQ] = omega
+        fp[CK_DRIVE_AMP] = drive
+        w0 = fp[CK_FM_PAR + FM_OMEGA0]
+        measured = (omega - w0) / w0
     else:
         measured = math.hypot(x, y) * fp[CK_INPUT_SCALE]
     fp[CK_MEASURED] = measured
@@ -132,8 +147,10 @@ class SampleClock:
     Y (or of a deflection input) [m] and the material there (0 substrate, 1 feature)
     (shape (samples, TABLE_WIDTH); empty: flat, no noise, one material);
     ``first_sample`` [s]: the time of sample 0; ``input``: what the controller reads, a
-    key of INPUTS: "lockin_amplitude" (A/A0) or "deflection" (the observed deflection
-    [m], its setpoint a deflection in metres).
+    key of INPUTS: "lockin_amplitude" (A/A0), "deflection" (the observed deflection
+    [m], its setpoint a deflection in metres) or "fm" (the PLL and amplitude controller
+    of ``fm``, instruments.fm's parameter array (nondim), act at every sample; the Z PI,
+    if any, reads the normalised frequency shift df / f_d0).
     """
 
     sampling_frequency: float
@@ -142,6 +159,7 @@ class SampleClock:
     table: np.ndarray = field(default_factory=lambda: np.zeros((0, TABLE_WIDTH)))
     first_sample: float = 0.0
     input: str = "lockin_amplitude"
+    fm: np.ndarray | None = None
 
 
 def pack_clock(fp: np.ndarray, clock: SampleClock, length_scale: float, time_scale: float) -> np.ndarray:
@@ -157,8 +175,15 @@ def pack_clock(fp: np.ndarray, clock: SampleClock, length_scale: float, time_sca
     fp[CK_INPUT] = INPUTS[clock.input]
     if clock.input == "lockin_amplitude":
         fp[CK_INPUT_SCALE] = lam / clock.free_amplitude
-    else:                                   # a deflection, in metres
+    else:                                   # a deflection, in metres (fm: unused)
         fp[CK_INPUT_SCALE] = lam
+    fp[CK_DRIVE_AMP] = -1.0
+    if clock.input == "fm":
+        if clock.fm is None:
+            raise ValueError("clock input 'fm' needs the FM loop's parameters (SampleClock.fm)")
+        fp[CK_FM_PAR:CK_FM_STATE] = clock.fm
+        fp[CK_FM_STATE + FM_OMEGA] = clock.fm[FM_OMEGA0]    # (before the first sample: the free drive)
+        fp[CK_FM_STATE + FM_DRIVE] = 1.0
     if clock.pi is not None:
         par = np.array(clock.pi, dtype=float)
         par[PI_SCALE] /= lam                     # (Z in units of Lambda)
@@ -225,3 +250,13 @@ def engage(fp: np.ndarray, on: bool = True) -> None:
 def controller_offset(fp: np.ndarray, length_scale: float) -> float:
     """The controller's Z offset now [m]."""
     return float(fp[Z_OFFSET]) * length_scale
+
+
+def fm_state(fp: np.ndarray) -> np.ndarray:
+    """The FM loop's state (instruments.fm's FM_* entries; a view)."""
+    return fp[CK_FM_STATE:CK_END]
+
+
+def fm_params_view(fp: np.ndarray) -> np.ndarray:
+    """The FM loop's parameters (instruments.fm; a view a tool may rewrite between calls)."""
+    return fp[CK_FM_PAR:CK_FM_STATE]

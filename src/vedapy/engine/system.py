@@ -41,7 +41,7 @@ from .layout import Layout
 from .clock import (CK_END, CK_HEIGHT, CK_ON, clock_contact_gap, clock_error, clock_material, clock_switch,
                     clock_tick)
 from .zstage import Z_END, z_on_event, z_position, z_switch
-from .clock import CK_DRIVE_FREQ, CK_NEXT
+from .clock import CK_DRIVE_AMP, CK_DRIVE_FREQ, CK_NEXT
 from .drive import DR_END, drive_omega, drive_on_event, drive_rate, drive_switch, drive_trig_reset, set_frequency
 
 # ---- float parameters fp ---------------------------------------------------------
@@ -209,8 +209,29 @@ def drive_offset(n_modes: int) -> int:
 
 
 @kernel(inline=True)
-def drive_stride(n_modes: int) -> int:
+def drive_block(n_modes: int) -> int:
+    """Slots of one drive's forces: y_j, (F cos, F sin) and (R, T) per mode."""
     return 1 + 4 * n_modes
+
+
+@kernel(inline=True)
+def drive_stride(n_modes: int) -> int:
+    """One drive's forces, then their built (nominal) values, which a controller's drive
+    factor scales (set_drive_amplitude)."""
+    return 2 * drive_block(n_modes)
+
+
+@kernel
+def set_drive_amplitude(fp, ip, j, factor):
+    """Drive j's amplitude `factor` times the built one from now on: its base amplitude,
+    modal forces and frequency-law coefficients (R, T) all scale (an acoustic drive's
+    base amplitude, a magnetic drive's force: VEDA's Drive_signal, manual IV F). The
+    built values are kept beside them, so any sequence of factors (0 included) is exact."""
+    n = ip[IP_NMODES]
+    b = drive_offset(n) + j * drive_stride(n)
+    size = drive_block(n)
+    for k in range(size):
+        fp[b + k] = factor * fp[b + size + k]
 
 
 @kernel(inline=True)
@@ -589,6 +610,8 @@ def sample_clock(t, y, fp, ip, mon):
     clock_tick(t, x, yq, observed_signal(y, fp, ip), fp[h0:h0 + ip[IP_HTAB_N]], fp)
     if fp[CK_DRIVE_FREQ] > 0.0:      # a controller's drive frequency, from this sample on
         set_frequency(fp, 0, t_sample, fp[CK_DRIVE_FREQ])
+    if fp[CK_DRIVE_AMP] >= 0.0:      # a controller's drive amplitude (FM), from this sample on
+        set_drive_amplitude(fp, ip, 0, fp[CK_DRIVE_AMP])
     err = abs(clock_error(fp))
     if err > mon[MON_CTRL_ERROR]:
         mon[MON_CTRL_ERROR] = err

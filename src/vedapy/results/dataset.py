@@ -69,6 +69,11 @@ VARIABLES = {
     "measurement_error": ("m", "topography - sample height"),
     "amplitude_error": ("m", "Fourier amplitude - setpoint amplitude (Asp A0)"),
     "deflection_error": ("m", "deflection - setpoint deflection (contact mode)"),
+    "frequency_shift": ("Hz", "FM: drive frequency the PLL set - initial drive frequency, mean over the point"),
+    "frequency_shift_normalized": ("1", "FM: frequency shift / initial drive frequency"),
+    "drive_amplitude": ("1", "FM: drive amplitude the amplitude controller set / the free drive "
+                              "(apparent dissipation channel)"),
+    "phase_error": ("deg", "FM: lock-in phase - the PLL's phase setpoint, mean over the point's samples"),
 }
 
 

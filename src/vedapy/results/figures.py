@@ -12,7 +12,7 @@ from .display import format_value, noise_tolerance, unit_reference
 from .panels import Line, by_direction, draw, draw_variables, variable_lines
 
 __all__ = ["approach_figure", "single_point_figure", "force_viewer_figure",
-           "force_distance_figure", "pyplot", "SWEEP_PANELS"]
+           "force_distance_figure", "pyplot", "SWEEP_PANELS", "FM_PANELS"]
 
 # panels of the approach figure (manual figs 7-15, 30-40), each the variables drawn in it
 # and their legend entries; panels whose variables the result lacks are left out
@@ -29,6 +29,11 @@ APPROACH_PANELS = (
 SWEEP_PANELS = (
     (("amplitude", "lockin_amplitude"), ("Fourier", "lock-in")),
     (("phase", "lockin_phase"), ("Fourier", "lock-in")),
+) + APPROACH_PANELS[6:]
+# the FM approach's panels (manual III I 1, fig. 72): the FM feedback, then the rest
+FM_PANELS = (
+    (("frequency_shift",), ()), (("drive_amplitude",), ()),
+    (("lockin_amplitude",), ()), (("lockin_phase",), ()),
 ) + APPROACH_PANELS[6:]
 HISTORY_PANELS = ("deflection", "force")
 
