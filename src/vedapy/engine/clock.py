@@ -60,8 +60,9 @@ CK_MATERIAL = CK_FP + 12   # the material under the tip now (0 substrate, 1 feat
 CK_GAP0 = CK_FP + 13       # the contact gap [m] of material 0, then of material 1
 CK_PI_PAR = CK_FP + 15     # the PI's parameters (instruments.pi), output in units of Lambda
 CK_PI_STATE = CK_PI_PAR + PI_PARAM_SIZE
+CK_PI_END = CK_PI_STATE + PI_STATE_SIZE
 # FM (input "fm"): the PLL and the amplitude controller (instruments.fm)
-CK_DRIVE_AMP = CK_PI_STATE + PI_STATE_SIZE   # a controller's drive factor (< 0: none)
+CK_DRIVE_AMP = CK_PI_END   # a controller's drive factor (< 0: none)
 CK_FM_PAR = CK_DRIVE_AMP + 1
 CK_FM_STATE = CK_FM_PAR + FM_PARAM_SIZE
 CK_END = CK_FM_STATE + FM_STATE_SIZE
@@ -113,7 +114,7 @@ def clock_tick(t, x, y, u, table, fp):
         measured = math.hypot(x, y) * fp[CK_INPUT_SCALE]
     fp[CK_MEASURED] = measured
     if fp[CK_ENGAGED] == 1.0:
-        fp[Z_OFFSET] = pi_update(fp[CK_PI_STATE:CK_END], measured, fp[CK_PI_PAR:CK_PI_STATE])
+        fp[Z_OFFSET] = pi_update(fp[CK_PI_STATE:CK_PI_END], measured, fp[CK_PI_PAR:CK_PI_STATE])
     fp[CK_INDEX] = n + 1
     fp[CK_NEXT] += fp[CK_PERIOD]       # (on the exact grid, not from the located time)
 
@@ -239,7 +240,7 @@ def recenter(fp: np.ndarray) -> None:
     b = Z_SEGS + SEG_WIDTH * current_segment(fp)
     fp[b + 2] += fp[Z_OFFSET]
     fp[Z_OFFSET] = 0.0
-    fp[CK_PI_STATE:CK_END] = 0.0
+    fp[CK_PI_STATE:CK_PI_END] = 0.0
 
 
 def engage(fp: np.ndarray, on: bool = True) -> None:
