@@ -71,6 +71,11 @@ VARIABLES = {
     "deflection_error": ("m", "deflection - setpoint deflection (contact mode)"),
     "peak_force_error": ("N", "peak force - setpoint peak force (peak force tapping, per Z cycle)"),
     "adhesion": ("N", "adhesion: the largest attractive force of the Z cycle (-min F, 0 if none)"),
+    "frequency_shift": ("Hz", "FM: drive frequency the PLL set - initial drive frequency, mean over the point"),
+    "frequency_shift_normalized": ("1", "FM: frequency shift / initial drive frequency"),
+    "drive_amplitude": ("1", "FM: drive amplitude the amplitude controller set / the free drive "
+                              "(apparent dissipation channel)"),
+    "phase_error": ("deg", "FM: lock-in phase - the PLL's phase setpoint, mean over the point's samples"),
 }
 
 
