@@ -20,12 +20,12 @@ _configure_numba_cache()
 # The public names are loaded on first use, so that ``import vedapy`` (and the command
 # line, which starts with it) costs milliseconds and a Ctrl-C at start-up reaches the
 # CLI's handler instead of interrupting an import.
-_LAZY = {"run": ("api", "run"), "parse": ("api", "parse"), "examples": ("examples", None),
+_LAZY = {"run": ("api", "run"), "parse": ("api", "parse"), "sweep": ("sweep", None), "examples": ("examples", None),
          "cantilever": ("cantilever", None), "ConfigError": ("config.errors", "ConfigError"),
          "SimulationError": ("numerics.status", "SimulationError"),
          "VedapyWarning": ("notices", "VedapyWarning")}
 
-__all__ = ["run", "parse", "examples", "cantilever", "ConfigError", "SimulationError",
+__all__ = ["run", "parse", "sweep", "examples", "cantilever", "ConfigError", "SimulationError",
            "VedapyWarning", "__version__"]
 
 

@@ -69,6 +69,97 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    from . import examples
+    from .config.load import load_raw
+    from .results.io import write_netcdf
+    from .results.targets import check_target
+    from .sweep import plan_sweep, sweep_into
+    if (args.config is None) == (args.example is None):
+        raise UsageError("sweep: give a CONFIG file (TOML or a result .nc) or --example NAME")
+    vary = {}
+    for item in args.vary or ():
+        key, sep, values = item.partition("=")
+        if not sep or not key.strip():
+            raise UsageError(f"--vary {item!r}: expected KEY=VALUES, e.g. --vary "
+                             "sample.youngs_modulus=\"1,5,10 GPa\" or --vary cantilever.Q=100:500:5")
+        if key.strip() in vary:
+            raise UsageError(f"--vary {key.strip()}: given twice; give its values once")
+        vary[key.strip()] = values
+    if not vary:
+        raise UsageError("sweep: say what to vary: --vary KEY=VALUES (e.g. --vary "
+                         "sample.youngs_modulus=\"1,5,10 GPa\")")
+    inputs = [] if args.config is None else [args.config]
+    stem = args.example.replace("/", "-") if args.example else Path(args.config).stem
+    out = args.output if args.output is not None else Path(f"{stem}-sweep.zarr")
+    suffix = out.suffix.lower()
+    if suffix == ".nc":
+        check_target("-o", out, "result", inputs)
+        store = out.with_name(out.name + ".zarr")
+    elif suffix == ".zarr":
+        store = out
+    else:
+        raise UsageError(f"-o {out}: a sweep is written to a Zarr store (.zarr, a folder) or a "
+                         f"NetCDF file (.nc) (got {out.suffix or 'no extension'!r})")
+    _check_store_target(store, inputs)
+    source = examples.load(args.example) if args.example else load_raw(args.config)
+    plan = plan_sweep(source, vary, zip=args.zip or (), design=args.design, samples=args.samples,
+                      seed=args.seed, overrides=args.set or (), allow_long_run=args.yes)
+    progress = not args.quiet and sys.stderr.isatty()
+    try:
+        ds = sweep_into(plan, store, workers=args.workers, scheduler=args.scheduler, batch=args.batch,
+                        retry_failed=args.retry_failed, overwrite=args.overwrite, progress=progress,
+                        bar_options={"file": sys.stderr, "leave": False} if progress else None)
+    except KeyboardInterrupt:
+        if store.exists():
+            print(f"\nvedapy: the finished runs are kept in {store}; the same command resumes the sweep",
+                  file=sys.stderr)
+        raise
+    st = ds["run_status"].values
+    done, failed = int((st == 1).sum()), int((st == 2).sum())
+    print(f"{st.size} runs: {done} done, {failed} failed")
+    if failed:
+        for key, message in _failures(ds)[:3]:
+            print(f"  failed: {key}: {message}")
+        print("  (each failed run's message is in the variable run_message)")
+    if suffix == ".nc":
+        write_netcdf(ds, out, ds.attrs["config"], status=ds.attrs.get("status", "complete"))
+        import shutil
+        shutil.rmtree(store)
+    print(f"wrote {out}")
+    return 0
+
+
+def _failures(ds) -> list:
+    """(the run's coordinates, its message) of the failed runs."""
+    import numpy as np
+    out = []
+    for pos in zip(*np.nonzero(ds["run_status"].values == 2)):
+        sel = ds.isel(dict(zip(ds["run_status"].dims, pos)))
+        where = ", ".join(f"{d} = {sel[d].values.item()!r}" for d in ds["run_status"].dims)
+        out.append((where, str(sel["run_message"].values.item())))
+    return out
+
+
+def _check_store_target(store: Path, inputs) -> None:
+    """A sweep's Zarr store: its folder exists and is writable; it is not an input; an
+    existing one must be a sweep store (checked with the sweep's runs later)."""
+    import os
+    from .results.targets import OutputPathError, same_file
+    from .sweep import is_sweep_store
+    folder = store.parent
+    if not folder.is_dir():
+        raise OutputPathError(f"-o {store}: the folder {str(folder)!r} does not exist; create it first")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputPathError(f"-o {store}: cannot write in the folder {str(folder)!r} (permission denied)")
+    if store.exists() and not is_sweep_store(store):
+        raise OutputPathError(f"-o {store}: exists and is not a vedapy sweep store; it is kept: "
+                              "choose another name")
+    for source in inputs:
+        if same_file(store, source):
+            raise OutputPathError(f"-o {store}: is the sweep's input {str(source)!r}; choose another name")
+
+
 def _check_movie(path, tool, parsed) -> None:
     """--movie: the tool records the sample surface and the model resolves it; an .mp4
     needs ffmpeg."""
@@ -120,6 +211,7 @@ def _cmd_plot(args) -> int:
     datasets = [read_result(f) for f in args.files]
     stems = [Path(f).stem for f in args.files]
     labels = stems if len(set(stems)) == len(stems) else [str(f) for f in args.files]
+    datasets, labels = _runs_of_sweeps(datasets, labels)
     images = [is_image(ds) for ds in datasets]
     if any(images) and len(datasets) > 1:
         which = next(f for f, im in zip(args.files, images) if im)
@@ -138,6 +230,21 @@ def _cmd_plot(args) -> int:
     _save_figure(fig, out)
     print(f"wrote {out}{note}")
     return 0
+
+
+def _runs_of_sweeps(datasets, labels):
+    """A sweep's results drawn as one result per finished run (a line per sweep value)."""
+    from .sweep.view import is_sweep, split_runs
+    out, names = [], []
+    for ds, label in zip(datasets, labels):
+        if is_sweep(ds):
+            runs, run_labels = split_runs(ds, label if len(datasets) > 1 else "")
+            out += runs
+            names += run_labels
+        else:
+            out.append(ds)
+            names.append(label)
+    return out, names
 
 
 def _cmd_export(args) -> int:
@@ -292,6 +399,41 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run even if the run is estimated to take more than 10 minutes or 2 GiB "
                    "(the config's simulation.allow_long_run = true)")
     r.set_defaults(func=_cmd_run)
+
+    sw = sub.add_parser("sweep", help="a parameter study: many runs of a config with keys varied, "
+                        "in parallel, into one result (resumable)")
+    sw.add_argument("config", nargs="?", help="TOML config, or a result .nc (its config)")
+    sw.add_argument("--example", help="start from a worked example of the manual")
+    sw.add_argument("--vary", action="append", metavar="KEY=VALUES",
+                    help='a key and its values: a list "1,5,10 GPa", a linear range start:stop:n '
+                    '(100:500:5), a log range start:stop:n:log ("1:100:3:log GPa"); for --design '
+                    'random/lhs a range start:stop (or start:stop:log). Repeat for more keys (crossed)')
+    sw.add_argument("--zip", action="append", metavar="KEY1,KEY2",
+                    help="varied keys that step together along one dimension (their lists of the "
+                    "same length) instead of being crossed")
+    sw.add_argument("--design", choices=["grid", "random", "lhs"], default="grid",
+                    help="grid (lists and ranges, crossed or zipped; the default), random (uniform) "
+                    "or lhs (Latin hypercube) points in the keys' ranges")
+    sw.add_argument("--samples", type=int, help="number of points of a random or lhs design")
+    sw.add_argument("--seed", type=int, default=0, help="seed of a random/lhs design and of the "
+                    "runs' noise (default 0)")
+    sw.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a value of the "
+                    "base config, as for vedapy run")
+    sw.add_argument("-o", "--output", type=Path, help="result: a Zarr store (.zarr, written run by "
+                    "run; the same command resumes it) or a NetCDF file (.nc, written at the end from "
+                    "the store OUTPUT.zarr) (default CONFIG-sweep.zarr)")
+    sw.add_argument("--workers", type=int, help="local worker processes (default: all cores; 1: "
+                    "serial, in this process)")
+    sw.add_argument("--scheduler", metavar="ADDRESS", help="a Dask distributed scheduler, e.g. "
+                    "tcp://host:8786 (pip install distributed), instead of the local pool")
+    sw.add_argument("--batch", type=int, help="runs per task (default: about 2 s of runs per task)")
+    sw.add_argument("--retry-failed", action="store_true", help="run again the runs recorded as failed")
+    sw.add_argument("--overwrite", action="store_true", help="replace an existing store, also one "
+                    "written by another sweep")
+    sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    sw.add_argument("-y", "--yes", action="store_true", help="allow runs estimated to take more "
+                    "than 10 minutes or 2 GiB each")
+    sw.set_defaults(func=_cmd_sweep)
 
     e = sub.add_parser("examples", help="list or show the worked examples")
     e.add_argument("action", choices=["list", "show"])

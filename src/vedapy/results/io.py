@@ -36,7 +36,10 @@ def read_result(path) -> xr.Dataset:
     hint = (" (a config: run it first, `vedapy run " + str(path) + " -o result.nc`)"
             if path.suffix == ".toml" else "")
     if path.is_dir():
-        raise ValueError(f"{str(path)!r} is a directory, not a result file")
+        if (path / "zarr.json").is_file():         # a Zarr store (vedapy sweep -o x.zarr)
+            return _read_zarr(path)
+        raise ValueError(f"{str(path)!r} is a directory, not a result file (nor a vedapy sweep's "
+                         "Zarr store)")
     if not path.exists():
         raise ValueError(f"result file {str(path)!r} does not exist")
     try:
@@ -47,6 +50,21 @@ def read_result(path) -> xr.Dataset:
                          f"({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})") from None
     if "tool" not in ds.attrs:
         raise ValueError(f"{path}: a NetCDF file but not a vedapy result (no 'tool' attribute)")
+    return ds
+
+
+def _read_zarr(path: Path) -> xr.Dataset:
+    """A vedapy result kept as a Zarr store (loaded; strings as Python str)."""
+    try:
+        with xr.open_zarr(str(path), consolidated=False) as ds:
+            ds = ds.load()
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"{path}: not a readable Zarr store ({type(exc).__name__}: {exc})") from None
+    for name in list(ds.variables):
+        if ds[name].dtype.kind == "T":            # numpy StringDType
+            ds[name] = ds[name].astype(object)
+    if "tool" not in ds.attrs:
+        raise ValueError(f"{path}: a Zarr store but not a vedapy result (no 'tool' attribute)")
     return ds
 
 

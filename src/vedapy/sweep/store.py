@@ -1,0 +1,287 @@
+"""The sweep's Zarr store: one Dataset written run by run, readable at any moment.
+
+Layout (xarray's Zarr conventions; ``xarray.open_zarr`` reads it):
+
+* the sweep axes are dimensions (the grid's keys, or ``design_point``), each key a
+  coordinate on its axis (parsed values, SI, ``units``; attribute ``key`` = the dotted key);
+* every variable of a run gets the sweep dimensions in front of its own (``amplitude``
+  on (youngs_modulus, Q, z)), its units and long name kept, one Zarr chunk per run;
+* the run's own coordinates are the first finished run's; ``run_<dim>`` holds every run's
+  own values of a float coordinate (they differ where the varied key moves it: an
+  ``approach.z_start = "auto"`` with ``free_amplitude`` swept);
+* per run: ``run_key`` (planned when the store is made), ``run_status`` (0 not run,
+  1 done, 2 failed), ``run_message`` (why a run failed), ``run_seconds`` (wall time),
+  ``noise_seed`` (tools with noise);
+* attributes: ``tool``, ``config`` (the base config, TOML), ``sweep`` (the design, JSON),
+  ``vedapy_version``, ``status``.
+
+Only the driver writes. Zarr writes each chunk atomically (a temporary file and a
+rename); a run's data chunks are written before its ``run_status``, so a run counts as
+done only when all of it is on disk, whatever moment a kill comes at.
+"""
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .. import __version__
+from ..config.errors import ConfigError
+from ..config.load import dumps_toml
+
+__all__ = ["SweepStore", "STATUS_MISSING", "STATUS_DONE", "STATUS_FAILED", "is_sweep_store"]
+
+STATUS_MISSING, STATUS_DONE, STATUS_FAILED = 0, 1, 2
+FORMAT = "vedapy-sweep/1"
+
+
+def is_sweep_store(path) -> bool:
+    """Whether `path` is a folder holding a vedapy sweep's Zarr store."""
+    p = Path(path)
+    if not (p / "zarr.json").is_file():
+        return False
+    try:
+        return json.loads((p / "zarr.json").read_text()).get("attributes", {}).get("sweep_format") == FORMAT
+    except (OSError, ValueError):
+        return False
+
+
+def _fill(dtype) -> object:
+    kind = np.dtype(dtype).kind
+    return np.nan if kind in "fc" else (False if kind == "b" else 0)
+
+
+def _sweep_attrs(plan) -> dict:
+    return {"tool": plan.tool, "config": dumps_toml(plan.base), "vedapy_version": __version__,
+            "sweep": json.dumps({**plan.design, "dims": list(plan.dims),
+                                 "keys": {k: a.names[k] for a in plan.axes for k in a.keys}}),
+            "sweep_format": FORMAT, "status": "incomplete"}
+
+
+class SweepStore:
+    """A sweep's Zarr store on disk (see the module's docstring)."""
+
+    def __init__(self, path, plan):
+        import zarr
+        self.path, self.plan = Path(path), plan
+        self.group = zarr.open_group(str(self.path), mode="r+")
+        self.has_template = bool(self.group.attrs.get("has_template", False))
+
+    # -- creating and opening ------------------------------------------------------------
+
+    @classmethod
+    def open(cls, path, plan, *, overwrite: bool = False) -> "SweepStore":
+        """The store at `path` for `plan`: made anew if missing (or `overwrite`); an
+        existing one must have been written by the same sweep (same runs, same keys)."""
+        path = Path(path)
+        if path.exists() and overwrite:
+            if not is_sweep_store(path) and not (path.is_dir() and not any(path.iterdir())):
+                raise ConfigError(f"{path}: --overwrite replaces a sweep store only, and this is not "
+                                  "one; it is kept: choose another name")
+            shutil.rmtree(path) if path.is_dir() else path.unlink()
+        if path.exists():
+            if not is_sweep_store(path):
+                raise ConfigError(f"{path} exists and is not a vedapy sweep store; it is kept: "
+                                  "choose another name")
+            store = cls(path, plan)
+            store._check(plan)
+            return store
+        cls._create(path, plan)
+        return cls(path, plan)
+
+    @staticmethod
+    def _create(path: Path, plan) -> None:
+        shape, dims = plan.shape, plan.dims
+        coords = {}
+        for a in plan.axes:
+            for k in a.keys:
+                attrs = {"key": k, "long_name": f"swept {k}"}
+                if plan.units.get(k):
+                    attrs["units"] = plan.units[k]
+                coords[a.names[k]] = xr.Variable((a.dim,), plan.coords[k], attrs)
+            if a.dim not in coords:        # a drawn design: points numbered
+                coords[a.dim] = xr.Variable((a.dim,), np.arange(a.size), {"units": "1",
+                                            "long_name": "design point"})
+        keys = np.empty(shape, dtype=object)
+        seeds = np.full(shape, -1, dtype=np.int64)
+        for run in plan.runs:
+            keys[run.position] = run.key
+            if run.noise_seed is not None:
+                seeds[run.position] = run.noise_seed
+        data = {
+            "run_key": xr.Variable(dims, keys, {"long_name": "hash of the run's resolved config and "
+                                                "the vedapy version"}),
+            "run_status": xr.Variable(dims, np.zeros(shape, np.int8), {
+                "long_name": "run status", "units": "1", "flag_values": [0, 1, 2],
+                "flag_meanings": "not_run done failed"}),
+            "run_message": xr.Variable(dims, np.full(shape, "", dtype=object),
+                                       {"long_name": "why the run failed"}),
+            "run_seconds": xr.Variable(dims, np.full(shape, np.nan), {"units": "s",
+                                       "long_name": "wall time of the run"}),
+        }
+        if plan.has_noise:
+            data["noise_seed"] = xr.Variable(dims, seeds, {"units": "1", "long_name":
+                                             "noise.seed of the run (-1: noise off)"})
+        ds = xr.Dataset(data, coords=coords, attrs={**_sweep_attrs(plan), "has_template": False})
+        encoding = {n: {"chunks": (1,) * len(dims)} for n in data}
+        tmp = path.with_name(f".{path.name}.creating")
+        if tmp.exists():
+            shutil.rmtree(tmp)
+        ds.to_zarr(str(tmp), mode="w", encoding=encoding, consolidated=False)
+        tmp.rename(path)           # (a store either exists whole or not at all)
+
+    def _check(self, plan) -> None:
+        attrs = dict(self.group.attrs)
+        mine = _sweep_attrs(plan)
+        stored_keys = self.group["run_key"][...]
+        planned = np.empty(plan.shape, dtype=object)
+        for run in plan.runs:
+            planned[run.position] = run.key
+        if tuple(stored_keys.shape) == plan.shape and (np.asarray(stored_keys, dtype=object) == planned).all():
+            return
+        why = []
+        if attrs.get("tool") != mine["tool"]:
+            why.append(f"tool {attrs.get('tool')!r}, not {mine['tool']!r}")
+        if attrs.get("config") != mine["config"]:
+            why.append("another base config")
+        if attrs.get("sweep") != mine["sweep"]:
+            why.append(f"another design ({json.loads(attrs.get('sweep', '{}')).get('vary')})")
+        if attrs.get("vedapy_version") != __version__:
+            why.append(f"vedapy {attrs.get('vedapy_version')}, this is {__version__}")
+        raise ConfigError(f"{self.path} holds a sweep written by another config "
+                          f"({'; '.join(why) or 'other runs'}): resuming it would mix two studies. "
+                          "Give another output name, or --overwrite (overwrite=True) to replace it")
+
+    # -- state ---------------------------------------------------------------------------
+
+    def status(self) -> np.ndarray:
+        return np.asarray(self.group["run_status"][...])
+
+    def template_dims(self) -> dict:
+        return json.loads(self.group.attrs.get("template", "{}"))
+
+    def _add_template(self, ds: xr.Dataset) -> None:
+        """Make the run variables from the first finished run (all NaN until written)."""
+        plan, sweep_dims = self.plan, self.plan.dims
+        taken = set(self.group.array_keys())
+        clash = [d for d in sweep_dims if d in ds.dims or d in ds.variables]
+        if clash:
+            raise ConfigError(f"sweep dimension {clash[0]!r} has the name of one of the run's own "
+                              f"dimensions or variables; vary it under another key")
+        out, encoding, template = {}, {}, {}
+        for name, var in ds.variables.items():
+            if name in ds.indexes and var.ndim == 1 and name == var.dims[0]:
+                out[name] = var.copy()       # the run's own index coordinate (first run's)
+                template[name] = {"dims": list(var.dims), "shape": list(var.shape), "index": True}
+                if var.dtype.kind == "f":
+                    rn = f"run_{name}"
+                    out[rn] = self._empty(rn, (name,), var, sweep_dims, plan.shape)
+                    encoding[rn] = {"chunks": (1,) * len(sweep_dims) + var.shape}
+                    template[rn] = {"dims": list(var.dims), "shape": list(var.shape), "of": name}
+                continue
+            if name in taken:
+                continue
+            out[name] = self._empty(name, var.dims, var, sweep_dims, plan.shape)
+            encoding[name] = {"chunks": (1,) * len(sweep_dims) + var.shape}
+            template[name] = {"dims": list(var.dims), "shape": list(var.shape),
+                              "coord": name in ds.coords}
+        coords = [n for n, t in template.items() if t.get("coord")]
+        new = xr.Dataset({n: v for n, v in out.items()})
+        new = new.set_coords([n for n in coords if n in new.data_vars])
+        x_axis = ds.attrs.get("x_axis")
+        attrs = {"has_template": True, "template": json.dumps(template)}
+        if x_axis:
+            attrs["x_axis"] = x_axis
+        new.to_zarr(str(self.path), mode="a", encoding=encoding, consolidated=False)
+        self.group.attrs.update(attrs)
+        self.has_template = True
+
+    @staticmethod
+    def _empty(name, dims, var, sweep_dims, shape) -> xr.Variable:
+        full = np.broadcast_to(np.asarray(_fill(var.dtype), dtype=var.dtype), tuple(shape) + var.shape)
+        attrs = dict(var.attrs)
+        if name.startswith("run_") and name[4:] in dims:
+            attrs["long_name"] = f"{name[4:]} of each run (coordinate {name[4:]}: the first run's)"
+        return xr.Variable(tuple(sweep_dims) + tuple(dims), full, attrs)
+
+    # -- writing one run -----------------------------------------------------------------
+
+    def write(self, outcome) -> str:
+        """Store one run's outcome; returns its final status word ('done' or 'failed')."""
+        run = self.plan.runs[outcome.index]
+        g, pos = self.group, run.position
+        status, message = outcome.status, outcome.message
+        if status == "done":
+            ds = outcome.dataset
+            if not self.has_template:
+                self._add_template(ds)
+            problem = self._check_shapes(ds)
+            if problem:
+                status, message = "failed", problem
+            else:
+                template = self.template_dims()
+                for name, t in template.items():
+                    source = t.get("of", name)
+                    if t.get("index"):
+                        continue
+                    if source in ds.variables:
+                        g[name][pos] = np.asarray(ds[source].values)
+                extra = [n for n in ds.variables if n not in template]
+                if extra:
+                    message = f"not stored (not in the first run): {', '.join(sorted(extra))}"
+        g["run_seconds"][pos] = float(outcome.seconds)
+        g["run_message"][pos] = message or ""
+        g["run_status"][pos] = STATUS_DONE if status == "done" else STATUS_FAILED
+        return status
+
+    def _check_shapes(self, ds) -> str:
+        for name, t in self.template_dims().items():
+            source = t.get("of", name)
+            if source in ds.variables and (list(ds[source].dims) != t["dims"]
+                                           or list(ds[source].shape) != t["shape"]):
+                return (f"this run's {source} has shape {dict(ds[source].sizes)}, the first run's "
+                        f"{dict(zip(t['dims'], t['shape']))}: a sweep stores runs of one shape "
+                        "(keys that change it, e.g. simulation.points or cantilever.modes, need a "
+                        "sweep each)")
+        return ""
+
+    def finish(self) -> dict:
+        st = self.status()
+        counts = {"done": int((st == STATUS_DONE).sum()), "failed": int((st == STATUS_FAILED).sum()),
+                  "missing": int((st == STATUS_MISSING).sum())}
+        word = "complete" if not counts["missing"] else "incomplete"
+        if counts["failed"]:
+            word += f" ({counts['failed']} of {st.size} runs failed)"
+        self.group.attrs["status"] = word
+        return counts
+
+    def load(self) -> xr.Dataset:
+        return load_store(self.path)
+
+
+PER_RUN = ("run_status", "run_message", "run_key", "run_seconds", "noise_seed")
+
+
+def load_store(path) -> xr.Dataset:
+    """A sweep store as an in-memory Dataset: the variables in the runs' order, then the
+    per-run ones; strings as Python str; ``run_<dim>`` left out where every finished run
+    has the coordinate's own values (nothing to add)."""
+    with xr.open_zarr(str(path), consolidated=False) as ds:
+        ds = ds.load()
+    for name in list(ds.variables):
+        if ds[name].dtype.kind == "T":            # numpy StringDType: plain Python strings
+            ds[name] = ds[name].astype(object)
+    template = json.loads(ds.attrs.pop("template", "{}"))
+    ds.attrs.pop("has_template", None)
+    done = ds["run_status"] == STATUS_DONE
+    for name, t in template.items():
+        if "of" in t and name in ds:
+            own = ds[name].where(done)
+            if bool((own == ds[t["of"]]).where(done, True).all()):
+                ds = ds.drop_vars(name)
+    order = [n for n in template if n in ds.data_vars] + [n for n in PER_RUN if n in ds.data_vars]
+    order += [n for n in ds.data_vars if n not in order]
+    return ds[order]
