@@ -56,7 +56,7 @@ def read_result(path) -> xr.Dataset:
 def _read_zarr(path: Path) -> xr.Dataset:
     """A vedapy result kept as a Zarr store (loaded; strings as Python str)."""
     try:
-        with xr.open_zarr(str(path), consolidated=False) as ds:
+        with xr.open_zarr(str(path), consolidated=False, chunks=None) as ds:
             ds = ds.load()
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"{path}: not a readable Zarr store ({type(exc).__name__}: {exc})") from None

@@ -69,6 +69,14 @@ class SweepStore:
         self.path, self.plan = Path(path), plan
         self.group = zarr.open_group(str(self.path), mode="r+")
         self.has_template = bool(self.group.attrs.get("has_template", False))
+        self._arrays: dict = {}
+        self._template = None
+
+    def _array(self, name):
+        """The Zarr array `name`, opened once (each opening reads its metadata)."""
+        if name not in self._arrays:
+            self._arrays[name] = self.group[name]
+        return self._arrays[name]
 
     # -- creating and opening ------------------------------------------------------------
 
@@ -158,10 +166,12 @@ class SweepStore:
     # -- state ---------------------------------------------------------------------------
 
     def status(self) -> np.ndarray:
-        return np.asarray(self.group["run_status"][...])
+        return np.asarray(self._array("run_status")[...])
 
     def template_dims(self) -> dict:
-        return json.loads(self.group.attrs.get("template", "{}"))
+        if self._template is None:
+            self._template = json.loads(self.group.attrs.get("template", "{}"))
+        return self._template
 
     def _add_template(self, ds: xr.Dataset) -> None:
         """Make the run variables from the first finished run (all NaN until written)."""
@@ -197,7 +207,7 @@ class SweepStore:
             attrs["x_axis"] = x_axis
         new.to_zarr(str(self.path), mode="a", encoding=encoding, consolidated=False)
         self.group.attrs.update(attrs)
-        self.has_template = True
+        self.has_template, self._template = True, None
 
     @staticmethod
     def _empty(name, dims, var, sweep_dims, shape) -> xr.Variable:
@@ -212,8 +222,9 @@ class SweepStore:
     def write(self, outcome) -> str:
         """Store one run's outcome; returns its final status word ('done' or 'failed')."""
         run = self.plan.runs[outcome.index]
-        g, pos = self.group, run.position
+        pos = run.position
         status, message = outcome.status, outcome.message
+        writes = []
         if status == "done":
             ds = outcome.dataset
             if not self.has_template:
@@ -225,17 +236,31 @@ class SweepStore:
                 template = self.template_dims()
                 for name, t in template.items():
                     source = t.get("of", name)
-                    if t.get("index"):
-                        continue
-                    if source in ds.variables:
-                        g[name][pos] = np.asarray(ds[source].values)
+                    if not t.get("index") and source in ds.variables:
+                        writes.append((name, np.asarray(ds[source].values)))
                 extra = [n for n in ds.variables if n not in template]
                 if extra:
                     message = f"not stored (not in the first run): {', '.join(sorted(extra))}"
-        g["run_seconds"][pos] = float(outcome.seconds)
-        g["run_message"][pos] = message or ""
-        g["run_status"][pos] = STATUS_DONE if status == "done" else STATUS_FAILED
+        writes += [("run_seconds", np.float64(outcome.seconds)), ("run_message", message or "")]
+        self._write_all(pos, writes)
+        self._array("run_status")[pos] = STATUS_DONE if status == "done" else STATUS_FAILED
         return status
+
+    def _write_all(self, pos, writes) -> None:
+        """Write the chunks of one run at once (concurrently: one round trip to Zarr's
+        event loop instead of one per variable)."""
+        try:
+            import asyncio
+            from zarr.core.sync import sync
+
+            targets = [(self._array(n)._async_array, v) for n, v in writes]
+
+            async def put_all():
+                await asyncio.gather(*(a.setitem(pos, v) for a, v in targets))
+            sync(put_all())
+        except (ImportError, AttributeError):      # (another zarr: one at a time)
+            for n, v in writes:
+                self._array(n)[pos] = v
 
     def _check_shapes(self, ds) -> str:
         for name, t in self.template_dims().items():
@@ -269,7 +294,7 @@ def load_store(path) -> xr.Dataset:
     """A sweep store as an in-memory Dataset: the variables in the runs' order, then the
     per-run ones; strings as Python str; ``run_<dim>`` left out where every finished run
     has the coordinate's own values (nothing to add)."""
-    with xr.open_zarr(str(path), consolidated=False) as ds:
+    with xr.open_zarr(str(path), consolidated=False, chunks=None) as ds:
         ds = ds.load()
     for name in list(ds.variables):
         if ds[name].dtype.kind == "T":            # numpy StringDType: plain Python strings
