@@ -1,13 +1,13 @@
 """Throughput of ``vedapy sweep`` on the local process pool against the same sweep serial.
 
-A sweep of short am-approach-basic/1 runs (a 4 nm approach at 1000 nm/s with its
+A sweep of short am-approach-basic/1 runs (a 14 nm approach at 200 nm/s with its
 transient: about 1 s a run warm) over sample.youngs_modulus, run serially in this process
 (workers=1) and on the pool (workers = every core), each after a warm-up run that loads the
 compiled kernels, so both time the same steady state. Prints runs per second of each and
 their ratio (the issue's target on a 2-core machine: >= 1.8). The two Datasets must be
 equal bit for bit (checked).
 
-    python benchmarks/bench_parameter_sweep.py [--runs 16] [--workers N] [--json out.json]
+    python benchmarks/bench_parameter_sweep.py [--runs 24] [--workers N] [--json out.json]
 
 Timings need an otherwise idle machine: check the load average printed first.
 """
@@ -25,8 +25,8 @@ import vedapy
 
 def config() -> dict:
     cfg = vedapy.examples.load("am-approach-basic/1")
-    cfg["approach"].update(z_start="30 nm", z_end="26 nm", velocity="1000 nm/s")
-    cfg["simulation"]["points"] = 20
+    cfg["approach"].update(z_start="30 nm", z_end="16 nm", velocity="200 nm/s")
+    cfg["simulation"]["points"] = 50
     cfg["simulation"].pop("points_per_cycle")
     cfg.pop("output", None)
     return cfg
@@ -34,7 +34,7 @@ def config() -> dict:
 
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--runs", type=int, default=16)
+    p.add_argument("--runs", type=int, default=24)
     p.add_argument("--workers", type=int, default=None)
     p.add_argument("--json", help="write the numbers here")
     a = p.parse_args()
