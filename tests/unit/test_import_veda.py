@@ -320,7 +320,7 @@ def test_cli_import_and_plot(tmp_path):
     r = _cli("import-veda", driver, "-o", "mine.txt", cwd=tmp_path)
     assert r.returncode == 2 and "vedapy: error: -o mine.txt: a TOML config needs the extension .toml" in r.stderr
     r = _cli("import-veda", REFERENCE / "FMAC_Ex1" / "driver.xml", cwd=tmp_path)
-    assert r.returncode == 2 and "no fm-approach tool yet" in r.stderr and not list(tmp_path.glob("driver*"))
+    assert r.returncode == 2 and "its files are not imported yet" in r.stderr and not list(tmp_path.glob("driver*"))
     (tmp_path / "bomb.xml").write_text(BOMB)
     r = _cli("import-veda", "bomb.xml", cwd=tmp_path)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "refused" in r.stderr

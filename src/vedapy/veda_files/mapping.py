@@ -9,8 +9,9 @@ VEDA tool maps onto one vedapy tool (docs/veda-algorithms.md 6.4):
     scan_contact -> contact-scan    fzcurves_new -> force-distance
     forceViewer -> force-viewer     freqsweep -> frequency-sweep
 
-and fmac (FM approach), amp_red_avg (the steady-state tool) and peakforcebasic (peak
-force) have no vedapy tool yet. Every input the file's choices make active is mapped by
+and fmac (FM approach) and peakforcebasic (peak force), whose vedapy tools (fm-approach,
+peak-force) have no import mapping yet, and amp_red_avg (the steady-state tool), which
+has no vedapy tool yet. Every input the file's choices make active is mapped by
 name and unit (bare numbers in VEDA's GUI units become quantity strings with that unit),
 or listed with the reason it could not be; inputs its choices leave inactive (another
 model's parameters, plot selections) are not.
@@ -32,11 +33,12 @@ VEDA_TOOLS = {
     "forceViewer": "force-viewer", "freqsweep": "frequency-sweep",
 }
 UNSUPPORTED_TOOLS = {
-    "fmac": "VEDA's FM approach tool (rappture/fmac): vedapy has no fm-approach tool yet",
+    "fmac": "VEDA's FM approach tool (rappture/fmac): its files are not imported yet (write an "
+            "fm-approach config; see vedapy examples)",
     "amp_red_avg": "VEDA's amplitude-reduction steady-state tool (rappture/amp_red_avg): vedapy "
                    "has no am-approach-steady-state tool yet",
-    "peakforcebasic": "VEDA's peak-force tapping tool (rappture/peakforcebasic): vedapy has no "
-                      "peak-force tool yet",
+    "peakforcebasic": "VEDA's peak-force tapping tool (rappture/peakforcebasic): its files are not "
+                      "imported yet (write a peak-force config; see vedapy examples)",
 }
 _LABELS = {**VEDA_TOOLS, **{k: None for k in UNSUPPORTED_TOOLS}}
 
