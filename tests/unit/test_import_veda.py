@@ -78,7 +78,7 @@ def test_every_driver_imports_or_says_what_cannot_be_mapped(folder):
     names = {n for n, _ in imp.unmapped}
     if imp.veda_tool in UNSUPPORTED:
         assert imp.config is None and names == {"tool"}
-        assert "no " in imp.unmapped[0][1] and imp.veda_tool in imp.unmapped[0][1]
+        assert "yet" in imp.unmapped[0][1] and imp.veda_tool in imp.unmapped[0][1]
         return
     assert names == EXPECTED_UNMAPPED.get(folder, set())
     for name, reason in imp.unmapped:       # specific: what VEDA's value is, what vedapy offers
