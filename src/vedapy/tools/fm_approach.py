@@ -54,7 +54,7 @@ from ..units import format_length_nm as nm
 from ..units import format_quantity
 from .approach import z_range
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
-from .common import PERIOD_RECORD_FLOATS, cantilever_and_drive, whole_cycles
+from .common import PERIOD_RECORD_FLOATS, cantilever_and_drive, internal_values, whole_cycles
 from .size import RunSize
 
 __all__ = ["run_fm_approach", "FMOutputConfig", "fm_loop", "LOCK_PHASE_DEG", "LOCK_AMPLITUDE"]
@@ -190,14 +190,22 @@ def run_fm_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.D
     rows, extra = [], {k: [] for k in ("f", "drive", "phase_err", "amp_err")}
     lay = setup.layout
     fm_window_means(state)
+    # each point's window is a whole number of the drive's cycles lasting (nearly) the same
+    # time, as VEDA's points are equally spaced in Z: the PLL's frequency rises by 40 % on
+    # fm-approach/2, and windows of a fixed cycle count ended the approach 0.17 nm early
+    window_time = per_point / fd
+    f_now, elapsed = fd, 0.0         # (the last window's mean frequency; the windows' time [s])
     for p in range(n_points):
-        rec = _advance(integ, per_point, state, cfg, f"point {p + 1} of the approach")
+        cycles = max(1, round(((p + 1) * window_time - elapsed) * f_now))
+        rec = _advance(integ, cycles, state, cfg, f"point {p + 1} of the approach")
         obs = window_observables(setup, rec.quad, rec.mon, period)
         obs["lockin"] = setup.lockin(integ.y)
         tot = rec.quad.sum(axis=0)
         dur = float(lay.get("quad", tot, "duration"))
+        elapsed += dur / om
         obs["z"] = float(lay.get("quad", tot, "z")) / dur * a0
-        extra["f"].append(float(lay.get("quad", tot, "drive_phase")[0]) / dur * om / (2.0 * math.pi))
+        f_now = float(lay.get("quad", tot, "drive_phase")[0]) / dur * om / (2.0 * math.pi)
+        extra["f"].append(f_now)
         drive, e_phi, e_a = fm_window_means(state)
         extra["drive"].append(drive)
         extra["phase_err"].append(e_phi)
@@ -218,10 +226,11 @@ def run_fm_approach(cfg: ParsedConfig, progress: Progress | None = None) -> xr.D
     ds["phase_error"] = variable("phase_error", "z", -np.degrees(extra["phase_err"]))
     ds.attrs.update({
         "tool": cfg.tool,
+        **internal_values(modes, forcing, cfg.sample),
         "x_axis": cfg.output.x_axis,
         "title": f"FM approach {nm(z0)} to {nm(zf)} at {format_quantity(fd, 'kHz')}: {cfg.sample.model}",
         "drive_cycles": n_cycles,
-        "cycles_per_point": per_point,
+        "cycles_per_point": per_point, "window_s": window_time,   # (the windows: whole cycles lasting window_s)
         "transient_cycles": n_trans,
         "initial_drive_frequency_hz": fd,
         "sampling_frequency_hz": cfg.fm.sampling_frequency,

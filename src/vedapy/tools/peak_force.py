@@ -73,7 +73,7 @@ from ..results.dataset import scan_history_dataset, variable
 from ..topography import FeatureConfig, HeightMapConfig
 from ..units import format_quantity
 from .base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
-from .common import PERIOD_RECORD_FLOATS, history_bytes, whole_cycles
+from .common import PERIOD_RECORD_FLOATS, history_bytes, internal_values, whole_cycles
 from .histories import SampleGrid, ScanHistories, advance_window, check_scan_histories
 from .raster import (check_raster, raster_plan, raster_scan, sample_name, scan_surface, second_material,
                      settle_controller)
@@ -205,6 +205,7 @@ class PeakForceScanner:
         self.amplitude = a = pf.amplitude
         # the Z oscillation: the base of an acoustic drive at f_z, its amplitude given
         forcing = modal_forcing_from_drive("acoustic", modes, plan.fz, a, cfg.cantilever.observed)
+        self.internal = internal_values(modes, forcing, cfg.sample)
         self.omega = 2.0 * math.pi * plan.fz        # (VEDA's omega_scale: the Z frequency)
         self.period = 2.0 * math.pi                  # one Z cycle (nondim)
         self.h0, material0 = float(start[0]), float(start[1])
@@ -290,6 +291,7 @@ class PeakForceScanner:
         cfg, plan = self.cfg, self.plan
         return {
             "tool": cfg.tool, "title": f"peak force tapping: {cfg.sample.model}, {sample_name(cfg)}",
+            **self.internal,
             "setpoint_force_n": cfg.controller.setpoint, "z_frequency_hz": plan.fz,
             "z_amplitude_m": self.amplitude, "z_cycles_per_line": plan.cycles,
             "drive_cycles": self.done * plan.cycles,
