@@ -226,7 +226,11 @@ def _time_event_due(gs, tev, n_comp):
 @kernel(inline=True)   # (every step: a call cost measurably more)
 def _near_a_boundary(gs, tev, n_comp, ev_tol):
     """Screen a step at its endpoints: does any switching function come near zero (or
-    cross it)? Time events are skipped: steps end on them, none crosses one."""
+    cross it)? Time events are skipped: steps end on them, none crosses one.
+
+    No interior screening: a dip of a gap-based switching function inside the step needs
+    a turning point, which the watch's sign change at the endpoints already reports;
+    steps resolve the fastest mode, so two turning points never fall within one step."""
     for c in range(n_comp):
         if tev[c] != 0.0:
             continue
@@ -235,10 +239,6 @@ def _near_a_boundary(gs, tev, n_comp, ev_tol):
         if min(g0, g1) <= 0.25 * abs(g1 - g0) or min(g0, g1) <= ev_tol:
             return True
     return False
-    # (no interior screening: a dip of a gap-based switching function inside the step
-    # needs a turning point, which the watch's sign change at the endpoints already
-    # reports; steps resolve the fastest mode, so two turning points never fall within
-    # one step)
 
 
 @generic
