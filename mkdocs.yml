@@ -13,6 +13,7 @@ theme:
   name: material
   features:
     - navigation.sections
+    - navigation.indexes
     - navigation.top
     - content.code.copy
     - search.highlight
@@ -49,6 +50,7 @@ plugins:
             show_root_full_path: false
             heading_level: 3
             members_order: source
+            separate_signature: true
 nav:
   - Home: index.md
   - Getting started: getting-started.md
