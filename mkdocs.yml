@@ -34,7 +34,7 @@ markdown_extensions:
   - admonition
   - pymdownx.superfences
   - pymdownx.highlight
-  - pymdownx.snippets:      # getting-started and benchmarks include the README and benchmarks/README.md
+  - pymdownx.snippets:      # getting-started includes the README's set-up commands
       base_path: ["."]
       check_paths: true
 plugins:
