@@ -11,7 +11,7 @@ import sys
 
 from bench_scan import main
 
-FOLDERS = {"fm-approach/1": "FMAC_Ex1"}
+FOLDERS = {"fm-approach/1": "FMAC_Ex1", "fm-approach/2": "FMAC_Ex2"}
 
 if __name__ == "__main__":
     sys.exit(main(folders=FOLDERS, doc=__doc__))
