@@ -231,6 +231,21 @@ def test_defaults_drawn_are_those_the_result_has():
     assert len(overlay_figure([basic], ["b"], defaults=plot_defaults).axes) == 2
 
 
+def test_an_approach_drawn_against_its_smallest_gap():
+    """output.x_axis = "min_gap" (VEDA's x-axis choice): every panel against the point's
+    smallest gap, from a real (short) am-approach-basic/1 run."""
+    import vedapy
+    from vedapy.results.figures import approach_figure
+    ds = vedapy.run(vedapy.examples.load("am-approach-basic/1"),
+                    overrides=['approach.z_start="31 nm"', 'approach.z_end="30.5 nm"', "simulation.points=4",
+                               "output.time_histories.amplitude_ratios=[]", 'output.x_axis="min_gap"'])
+    assert ds.attrs["x_axis"] == "min_gap"
+    fig = approach_figure(ds, ds.attrs["x_axis"])
+    ax = panel(fig, "amplitude")
+    assert ax.get_xlabel().startswith("min")
+    np.testing.assert_allclose(ax.lines[0].get_xdata(), ds.min_gap.values * 1e9, rtol=1e-12)
+
+
 def test_missing_or_empty_is_an_error():
     ds = approach_ds()
     with pytest.raises(ValueError, match="no result has a variable 'amplitud'"):

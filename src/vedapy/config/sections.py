@@ -168,7 +168,9 @@ class ScanOutputConfig(Strict):
 class OutputConfig(Strict):
     """What to plot and record."""
 
-    x_axis: Literal["z", "amplitude_ratio"] = Field("z", description="x axis of the default figure")
+    x_axis: Literal["z", "amplitude_ratio", "min_gap"] = Field(
+        "z", description="x axis of the default figure: Z, A/A0 or the smallest gap of each point "
+        "(VEDA's 'Choose X-axis variable')")
     time_histories: TimeHistoryConfig = Field(default_factory=TimeHistoryConfig)
     harmonics: tuple[int, ...] = Field((), description="higher harmonics to report (e.g. [2, 7])")
     lockin_time_constant: Optional[Quantity("us", gt=0)] = quantity(
