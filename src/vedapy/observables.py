@@ -20,14 +20,15 @@ from .engine.build import EngineSetup
 __all__ = ["window_observables", "windows_observables", "window_rows", "fourier_amplitude_phase", "anczykowski_dissipation"]
 
 
-def fourier_amplitude_phase(a: float, b: float, duration: float) -> tuple[float, float]:
-    """Amplitude and phase [deg] of a Fourier pair a = int u cos, b = int u sin.
+def fourier_amplitude_phase(a, b, duration):
+    """Amplitude and phase [deg] of a Fourier pair a = int u cos, b = int u sin (scalars or
+    arrays).
 
     With u = A cos(w t - phi): a = A cos(phi) T/2 and b = A sin(phi) T/2, so
     A = 2 sqrt(a^2 + b^2) / T and phi = atan2(b, a): 90 deg at free resonance and
     above 90 deg in the attractive regime (manual III A 1).
     """
-    return 2.0 * math.hypot(a, b) / duration, math.degrees(math.atan2(b, a))
+    return 2.0 * np.hypot(a, b) / duration, np.degrees(np.arctan2(b, a))
 
 
 def anczykowski_dissipation(k: float, Q: float, f_natural: float, f_drive: float,
@@ -110,7 +111,8 @@ def windows_observables(setup: EngineSetup, quad: np.ndarray, mon: np.ndarray,
     duration = q("duration") if "duration" in lay.names("quad") else n_per * drive_period
     harm = []
     for a, b in zip(q("fourier_cos").T, q("fourier_sin").T):
-        harm.append((2.0 * np.hypot(a, b) / duration * lam, np.degrees(np.arctan2(b, a))))
+        amp, phase = fourier_amplitude_phase(a, b, duration)
+        harm.append((amp * lam, phase))
     has_contact = setup.n_components > 0
     zeros = np.zeros(quad.shape[0])
     per_cycle = 1.0 / (om * n_per)
