@@ -49,6 +49,7 @@ BASES["am-scan-basic"] = {
     "lockin": {"time_constant": "50 us"}, "feature": {"height": "1 nm", "width": "1 nm"},
     "sample": {"model": "dmt", "youngs_modulus": "60 GPa"}, "simulation": {"points": 20}}
 NOISY = {"noise": {"signal_to_noise": 30}}
+LOOSE = {"simulation": {"rtol": 1e-3}}
 # a 3 nm contact-mode line in 10 ms (1e4 controller samples) over a 1 nm step, 20 points
 BASES["contact-scan"] = {
     "cantilever": {"k": "0.6 N/m", "Q": 5, "f": "10 kHz"},
@@ -213,7 +214,8 @@ CASES = {
         "simulation.points_per_cycle": [(200, SCAN_HISTORY, "changes"), (200, {}, "warned")],
         "simulation.rtol": [(1e-9, {}, "changes")],
         "simulation.atol": [(1e-13, {}, "changes")],
-        "simulation.method": [("radau", {}, "changes")],
+        # (Radau at the loosest tolerance: at the default one a 2-mode engage takes 25 s)
+        "simulation.method": [("radau", LOOSE, "changes")],
         "simulation.transient_cycles": [(10, {}, "rejected")],
         "simulation.max_steps": [(100, {}, "changes")],
         "output.time_histories.x": [(["1.5 nm"], {}, "changes"), (["3.5 nm"], {}, "rejected")],
