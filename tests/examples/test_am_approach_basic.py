@@ -104,6 +104,20 @@ def test_ex3_kelvin_voigt_shifts_phase_and_dissipates():
     assert np.all(ve.peak_force_repulsive.values > el.peak_force_repulsive.values)
 
 
+
+def test_ex3_contact_time_is_vedas_time_below_the_surface():
+    """VEDA's contact time is the time with d < a0, counted on a Kelvin-Voigt sample also
+    while the relaxing surface lags behind the withdrawing tip and pushes on it no more
+    (the detached branch). Against AMAC_EX3 near Z = 55 nm: within 2 % (measured 0.3 %
+    over the whole curve; counting only the pushing branches gave 0.42 against 0.68 us)."""
+    ds = approach("am-approach-basic/3", approach={"z_start": "57 nm", "z_end": "53 nm"},
+                  simulation={"points": 3})
+    z, t_veda = veda_curve("AMAC_EX3", "tcontact")
+    order = np.argsort(z)
+    want = np.interp(ds.z.values * 1e9, z[order], t_veda[order])
+    assert np.all(want > 0.6)
+    np.testing.assert_allclose(ds.contact_time.values * 1e6, want, rtol=0.02)
+
 EX3_RELAXING = {
     "three-element": {"model": "three-element", "modulus_2": "1 GPa", "viscosity": "500 Pa s"},
     "three-element-tau": {"model": "three-element", "relaxed_modulus": "0.5 GPa",

@@ -15,6 +15,7 @@ from pydantic import ValidationError
 from scipy.optimize import brentq
 
 from vedapy.interactions import ADDITIVE_FORCES, MODELS
+from vedapy.interactions.viscoelastic.kelvin_voigt import DETACHED
 from vedapy.interactions.kernels import (KERNEL_IDS, kernel_force, kernel_initial_branch,
                                          kernel_next_branch, kernel_switch)
 
@@ -394,7 +395,7 @@ def test_hertz_kv_selects_kernel_and_matches_formula():
                 assert k.initial(d, rate) == 2
                 assert close(k.force(2, d, rate), unload)
             else:
-                assert k.initial(d, rate) == -1 and k.force(-1, d, rate) == 0.0
+                assert k.initial(d, rate) == DETACHED and k.force(DETACHED, d, rate) == 0.0
     assert k.initial(0.1 * NM, -0.01) == 0 and k.force(0, 0.1 * NM, -0.01) == 0.0
 
 
@@ -426,14 +427,14 @@ def test_hertz_kv_continuity_at_branch_boundaries():
     d = -1 * NM
     assert close(k.force(1, d, 0.0), k.force(2, d, 0.0), RTOL_CONT)   # loading <-> unloading
     r_sep = -d / tau                                                  # delta - tau d' = 0
-    assert abs(k.force(2, d, r_sep) - k.force(-1, d, r_sep)) <= 1e-30
+    assert abs(k.force(2, d, r_sep) - k.force(DETACHED, d, r_sep)) <= 1e-30
     assert k.force(0, 0.0, -0.01) == k.force(1, 0.0, -0.01) == 0.0    # contact forms at 0
-    assert k.force(-1, 0.0, 0.01) == k.force(0, 0.0, 0.01) == 0.0
+    assert k.force(DETACHED, 0.0, 0.01) == k.force(0, 0.0, 0.01) == 0.0
     # contact ends when -d - tau d' < 0: the switch of the unloading branch
     assert k.switch(2, d, 0.99 * r_sep) > 0 > k.switch(2, d, 1.01 * r_sep)
-    assert k.next(2, d, r_sep) == -1 and k.next(-1, d, r_sep) == 2
+    assert k.next(2, d, r_sep) == DETACHED and k.next(DETACHED, d, r_sep) == 2
     assert k.next(1, d, 0.0) == 2 and k.next(2, d, 0.0) == 1
-    assert k.next(0, 0.0, -0.01) == 1 and k.next(-1, 0.0, 0.01) == 0
+    assert k.next(0, 0.0, -0.01) == 1 and k.next(DETACHED, 0.0, 0.01) == 0
 
 
 
@@ -492,7 +493,7 @@ def test_linear_kv_force_and_branches():
         rate = 0.5 * (-kts * d / eta)        # force still positive: unloading
         assert k.initial(d, rate) == 2 and close(k.force(2, d, rate), -kts * d - eta * rate)
         rate = 2.0 * (-kts * d / eta)        # force would be negative: detached (eq. 27)
-        assert k.initial(d, rate) == -1 and k.force(-1, d, rate) == 0.0
+        assert k.initial(d, rate) == DETACHED and k.force(DETACHED, d, rate) == 0.0
     # discontinuity on entering contact: the viscous force -eta d'
     assert k.force(0, 0.0, -0.01) == 0.0 and close(k.force(1, 0.0, -0.01), eta * 0.01)
     # continuous where the force reaches zero on unloading, and between load/unload

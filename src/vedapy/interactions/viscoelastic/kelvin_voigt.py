@@ -30,12 +30,17 @@ Branches (both models)
  1  loading: in contact, d <= a0 and d' < 0 (indentation increasing); ad-hoc form: in
     contact, d <= a0 (the only contact branch)
  2  unloading: in contact, d' > 0, delta - tau d' >= 0
--1  detached below the undeformed surface: d < a0, d' > 0 and delta - tau d' < 0 (the
+ 3  detached below the undeformed surface: d < a0, d' > 0 and delta - tau d' < 0 (the
     tip withdraws faster than the sample relaxes; no contact force). VEDA's model has no
     memory: contact resumes (force continuous, from zero) when delta - tau d' returns
     to zero, and the state becomes ``0`` when d rises above a0.
 
-Every switch between branches 1, 2 and -1 is continuous in the force; entering
+Branches 1-3 are the tip below the undeformed surface (d <= a0), so the contact time,
+the impacts and the indentation count them all (the engine's "branch >= 1" convention):
+VEDA's definition, the time with d < a0, even while the relaxing sample lags behind the
+withdrawing tip and pushes on it no more.
+
+Every switch between branches 1, 2 and 3 is continuous in the force; entering
 contact (0 -> 1) is continuous for Hertz and jumps by -eta d' for linear contact
 (manual IV B 1: "the viscous force is discontinuous").
 
@@ -59,7 +64,7 @@ __all__ = ["NO_CONTACT", "LOADING", "UNLOADING", "DETACHED",
            "linear_kv_force", "linear_kv_switch", "linear_kv_next_branch",
            "linear_kv_initial_branch"]
 
-NO_CONTACT, LOADING, UNLOADING, DETACHED = 0, 1, 2, -1
+NO_CONTACT, LOADING, UNLOADING, DETACHED = 0, 1, 2, 3
 
 # packed layouts (ADHOC: 1.0 for the ad-hoc form, 0.0 for the corrected one)
 H_A0, H_HR6, H_K, H_D, H_TAU, H_TS, H_ADHOC = 0, 1, 2, 3, 4, 5, 6   # hertz-kv (Hertz, DMT)
