@@ -125,6 +125,7 @@ EX3_RELAXING = {
     "prony": {"model": "prony", "moduli": ["0.5 GPa", "0.3 GPa", "0.2 GPa"],
               "relaxation_times": ["0.1 us", "1 us", "10 us"]},
     "maxwell": {"model": "maxwell", "viscosity": "1000 Pa s"},
+    "maxwell-continuous": {"model": "maxwell", "viscosity": "1000 Pa s", "history": "continuous"},
 }
 
 
@@ -134,8 +135,9 @@ def test_ex3_with_every_relaxing_model(name):
     of the Kelvin-Voigt test; the run starts inside the free amplitude, so the first
     taps indent deeply: the mesh covers 40 nm). The solids (measured: 0.3-0.5 % in
     amplitude, 0.6-1.8 deg, 11-18 eV per cycle) barely change the amplitude, shift the
-    phase and dissipate; the Maxwell fluid yields to the tip, which swings wider and
-    pushes less."""
+    phase and dissipate, and so does the Maxwell fluid with VEDA's per-contact history
+    (each tap meets an undeformed surface); with its continuous history the fluid yields
+    to the tip, which swings wider and pushes less."""
     sections = dict(approach={"z_start": "44 nm", "z_end": "40 nm"}, simulation={"points": 5})
     el_cfg = vedapy.examples.load("am-approach-basic/3")
     del el_cfg["sample"]["viscoelastic"]
@@ -148,7 +150,7 @@ def test_ex3_with_every_relaxing_model(name):
         cfg[sec].update(values)
     ve = vedapy.run(cfg)
     ratio = ve.amplitude.values / el.amplitude.values
-    if name == "maxwell":
+    if name == "maxwell-continuous":
         assert np.all(ratio > 1.2)
         assert np.all(ve.peak_force_repulsive.values < 0.5 * el.peak_force_repulsive.values)
         return

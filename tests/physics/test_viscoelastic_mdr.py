@@ -245,11 +245,15 @@ def test_three_element_limits_and_one_term_prony():
     assert np.abs(one - sls).max() < 1e-9 * sls.max()
 
 
-def test_maxwell_keeps_its_deformation():
-    """A Maxwell sample never recovers (E_inf = 0): after a tap the surface stays
-    indented, so a second identical tap meets it later and pushes less."""
+@pytest.mark.parametrize("history", ["continuous", "per-contact"])
+def test_maxwell_keeps_its_deformation(history):
+    """A Maxwell sample never recovers (E_inf = 0): with the continuous history the
+    surface stays indented after a tap, so a second identical tap meets it later and
+    pushes less; with VEDA's per-contact history the second tap meets an undeformed
+    surface again and repeats the first."""
     gap1, rate1, _ = _tap(duration=1e-6, depth=2e-9)
-    comp = _component({"model": "maxwell", "viscosity": "100 Pa s"}, "hertz", youngs_modulus="1 GPa")
+    comp = _component({"model": "maxwell", "viscosity": "100 Pa s", "history": history},
+                      "hertz", youngs_modulus="1 GPa")
 
     def gap(t):
         return gap1(t % 1e-6)
@@ -260,6 +264,9 @@ def test_maxwell_keeps_its_deformation():
     first = integrate_prescribed(comp, gap, rate, t[:801]).force
     both = integrate_prescribed(comp, gap, rate, t, max_step=1e-9).force
     assert np.allclose(both[:801], first, rtol=1e-7, atol=1e-12 * first.max())
+    if history == "per-contact":
+        assert np.allclose(both[800:1600], both[:800], rtol=1e-6, atol=1e-9 * first.max())
+        return
     hit1 = np.nonzero(first > 0)[0][0]
     hit2 = np.nonzero(both[801:] > 0)[0][0]
     assert hit2 > hit1 + 5 and both[801:].max() < 0.95 * first.max()
@@ -308,6 +315,7 @@ def _tap_engine(sample, z="1 nm", cycles=20, transient=300, method="dop853", rto
 
 RELAXING = {
     "maxwell": {"model": "maxwell", "viscosity": "2 Pa s"},
+    "maxwell-continuous": {"model": "maxwell", "viscosity": "2 Pa s", "history": "continuous"},
     "three-element": {"model": "three-element", "modulus_2": "0.5 GPa", "viscosity": "0.2 Pa s"},
     "three-element-tau": {"model": "three-element", "relaxed_modulus": "0.3 GPa",
                           "relaxation_time": "0.3 us"},
@@ -321,7 +329,8 @@ RELAXING = {
 def test_tapping_a_relaxing_sample_in_the_engine(model, ve):
     """Every relaxing model on every profile contact: the repulsion is never attractive
     (only DMT's van der Waals pull), the relaxing solids dissipate (one impact per cycle),
-    the Maxwell fluid yields until the tip only grazes it, and the energy balance
+    the Maxwell fluid too with VEDA's per-contact history, while with its continuous history
+    it yields until the tip only grazes it, and the energy balance
     E_med + E_ts + E_bs = E_drive holds per cycle."""
     sample = {"model": model, "youngs_modulus": "1 GPa", "viscoelastic": RELAXING[ve]}
     if model == "hertz-cone":
@@ -334,7 +343,7 @@ def test_tapping_a_relaxing_sample_in_the_engine(model, ve):
     assert float(ds.force.min()) >= -f_ad * (1 + 1e-9)
     e_ts = float(ds.dissipated_energy)
     e_drive = float(ds.energy_drive.sum())
-    if ve == "maxwell":
+    if ve == "maxwell-continuous":
         # a Maxwell sample never recovers: the taps push its surface down to the tip's
         # lowest point, where the tip only grazes it and nothing is dissipated any more
         assert abs(e_ts) < 5e-4 * e_drive

@@ -28,7 +28,11 @@ MESSAGES = {
                          "larger of tip radius and free amplitude (contact mode: the tip radius): the sample's repulsion cannot "
                          "stop the tip, or beyond a relaxing sample's element mesh, "
                          "sample.viscoelastic.max_indentation); use a stiffer sample, raise "
-                         "max_indentation or check the model parameters"),
+                         "max_indentation or check the model parameters (a relaxing sample "
+                         "with sample.viscoelastic.history = 'continuous' keeps every dent: "
+                         "a Maxwell fluid has no restoring force, so repeated taps dig "
+                         "deeper; 'per-contact', VEDA's, starts each tap from an undeformed "
+                         "surface)"),
     CONTROLLER_NOT_SETTLED: "the Z controller did not settle",
     CANCELLED: "cancelled by the user",
 }

@@ -50,12 +50,13 @@ class RelaxingSample:
     def pack_relaxing(self, a0: float = 0.0, hr6: float = 0.0) -> np.ndarray:
         e_inf, arms, times = self.spectrum()
         profile = self.tip_profile()
-        if profile is None:
-            return pack_mdr(e_inf, arms, times)
-        g, x_of_delta, depth = profile
         ve = self.viscoelastic
+        per_contact = ve.history == "per-contact"
+        if profile is None:
+            return pack_mdr(e_inf, arms, times, per_contact=per_contact)
+        g, x_of_delta, depth = profile
         return pack_mdr(e_inf, arms, times, g, x_of_delta(mesh_indentation(ve, depth)),
-                        ve.elements, a0=a0, hr6=hr6)
+                        ve.elements, a0=a0, hr6=hr6, per_contact=per_contact)
 
     def max_indentation(self):
         """Deepest indentation [m] the mesh covers (None: no limit of the model's own)."""

@@ -64,6 +64,16 @@ With DMT attraction (``dmt`` with a viscoelastic option) the saturated van der W
 force -H R / (6 max(d, a0)^2) of manual IV B 2 is added and the indentation is
 delta = a0 - d; its kink at d = a0 is a further boundary of the switching function.
 
+Contact history (``per_contact``)
+---------------------------------
+By default (``per_contact`` true, VEDA's model: its Lee-Radok/Ting solution is found per
+tap) each contact starts from an undeformed surface: when the tip rises above the
+undeformed surface (d > a0, a further boundary of the switching function) with no
+element in contact, every element forgets its relaxation (the surface has recovered
+between taps). With ``per_contact`` false the sample keeps its whole history: a dent
+left by one tap relaxes only at the sample's own rates, and a Maxwell fluid (no
+equilibrium modulus) never recovers, so repeated taps dig deeper and deeper.
+
 Memory layout (the run's own copy of the packed parameters; see ``pack_mdr``)
 """
 from __future__ import annotations
@@ -92,8 +102,8 @@ EARLY_REL = 1e-7        # at most this early (of the indentation) beside a touch
 # elements [LO, HI), the smallest distances at t_e of the others in and out of contact,
 # the window's half-width (WINDOW)
 (H_K, H_M, H_EINF, H_E0, H_A0, H_HR6, H_TE, H_NC, H_NT, H_W, H_G, H_OUT,
- H_DE, H_LO, H_HI, H_DC, H_DF, H_WIN) = range(18)
-HEADER = 18
+ H_DE, H_LO, H_HI, H_DC, H_DF, H_WIN, H_PER) = range(19)
+HEADER = 19
 # elements on either side of the contact edge whose distances the switching function
 # evaluates exactly; the others enter through a lower bound (_scan)
 WINDOW = 6
@@ -173,7 +183,8 @@ def free_relaxation_modes(e_inf: float, moduli, times):
 
 
 def pack_mdr(e_inf: float, moduli, times, profile_g=None, mesh_radius: float = 0.0,
-             elements: int = 1, a0: float = 0.0, hr6: float = 0.0) -> np.ndarray:
+             elements: int = 1, a0: float = 0.0, hr6: float = 0.0,
+             per_contact: bool = False) -> np.ndarray:
     """Packed parameters (with the memory of a fresh, untouched sample).
 
     Parameters
@@ -187,6 +198,8 @@ def pack_mdr(e_inf: float, moduli, times, profile_g=None, mesh_radius: float = 0
     a0, hr6
         Contact gap [m] and the van der Waals constant H R / 6 [N m] of the DMT-like
         attraction (0: none).
+    per_contact
+        Each contact starts from an undeformed surface (VEDA's model; module doc).
     """
     e = np.asarray(moduli, float)
     tau = np.asarray(times, float)
@@ -204,6 +217,7 @@ def pack_mdr(e_inf: float, moduli, times, profile_g=None, mesh_radius: float = 0
     p[H_OUT] = 1.0
     p[H_HI], p[H_DC], p[H_DF] = m, 1e300, 1e300    # (an exact scan until the first event)
     p[H_WIN] = WINDOW
+    p[H_PER] = 1.0 if per_contact else 0.0
     ek, to, lo, uo, vo, io, _, _, _, _, go, do, _, _ = _offsets(k, m)
     p[ek:ek + k] = e
     p[to:to + k] = tau
@@ -325,7 +339,7 @@ def _scan(gap, aux, p):
     delta = p[H_A0] - gap
     best = 1e300
     who = -2
-    if p[H_HR6] != 0.0:
+    if p[H_HR6] != 0.0 or p[H_PER] != 0.0:    # the kink, or where the surface recovers
         x = gap - p[H_A0]
         best = x if p[H_OUT] == 1.0 else -x
         who = -1
@@ -501,6 +515,8 @@ def mdr_next_branch(branch, gap, rate, aux, p):
     if who == -1:
         _rebase(aux, p)
         p[H_OUT] = 1.0 - p[H_OUT]
+        if p[H_PER] != 0.0 and p[H_OUT] == 1.0 and p[H_NC] == 0.0:
+            _recover(p)
         _refresh_bounds(gap, aux, p)
         return int(p[H_NC])
     _rebase(aux, p)
@@ -547,6 +563,18 @@ def mdr_next_branch(branch, gap, rate, aux, p):
         _flip(soonest, aux, p, fo)
     _refresh_bounds(gap, aux, p)
     return int(p[H_NC])
+
+
+@kernel(inline=True)
+def _recover(p):
+    """The tip has left the undeformed surface with no element in contact: every element
+    forgets its relaxation (per-contact history: the next tap meets an undeformed sample)."""
+    k = int(p[H_K])
+    do = _offsets(k, int(p[H_M]))[-1]
+    for i in range(int(p[H_NT])):
+        for j in range(k):
+            p[do + i * k + j] = 0.0
+    p[H_NT] = 0.0
 
 
 @kernel(inline=True)

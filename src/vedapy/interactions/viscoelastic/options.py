@@ -83,6 +83,11 @@ class _Mesh(Strict):
     max_indentation: Optional[Quantity("nm", gt=0)] = quantity(
         None, "deepest indentation the element mesh covers (default: the tip radius for a "
               "sphere, 20 nm for a cone)", json_schema_extra={"unit": "nm"})
+    history: Literal["per-contact", "continuous"] = Field(
+        "per-contact", description="per-contact: each contact starts from an undeformed "
+        "surface (VEDA's Lee-Radok/Ting solution per tap); continuous: the sample keeps its "
+        "whole history, so a dent relaxes only at the sample's own rates (a Maxwell fluid "
+        "never recovers)")
 
 
 class Maxwell(_Mesh):
@@ -185,7 +190,7 @@ _FORMS = {
     ("prony", False): [("moduli",)],
     ("prony", True): [("stiffnesses",)],
 }
-_OPTIONAL = {"model", "elements", "max_indentation", "relaxation_times", "modulus_relaxed"}
+_OPTIONAL = {"model", "elements", "max_indentation", "history", "relaxation_times", "modulus_relaxed"}
 
 
 def _given(option) -> set:
