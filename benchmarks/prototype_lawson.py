@@ -1,4 +1,4 @@
-"""Prototype: an integrating-factor (Lawson) DOP853 for am-approach-basic/1.
+"""Prototype: an integrating-factor (Lawson) DOP853 for am-approach-basic/1 (N modes: --two-mode).
 
 Research script (issue 18), not part of the engine. The physics is vedapy's for
 am-approach-basic/1 (taken from benchmarks/scipy_reference.problem_from_example, so the
