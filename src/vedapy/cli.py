@@ -190,6 +190,44 @@ def _save_figure(fig, path):
         fig.savefig(tmp, dpi=120)
 
 
+def _cmd_continue(args) -> int:
+    """Continue the periodic orbits of an approach or frequency-sweep config (issue 16)."""
+    from . import examples
+    from .config.load import load_raw
+    from .continuation.run import run_continuation
+    from .results.io import write_csv, write_netcdf
+    from .results.targets import check_distinct, check_target
+
+    if (args.config is None) == (args.example is None):
+        raise UsageError("continue: give a CONFIG file (TOML or a result .nc) or --example NAME")
+    inputs = [] if args.config is None else [args.config]
+    source = examples.load(args.example) if args.example else load_raw(args.config)
+    stem = args.example.replace("/", "-") if args.example else Path(args.config).stem
+    out, note = _output(args.output, Path(f"{stem}-continuation.nc"), inputs)
+    targets = {"-o": out, "--plot": args.plot, "--csv": args.csv}
+    kinds = {"-o": "result", "--plot": "figure", "--csv": "csv"}
+    for option, path in targets.items():
+        if path is not None:
+            check_target(option, path, kinds[option], inputs)
+    check_distinct(targets)
+    ds = run_continuation(source, args.set or ())
+    if _INTERRUPTED:
+        raise KeyboardInterrupt
+    if args.example:
+        ds.attrs["example"] = args.example
+    write_netcdf(ds, out, ds.attrs["config"], ds.attrs["status"])
+    print(f"wrote {out}{note}: {ds.sizes['point']} orbits, folds at {ds.attrs['folds_text']}; "
+          f"{ds.attrs['continuation_status']}")
+    if args.csv:
+        for p in write_csv(ds, args.csv):
+            print(f"wrote {p}")
+    if args.plot:
+        from .continuation.figure import continuation_figure
+        _save_figure(continuation_figure(ds), args.plot)
+        print(f"wrote {args.plot}")
+    return 0 if ds.attrs["status"] == "complete" else 1
+
+
 def _cmd_examples(args) -> int:
     from . import examples
     if args.action == "list":
@@ -478,6 +516,18 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("-y", "--yes", action="store_true", help="allow runs estimated to take more "
                     "than 10 minutes or 2 GiB each")
     sw.set_defaults(func=_cmd_sweep)
+
+    ct = sub.add_parser("continue", help="continue the periodic orbits of an approach (or frequency "
+                        "sweep) config: stable and unstable branches, folds, Floquet multipliers")
+    ct.add_argument("config", nargs="?", help="TOML config of am-approach-basic/-advanced or "
+                    "frequency-sweep, with an optional [continuation] section; or a result .nc")
+    ct.add_argument("--example", help="continue a worked example (see `vedapy examples list`)")
+    ct.add_argument("-o", "--output", type=Path, help="result file (.nc)")
+    ct.add_argument("--plot", type=Path, help="figure of the branch (.png): unstable parts dashed")
+    ct.add_argument("--csv", type=Path, help="also export CSV")
+    ct.add_argument("--set", action="append", metavar="KEY=VALUE",
+                    help='override a config value, e.g. --set continuation.end="20 nm"')
+    ct.set_defaults(func=_cmd_continue)
 
     e = sub.add_parser("examples", help="list or show the worked examples")
     e.add_argument("action", choices=["list", "show"])

@@ -76,6 +76,14 @@ VARIABLES = {
     "drive_amplitude": ("1", "FM: drive amplitude the amplitude controller set / the free drive "
                               "(apparent dissipation channel)"),
     "phase_error": ("deg", "FM: lock-in phase - the PLL's phase setpoint, mean over the point's samples"),
+    # continuation (vedapy continue): per orbit of a continued branch
+    "stable": ("1", "the periodic orbit is stable (every Floquet multiplier inside the unit circle)"),
+    "fold": ("1", "a fold (saddle-node) of the branch: the parameter turns back here"),
+    "period_doubling": ("1", "a Floquet multiplier crossed -1 since the previous point"),
+    "torus": ("1", "a complex pair of Floquet multipliers crossed the unit circle since the previous point"),
+    "grazing": ("1", "the smallest gap crossed the contact boundary since the previous point"),
+    "floquet_multipliers": ("1", "Floquet multipliers (eigenvalues of the monodromy matrix), largest first"),
+    "floquet_modulus": ("1", "largest |Floquet multiplier|"),
 }
 
 

@@ -1,0 +1,234 @@
+"""Pseudo-arclength continuation of the fixed points of the period map.
+
+Unknowns u = (x, s) with s = (p - p_start) / (p_end - p_start) the parameter scaled to
+run from 0 to 1 (the states x are ~1 already: / A0). From a point u_k with unit tangent
+t_k, the predictor u_k + ds t_k is corrected by Newton on
+
+    P(x; p) - x = 0,      t_k . (u - u_k) - ds = 0
+
+whose Jacobian [[M - I, dP/ds], [t_k]] stays regular at a fold (where M - I alone is
+singular): the branch goes around its folds onto the unstable part and on. The new
+tangent solves [[M - I, dP/ds], [t_k]] t = [0, 1] (its sign keeps the direction).
+
+A fold (saddle-node) is where the tangent's parameter component changes sign; it is
+located by a secant search in the arclength for the zero of that component and
+inserted as a point of its own (fold = True). The step grows after easy corrections,
+shrinks after hard ones, and a corrector that fails, or turns the tangent by more than
+MAX_TURN, is retried at half the step; below min_step the continuation stops, keeping
+the branch so far, with a status that says where and why.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..numerics.status import SimulationError
+from .period_map import Orbit, PeriodMap
+from .shooting import monodromy, newton_fixed_point, parameter_derivative
+
+__all__ = ["BranchPoint", "Branch", "continue_branch", "ContinuationSettings"]
+
+MAX_TURN = 0.9          # cos of the largest turn of the tangent between two points (~26 deg)
+GROW, SHRINK = 1.6, 0.5
+FOLD_SEARCH_ITERATIONS = 8
+FOLD_TANGENT_TOL = 1e-7  # |parameter component of the tangent| that counts as the fold
+
+
+@dataclass(frozen=True)
+class ContinuationSettings:
+    """Steps are in the scaled parameter s (0 to 1 over the range); tol on |P(x) - x|."""
+
+    step: float
+    min_step: float
+    max_step: float
+    tol: float = 1e-9
+    max_points: int = 2000
+    max_newton: int = 8
+
+
+@dataclass
+class BranchPoint:
+    x: np.ndarray               # the orbit's start state (shooting state)
+    p: float                    # the parameter (nondim)
+    orbit: Orbit                # its period: quadratures and monitors
+    monodromy: np.ndarray       # dP/dx
+    tangent: np.ndarray         # unit tangent in (x, s)
+    fold: bool = False
+    newton_iterations: int = 0
+
+    @property
+    def multipliers(self) -> np.ndarray:
+        """Floquet multipliers: the eigenvalues of the monodromy matrix."""
+        return np.linalg.eigvals(self.monodromy)
+
+
+@dataclass
+class Branch:
+    points: list = field(default_factory=list)
+    status: str = "ok"          # "ok", or "stopped: ..." (where and why)
+    reached_end: bool = False
+
+
+class _Problem:
+    """The extended system in (x, s) for one period map and parameter range."""
+
+    def __init__(self, pm: PeriodMap, p_start: float, p_end: float):
+        self.pm, self.p0, self.span = pm, p_start, p_end - p_start
+
+    def p_of(self, s: float) -> float:
+        return self.p0 + s * self.span
+
+    def s_of(self, p: float) -> float:
+        return (p - self.p0) / self.span
+
+    def jacobian(self, x: np.ndarray, s: float):
+        """(M, dP/ds) at (x, s)."""
+        self.pm.set_p(self.p_of(s))
+        return monodromy(self.pm, x), parameter_derivative(self.pm, x) * self.span
+
+    def tangent(self, M, Ps, t_ref):
+        m = M.shape[0]
+        A = np.zeros((m + 1, m + 1))
+        A[:m, :m] = M - np.eye(m)
+        A[:m, m] = Ps
+        A[m] = t_ref
+        rhs = np.zeros(m + 1)
+        rhs[m] = 1.0
+        t = np.linalg.solve(A, rhs)
+        t /= np.linalg.norm(t)
+        return t if t @ t_ref >= 0 else -t
+
+    def correct(self, u_pred: np.ndarray, t: np.ndarray, cfg: ContinuationSettings):
+        """Newton on the extended system from u_pred, the constraint t . (u - u_pred) = 0.
+        Returns (u, orbit, iterations) or raises _NoConvergence."""
+        u = u_pred.copy()
+        m = u.size - 1
+        for it in range(1, cfg.max_newton + 1):
+            self.pm.set_p(self.p_of(u[m]))
+            orb = self.pm.orbit(u[:m])
+            r = orb.x_end - u[:m]
+            c = float(t @ (u - u_pred))
+            res = float(np.max(np.abs(r)))
+            if res < cfg.tol and abs(c) < cfg.tol:
+                return u, orb, it - 1
+            M, Ps = self.jacobian(u[:m], u[m])
+            A = np.zeros((m + 1, m + 1))
+            A[:m, :m] = M - np.eye(m)
+            A[:m, m] = Ps
+            A[m] = t
+            try:
+                du = np.linalg.solve(A, -np.append(r, c))
+            except np.linalg.LinAlgError:
+                raise _NoConvergence("singular extended Jacobian") from None
+            if not np.all(np.isfinite(du)):
+                raise _NoConvergence("non-finite Newton step")
+            u = u + du
+        raise _NoConvergence(f"no convergence in {cfg.max_newton} Newton iterations "
+                             f"(residual {res:.2g})")
+
+    def point(self, u, orb, t_ref, iterations) -> BranchPoint:
+        m = u.size - 1
+        M, Ps = self.jacobian(u[:m], u[m])
+        t = self.tangent(M, Ps, t_ref)
+        return BranchPoint(u[:m].copy(), self.p_of(u[m]), orb, M, t, newton_iterations=iterations)
+
+
+class _NoConvergence(Exception):
+    pass
+
+
+def continue_branch(pm: PeriodMap, x0: np.ndarray, p_start: float, p_end: float,
+                    cfg: ContinuationSettings, on_point=None) -> Branch:
+    """Continue the periodic orbit through (about) x0 at p_start towards p_end, around
+    folds, until the parameter leaves [p_start, p_end], max_points, or a step below
+    cfg.min_step fails. ``on_point(point)`` is called for each point (progress)."""
+    prob = _Problem(pm, p_start, p_end)
+    branch = Branch()
+    pm.set_p(p_start)
+    try:
+        first = newton_fixed_point(pm, x0, tol=cfg.tol, max_iterations=4 * cfg.max_newton)
+    except SimulationError as err:
+        branch.status = f"stopped at the start ({_where(pm, p_start)}): {err}"
+        return branch
+    if not first.converged:
+        branch.status = f"stopped at the start ({_where(pm, p_start)}): the shooting did not converge: {first.reason}"
+        return branch
+    m = x0.size
+    t_ref = np.zeros(m + 1)
+    t_ref[m] = 1.0
+    u = np.append(first.x, 0.0)
+    pt = prob.point(u, first.orbit, t_ref, first.iterations)
+    branch.points.append(pt)
+    if on_point:
+        on_point(pt)
+    ds = cfg.step
+    while len(branch.points) < cfg.max_points:
+        prev = branch.points[-1]
+        u_prev = np.append(prev.x, prob.s_of(prev.p))
+        try:
+            u_new, orb, its = prob.correct(u_prev + ds * prev.tangent, prev.tangent, cfg)
+            new = prob.point(u_new, orb, prev.tangent, its)
+            if new.tangent @ prev.tangent < MAX_TURN:
+                raise _NoConvergence(f"the tangent turned by {np.degrees(np.arccos(np.clip(new.tangent @ prev.tangent, -1, 1))):.0f} deg in one step")
+        except (_NoConvergence, SimulationError, np.linalg.LinAlgError) as err:
+            ds *= SHRINK
+            if ds < cfg.min_step:
+                branch.status = (f"stopped at {_where(pm, prev.p)} after {len(branch.points)} points: "
+                                 f"the step fell below continuation.min_step; last failure: {err}")
+                return branch
+            continue
+        if np.sign(new.tangent[m]) != np.sign(prev.tangent[m]) and prev.tangent[m] != 0.0:
+            fold = _locate_fold(prob, prev, ds, cfg)
+            if fold is not None:
+                branch.points.append(fold)
+                if on_point:
+                    on_point(fold)
+        branch.points.append(new)
+        if on_point:
+            on_point(new)
+        s_new = u_new[m]
+        if s_new >= 1.0 or s_new < -0.05:
+            branch.reached_end = s_new >= 1.0
+            if not branch.reached_end:
+                branch.status = (f"stopped at {_where(pm, new.p)}: the branch turned back out of the "
+                                 f"range before its end")
+            return branch
+        ds = min(cfg.max_step, ds * (GROW if its <= 2 else 1.0 if its <= 4 else SHRINK))
+    branch.status = f"stopped at {_where(pm, branch.points[-1].p)}: continuation.max_points ({cfg.max_points}) reached"
+    return branch
+
+
+def _locate_fold(prob: _Problem, prev: BranchPoint, ds: float, cfg: ContinuationSettings):
+    """The fold between prev and the point at arclength ds from it: the zero of the
+    tangent's parameter component, by the secant method in the arclength."""
+    m = prev.x.size
+    u_prev = np.append(prev.x, prob.s_of(prev.p))
+    a, fa = 0.0, prev.tangent[m]
+    b, fb = ds, None
+    pt_b = None
+    try:
+        u, orb, its = prob.correct(u_prev + b * prev.tangent, prev.tangent, cfg)
+        pt_b = prob.point(u, orb, prev.tangent, its)
+        fb = pt_b.tangent[m]
+        for _ in range(FOLD_SEARCH_ITERATIONS):
+            if abs(fb) < FOLD_TANGENT_TOL or fb == fa:
+                break
+            c = b - fb * (b - a) / (fb - fa)
+            if not min(a, b) - ds < c < max(a, b) + ds:
+                c = 0.5 * (a + b)
+            u, orb, its = prob.correct(u_prev + c * prev.tangent, prev.tangent, cfg)
+            pt = prob.point(u, orb, prev.tangent, its)
+            a, fa, b, fb, pt_b = b, fb, c, pt.tangent[m], pt
+    except (_NoConvergence, SimulationError, np.linalg.LinAlgError):
+        return None
+    pt_b.fold = True
+    return pt_b
+
+
+def _where(pm: PeriodMap, p: float) -> str:
+    """The parameter value in words (SI)."""
+    s = pm.setup
+    if pm.parameter == "z":
+        return f"Z = {p * s.length_scale * 1e9:.4g} nm"
+    return f"f = {p * s.time_scale / (2 * np.pi) / 1e3:.6g} kHz"

@@ -1,0 +1,252 @@
+"""`vedapy continue`: the whole branch of periodic orbits of a config, stable and unstable.
+
+Takes the config of an approach tool (am-approach-basic, am-approach-advanced with one
+drive) or of the frequency sweep, plus an optional ``[continuation]`` section
+(continuation.config), and returns one Dataset along ``point``: the parameter (``z`` or
+``frequency``), the per-orbit observables with the tools' names and formulas
+(observables.window_observables over the orbit's one period), the Floquet multipliers,
+and the flags ``stable``, ``fold``, ``period_doubling``, ``torus``, ``grazing``. The
+attribute ``continuation_status`` says whether the branch reached the end of the range,
+or where it stopped and why (the branch computed so far is kept).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+from pydantic import ValidationError
+
+from ..config.errors import ConfigError, from_validation_error
+from ..config.load import apply_overrides, dumps_toml, load_raw
+from ..engine.build import ZProgram, build_engine
+from ..numerics.status import SimulationError
+from ..observables import window_observables
+from ..results.dataset import variable
+from ..units import format_quantity, from_si
+from .arclength import Branch, ContinuationSettings, continue_branch
+from .config import PARAMETER_UNITS, ContinuationConfig
+from .period_map import PeriodMap
+from .shooting import newton_fixed_point
+from .stability import crossing_kind, grazings, is_stable
+
+__all__ = ["run_continuation", "parse_continuation", "SOURCE_TOOLS", "ContinuationSetup"]
+
+SOURCE_TOOLS = ("am-approach-basic", "am-approach-advanced", "frequency-sweep")
+AUTO_STEP, AUTO_MAX_STEP, AUTO_MIN_STEP = 1 / 200, 1 / 40, 1e-6   # of the range
+AUTO_FREQUENCY_HALF_WIDTH = 3.0       # auto frequency range: f_1 (1 -+ 3/Q)
+
+
+def parse_continuation(config, overrides=()):
+    """(parsed source config, ContinuationConfig, raw config with its [continuation])."""
+    from ..api import parse
+    raw = apply_overrides(load_raw(config), overrides)
+    table = raw.pop("continuation", {})
+    if not isinstance(table, dict):
+        raise ConfigError(f"continuation: expected a table, got {table!r}")
+    tool = raw.get("tool")
+    if tool not in SOURCE_TOOLS:
+        raise ConfigError(f"vedapy continue: tool = {tool!r} is not continued; give the config of "
+                          f"one of {', '.join(SOURCE_TOOLS)} (a [continuation] section may be added)")
+    parsed = parse(raw)
+    try:
+        cc = ContinuationConfig(**table)
+    except ValidationError as exc:
+        raise from_validation_error(exc, "continuation", ContinuationConfig) from None
+    return parsed, cc, {**raw, "continuation": table}
+
+
+class ContinuationSetup:
+    """The resolved problem: engine, period map, parameter range (SI and nondim)."""
+
+    def __init__(self, parsed, cc: ContinuationConfig):
+        from ..tools.common import cantilever_and_drive
+        self.parsed, self.cc = parsed, cc
+        tool = parsed.tool
+        exc = parsed.excitation
+        if len(exc.frequency) != 1:
+            raise ConfigError(f"excitation.frequency = {list(exc.frequency)}: a continuation needs one "
+                              "drive frequency (a bimodal drive's motion is not periodic in one drive period)")
+        parameter = cc.parameter
+        if parameter == "auto":
+            parameter = "frequency" if tool == "frequency-sweep" else "z"
+        self.parameter = parameter
+        if tool == "frequency-sweep":
+            from ..tools.frequency_sweep import sweep_drive
+            sw = parsed.frequency_sweep
+            modes, forcing = sweep_drive(parsed, sw.start)
+        else:
+            modes, forcing = cantilever_and_drive(parsed.cantilever, exc)
+        self.modes, self.forcing = modes, forcing
+        self.f_ref = float(forcing.drive_frequency[0])
+        self.a0 = float(exc.free_amplitude[0])
+        unit = PARAMETER_UNITS[parameter]
+        start, end = self._range(parameter)
+        if start == end:
+            raise ConfigError(f"continuation.start = continuation.end = {format_quantity(start, unit)}: "
+                              "the range is empty")
+        self.start, self.end = start, end
+        span = abs(end - start)
+        step = span * AUTO_STEP if cc.step == "auto" else cc.step
+        max_step = span * AUTO_MAX_STEP if cc.max_step == "auto" else cc.max_step
+        min_step = span * AUTO_MIN_STEP if cc.min_step == "auto" else cc.min_step
+        if not min_step <= step <= max_step:
+            raise ConfigError(f"continuation.step = {format_quantity(step, unit)} must lie between "
+                              f"continuation.min_step = {format_quantity(min_step, unit)} and "
+                              f"continuation.max_step = {format_quantity(max_step, unit)}")
+        if step > span:
+            raise ConfigError(f"continuation.step = {format_quantity(step, unit)} exceeds the range "
+                              f"{format_quantity(span, unit)}")
+        self.settings = ContinuationSettings(step=step / span, min_step=min_step / span,
+                                             max_step=max_step / span, tol=cc.tolerance,
+                                             max_points=cc.max_points, max_newton=cc.max_newton_iterations)
+        self.z_fixed = None if parameter == "z" else self._z_held(tool)
+        self.f_fixed = None if parameter == "frequency" else self.f_ref
+        om = 2.0 * math.pi * self.f_ref
+        z_nd = (start if parameter == "z" else self.z_fixed) / self.a0
+        self.setup = build_engine(modes, forcing, parsed.sample, ZProgram(z_nd * self.a0),
+                                  time_scale=om, length_scale=self.a0,
+                                  harmonic_frequencies=[self.f_ref],
+                                  drive_law=parameter == "frequency" and forcing.source == "acoustic")
+        sim = parsed.simulation
+        omega_nd = (start / self.f_ref) if parameter == "frequency" else 1.0
+        self.pm = PeriodMap(self.setup, parameter, z=z_nd, omega=omega_nd, rtol=cc.rtol,
+                            method=sim.method)
+
+    def _range(self, parameter: str) -> tuple[float, float]:
+        cc, parsed = self.cc, self.parsed
+        if parameter == "z":
+            if parsed.tool == "frequency-sweep":
+                auto = None
+            else:
+                from ..tools.approach import z_range
+                auto = z_range(parsed)
+        else:
+            if parsed.tool == "frequency-sweep":
+                auto = (parsed.frequency_sweep.start, parsed.frequency_sweep.stop)
+            else:
+                f1, Q = float(self.modes.natural_frequency[0]), float(self.modes.quality_factor[0])
+                w = AUTO_FREQUENCY_HALF_WIDTH / Q
+                auto = (f1 * (1 - w), f1 * (1 + w))
+        for key, value in (("start", cc.start), ("end", cc.end)):
+            if value == "auto" and auto is None:
+                raise ConfigError(f"continuation.{key} = 'auto': a {parsed.tool} config has no Z range; "
+                                  f"give continuation.{key} (e.g. \"30 nm\")")
+        return (auto[0] if cc.start == "auto" else cc.start, auto[1] if cc.end == "auto" else cc.end)
+
+    def _z_held(self, tool: str) -> float:
+        if self.cc.z != "auto":
+            return self.cc.z
+        if tool == "frequency-sweep":
+            return self.parsed.frequency_sweep.z
+        raise ConfigError("continuation.z = 'auto': a frequency continuation of an approach config needs "
+                          "the Z it holds; give continuation.z (e.g. \"25 nm\")")
+
+    def nondim(self, p_si: float) -> float:
+        return p_si / self.a0 if self.parameter == "z" else p_si / self.f_ref
+
+    def si(self, p_nd: float) -> float:
+        return p_nd * self.a0 if self.parameter == "z" else p_nd * self.f_ref
+
+
+def _first_state(cs: ContinuationSetup) -> np.ndarray:
+    """A start state near the orbit at the range's start: the linear steady state, or, if
+    the shooting does not converge from it, the state after the transient periods."""
+    from ..tools.common import transient_cycles
+    pm = cs.pm
+    x = pm.start_state()
+    try:
+        if newton_fixed_point(pm, x, tol=cs.cc.tolerance).converged:
+            return x
+        n = transient_cycles(cs.parsed.simulation.transient_cycles, cs.modes, cs.f_ref, None, 2)
+        for _ in range(int(n)):
+            x = pm(x)
+    except SimulationError:
+        pass
+    return x
+
+
+def run_continuation(config, overrides=(), progress=None) -> xr.Dataset:
+    """Continue the periodic orbits of `config` (a path, dict or result file of an
+    approach or frequency-sweep config, with an optional [continuation] section) and
+    return the branch as a Dataset along ``point`` (SI units)."""
+    parsed, cc, raw = parse_continuation(config, overrides)
+    cs = ContinuationSetup(parsed, cc)
+    x0 = _first_state(cs)
+    branch = continue_branch(cs.pm, x0, cs.nondim(cs.start), cs.nondim(cs.end), cs.settings,
+                             on_point=(lambda p: progress.update(1)) if progress is not None else None)
+    ds = branch_dataset(cs, branch)
+    ds.attrs.update({"config": dumps_toml(raw)})
+    return ds
+
+
+def branch_dataset(cs: ContinuationSetup, branch: Branch) -> xr.Dataset:
+    """The Dataset of a continued branch (see the module docstring)."""
+    from .. import __version__
+    pts = branch.points
+    if not pts:
+        raise SimulationError(f"continuation: no periodic orbit found: {branch.status}")
+    setup, pm = cs.setup, cs.pm
+    dim = "point"
+    rows = []
+    for p in pts:
+        omega = p.p if cs.parameter == "frequency" else pm.omega
+        rows.append(window_observables(setup, p.orbit.quad[None], p.orbit.mon[None], 2.0 * math.pi / omega))
+    mu = np.array([p.multipliers for p in pts])
+    order = np.argsort(-np.abs(mu), axis=1)            # largest modulus first
+    mu = np.take_along_axis(mu, order, axis=1)
+    stable = np.array([is_stable(m) for m in mu])
+    kinds = [""] + [crossing_kind(mu[i - 1], mu[i]) for i in range(1, len(pts))]
+    fold = np.array([p.fold for p in pts])
+    min_gap = np.array([r["min_gap"] for r in rows])
+    contact_gap = cs.parsed.sample.contact_gap() if cs.parsed.sample is not None else 0.0
+    graze = grazings(min_gap, contact_gap) if setup.n_components else np.zeros(len(pts), dtype=bool)
+    amp = np.array([r["harmonics"][0][0] for r in rows])
+    data = {
+        "amplitude": variable("amplitude", dim, amp),
+        "phase": variable("phase", dim, [r["harmonics"][0][1] for r in rows]),
+        "amplitude_ratio": variable("amplitude_ratio", dim, amp / cs.a0),
+    }
+    for name in ("mean_force", "peak_force_repulsive", "peak_force_attractive", "indentation",
+                 "contact_time", "dissipated_energy", "virial", "impacts", "min_gap"):
+        data[name] = variable(name, dim, [r[name] for r in rows])
+    flags = {"stable": stable, "fold": fold,
+             "period_doubling": np.array([k == "period_doubling" for k in kinds]),
+             "torus": np.array([k == "torus" for k in kinds]), "grazing": graze}
+    for name, values in flags.items():
+        data[name] = variable(name, dim, values).astype(bool)
+    data["floquet_multipliers"] = variable("floquet_multipliers", (dim, "multiplier", "complex"),
+                                           np.stack([mu.real, mu.imag], axis=-1))
+    data["floquet_modulus"] = variable("floquet_modulus", dim, np.abs(mu[:, 0]))
+    pname = cs.parameter
+    pvals = np.array([cs.si(p.p) for p in pts])
+    coords = {dim: np.arange(len(pts)), pname: variable(pname, dim, pvals),
+              "complex": ("complex", ["real", "imag"])}
+    ds = xr.Dataset(data, coords=coords)
+    unit = PARAMETER_UNITS[pname]
+
+    def listed(values):
+        return ", ".join(f"{from_si(v, unit):.6g} {unit}" for v in values) or "none"
+    fixed = ({"frequency_hz": cs.f_fixed} if pname == "z" else {"z_m": cs.z_fixed})
+    ds.attrs.update({
+        "tool": "continuation",
+        "source_tool": cs.parsed.tool,
+        "parameter": pname,
+        "x_axis": pname,
+        "title": f"continuation in {pname} ({cs.parsed.tool}): {cs.parsed.sample.model if cs.parsed.sample else 'no sample'}",
+        **fixed,
+        "start": cs.start, "end": cs.end, "start_units": "m" if pname == "z" else "Hz",
+        "reached_end": int(branch.reached_end),
+        "continuation_status": "complete" if branch.reached_end else branch.status,
+        "status": "complete" if branch.reached_end else "partial",
+        "folds": [float(v) for v in pvals[fold]] or "none",
+        "folds_text": listed(pvals[fold]),
+        "period_doublings": listed(pvals[flags["period_doubling"]]),
+        "tori": listed(pvals[flags["torus"]]),
+        "grazings": listed(pvals[graze]),
+        "periods_integrated": int(pm.evaluations),
+        "integrator_rtol": cs.cc.rtol,
+        "newton_tolerance": cs.cc.tolerance,
+        "vedapy_version": __version__,
+    })
+    return ds
