@@ -184,10 +184,12 @@ def continue_branch(pm: PeriodMap, x0: np.ndarray, p_start: float, p_end: float,
                 branch.points.append(fold)
                 if on_point:
                     on_point(fold)
+        s_new = u_new[m]
+        if s_new > 1.0:
+            new = _at_end(prob, prev, new, cfg) or new
         branch.points.append(new)
         if on_point:
             on_point(new)
-        s_new = u_new[m]
         if s_new >= 1.0 or s_new < -0.05:
             branch.reached_end = s_new >= 1.0
             if not branch.reached_end:
@@ -197,6 +199,22 @@ def continue_branch(pm: PeriodMap, x0: np.ndarray, p_start: float, p_end: float,
         ds = min(cfg.max_step, ds * (GROW if its <= 2 else 1.0 if its <= 4 else SHRINK))
     branch.status = f"stopped at {_where(pm, branch.points[-1].p)}: continuation.max_points ({cfg.max_points}) reached"
     return branch
+
+
+def _at_end(prob: _Problem, prev: BranchPoint, new: BranchPoint, cfg: ContinuationSettings):
+    """The orbit exactly at the range's end (s = 1), between prev and new (which passed
+    it): the corrector with the constraint s = 1; None if it does not converge."""
+    m = prev.x.size
+    s_prev, s_new = prob.s_of(prev.p), prob.s_of(new.p)
+    f = (1.0 - s_prev) / (s_new - s_prev)
+    u0 = np.append(prev.x + f * (new.x - prev.x), 1.0)
+    e = np.zeros(m + 1)
+    e[m] = 1.0
+    try:
+        u, orb, its = prob.correct(u0, e, cfg)
+        return prob.point(u, orb, new.tangent, its)
+    except (_NoConvergence, SimulationError, np.linalg.LinAlgError):
+        return None
 
 
 def _locate_fold(prob: _Problem, prev: BranchPoint, ds: float, cfg: ContinuationSettings):

@@ -10,15 +10,19 @@ depend smoothly on the start state (implicit function theorem: the crossing is
 transversal, d(gap)/dt != 0 at it). P is therefore smooth wherever the sequence of
 events does not change, i.e. everywhere except at grazing orbits (a touch with zero
 gap rate), where an event appears or disappears. Between grazings a difference step of
-~1e-6 of the state stays inside one smooth piece; the saltation of the force's kink is
+~1e-5 of the state stays inside one smooth piece; the saltation of the force's kink is
 in the located event times, not smoothed. At a grazing the derivative does not exist
 (it is infinite for a square-root singularity): the continuation reports the grazing
 and steps across it.
 
-The difference step balances the integrator's error (rtol ~ 1e-11 relative, smooth in
-x because the step sequence does not change under a small perturbation) against the
-central difference's truncation (step^2): 1e-6 of the scale gives ~1e-10 in M (tested
-against the closed form of the free linear cantilever).
+The difference step balances the integrator's error against the central difference's
+truncation (step^2 times the third derivative). The integrator's error is smooth in x
+as long as the step sequence does not change under the perturbation, but it is not
+exactly so (an accepted/rejected decision can flip), which puts noise of ~rtol / step
+into M: at rtol 1e-11 a step of 1e-6 of the state's scale errs by ~5e-7 on the free
+two-mode cantilever's multipliers, 1e-5 by ~2e-8 and 1e-4 by 2e-9, while on the DMT
+tapping branch of am-approach-basic/1 truncation takes over at 1e-4 (det M off by
+5e-6, against 3e-7 at 1e-5). 1e-5 it is (tests/physics/test_continuation.py).
 """
 from __future__ import annotations
 
@@ -30,7 +34,7 @@ from .period_map import Orbit, PeriodMap
 
 __all__ = ["NewtonResult", "monodromy", "parameter_derivative", "newton_fixed_point", "FD_STEP"]
 
-FD_STEP = 1e-6       # central-difference step, relative to max(1, |x_j|) (states ~ 1: / A0)
+FD_STEP = 1e-5       # central-difference step, relative to max(1, |x_j|) (states ~ 1: / A0)
 
 
 def _step(v: float) -> float:

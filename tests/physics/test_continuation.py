@@ -1,0 +1,253 @@
+"""Continuation of periodic orbits (vedapy.continuation) against closed forms, the
+time-integrated approach and retract curves, and a single-harmonic balance.
+
+* Free linear cantilever: the periodic orbit is the linear steady state and the Floquet
+  multipliers of mode i are mu = exp(lambda_i T), T = 2 pi / w_d, with lambda_i the roots
+  of lambda^2 + (w_i/Q_i) lambda + w_i^2 = 0: lambda_i = w_i (-1/(2 Q_i) +- i sqrt(1 -
+  1/(4 Q_i^2))) (the monodromy matrix of x' = A x over T is exp(A T)).
+* am-approach-basic/1: the approach jumps at the fold of the low-amplitude (attractive)
+  branch and the retract at the fold of the high-amplitude (repulsive) one. A curve
+  swept at speed v lags the fold (slow passage through a saddle-node: the lag falls like
+  v^(2/3)); at 10 nm/s it is < 0.1 nm, at the example's 200 nm/s ~0.35 nm (VEDA's curve
+  AMAC_EX1 jumps 27.48 -> 27.41 nm; the fold is at 27.83 nm). Away from the jumps the
+  time-integrated curves lie on the stable branches.
+* Soft tapping: the single-harmonic balance agrees with the shooting solution.
+* The frequency response far from the sample is the linear one (closed form); near it,
+  the resonance bends and folds.
+"""
+import copy
+import math
+
+import numpy as np
+import pytest
+
+import vedapy
+from vedapy import examples
+from vedapy.api import parse
+from vedapy.cantilever import linear_response, modal_forcing_from_drive
+from vedapy.config.errors import ConfigError
+from vedapy.continuation.arclength import continue_branch
+from vedapy.continuation.harmonic_balance import harmonic_balance
+from vedapy.continuation.period_map import PeriodMap
+from vedapy.continuation.run import ContinuationSetup, branch_dataset, parse_continuation, run_continuation
+from vedapy.continuation.shooting import monodromy, newton_fixed_point
+from vedapy.engine.build import ZProgram, build_engine
+from vedapy.numerics.status import SimulationError
+from vedapy.observables import window_observables
+from vedapy.tools.common import cantilever_and_drive
+
+from ..conftest import veda_curve
+
+EX1 = "am-approach-basic/1"
+
+
+def ex1(**continuation):
+    raw = examples.load(EX1)
+    raw["continuation"] = continuation
+    return raw
+
+
+@pytest.fixture(scope="module")
+def s_curve():
+    """am-approach-basic/1's amplitude curve continued through the bistable region."""
+    return run_continuation(ex1(start="29.5 nm", end="27 nm", step="0.05 nm", max_step="0.1 nm"))
+
+
+def test_free_linear_cantilever_multipliers_closed_form():
+    """Two eigenmodes, no sample, a drive off resonance: orbit = linear steady state,
+    multipliers = exp(lambda_i 2 pi / w_d) to 5e-8 (the finite-difference monodromy matrix at
+    the default rtol 1e-11: shooting.FD_STEP)."""
+    raw = examples.load(EX1)
+    raw["tool"] = "am-approach-advanced"
+    raw["cantilever"].update({"modes": 2, "Q": [50, 120]})
+    raw["excitation"]["frequency"] = "320 kHz"
+    parsed = parse(raw)
+    modes, forcing = cantilever_and_drive(parsed.cantilever, parsed.excitation)
+    fd, a0 = 320e3, 30e-9
+    setup = build_engine(modes, forcing, None, ZProgram(100e-9), time_scale=2 * math.pi * fd,
+                         length_scale=a0, harmonic_frequencies=[fd])
+    pm = PeriodMap(setup, "z", z=100e-9 / a0, omega=1.0, rtol=1e-11)
+    x0 = pm.start_state()
+    res = newton_fixed_point(pm, x0 * 1.01)             # a start off the orbit
+    assert res.converged
+    np.testing.assert_allclose(res.x, x0, atol=1e-9)    # the linear steady state (nondim / A0)
+    mu = np.linalg.eigvals(monodromy(pm, res.x))
+    expected = []
+    for w, Q in zip(modes.angular_frequency, modes.quality_factor):
+        lam = w * (-1 / (2 * Q) + 1j * math.sqrt(1 - 1 / (4 * Q * Q)))
+        expected += [np.exp(lam / fd), np.exp(np.conj(lam) / fd)]   # T = 1 / fd
+    for e in expected:
+        assert np.min(np.abs(mu - e)) < 5e-8, (mu, expected)
+
+
+def test_s_curve_folds_and_stability(s_curve):
+    ds = s_curve
+    assert ds.attrs["continuation_status"] == "complete"
+    assert ds.z.values[-1] == pytest.approx(27e-9, abs=1e-15)      # ends exactly at the end
+    folds = np.sort(ds.z.values[ds.fold.values])
+    assert folds.size == 2
+    # the stability changes exactly at the folds: stable, unstable (one multiplier > 1), stable
+    k = np.flatnonzero(ds.fold.values)
+    st = ds.stable.values
+    assert st[:k[0]].all() and not st[k[0] + 1:k[1]].any() and st[k[1] + 1:].all()
+    mu = ds.floquet_multipliers.values[..., 0] + 1j * ds.floquet_multipliers.values[..., 1]
+    np.testing.assert_allclose(np.abs(mu[k, 0]), 1.0, atol=1e-5)    # a multiplier at +1
+    assert np.all(mu[k, 0].real > 0)
+    # a conservative force (DMT): det M = exp(-2 pi w1/(Q w_d)) on the whole branch
+    np.testing.assert_allclose(np.prod(mu, axis=1).real, math.exp(-2 * math.pi / 400), rtol=1e-6)
+    assert not ds.period_doubling.values.any()
+
+
+def _jump(ds):
+    a = ds.amplitude.values
+    k = int(np.argmax(np.abs(np.diff(a))))
+    return 0.5 * (ds.z.values[k] + ds.z.values[k + 1]), k
+
+
+def _time_integrated(z0, z1, velocity):
+    raw = examples.load(EX1)
+    raw["approach"].update({"z_start": z0, "z_end": z1, "velocity": velocity})
+    raw["simulation"]["points"] = 300
+    raw["output"]["time_histories"] = {"amplitude_ratios": []}
+    del raw["simulation"]["points_per_cycle"]
+    return vedapy.run(raw)
+
+
+def _stable_piece(ds, first: bool):
+    """(z, amplitude, phase) of the first or the last stable piece of the branch, z increasing."""
+    k = np.flatnonzero(ds.fold.values)
+    sl = slice(0, k[0] + 1) if first else slice(k[-1], None)
+    z, a, p = ds.z.values[sl], ds.amplitude.values[sl], ds.phase.values[sl]
+    o = np.argsort(z)
+    return z[o], a[o], p[o]
+
+
+@pytest.mark.parametrize("direction", ["approach", "retract"])
+def test_folds_are_the_jumps_of_slow_time_integrated_curves(s_curve, direction):
+    """The fold of each stable branch is where a slow (10 nm/s) time-integrated curve
+    jumps (within 0.1 nm), and the curve lies on the stable branches elsewhere."""
+    ds = s_curve
+    folds = np.sort(ds.z.values[ds.fold.values])      # (L branch's fold, H branch's fold)
+    if direction == "approach":     # from the attractive branch only (above the H fold)
+        run, fold, before, after = _time_integrated("29 nm", "27.3 nm", "10 nm/s"), folds[0], True, False
+    else:                           # from the repulsive branch only (below the L fold)
+        run, fold, before, after = _time_integrated("27.5 nm", "29.2 nm", "10 nm/s"), folds[1], False, True
+    z_jump, k = _jump(run)
+    assert abs(z_jump - fold) < 0.1e-9, (direction, z_jump, fold)
+    lag = (fold - z_jump) if direction == "approach" else (z_jump - fold)
+    assert lag > 0                   # the swept curve jumps after the fold, never before
+    z = run.z.values
+    for piece, sel in ((before, np.arange(z.size) < k - 2), (after, np.arange(z.size) > k + 5)):
+        zb, ab, pb = _stable_piece(ds, piece)
+        sel = sel & (np.abs(z - fold) > 0.15e-9) & (z > zb[0]) & (z < zb[-1])
+        assert sel.sum() > 20
+        np.testing.assert_allclose(run.amplitude.values[sel], np.interp(z[sel], zb, ab), atol=0.02e-9)
+        np.testing.assert_allclose(run.phase.values[sel], np.interp(z[sel], zb, pb), atol=0.15)
+
+
+def test_the_example_speed_lags_the_fold(s_curve):
+    """VEDA's am-approach-basic/1 (200 nm/s) jumps below the attractive branch's fold, by
+    the slow-passage lag (0.2 to 0.6 nm), on the stable branches' amplitudes."""
+    z, a = veda_curve("AMAC_EX1", "Amp")
+    k = int(np.argmax(np.abs(np.diff(a))))
+    z_jump = 0.5 * (z[k] + z[k + 1]) * 1e-9
+    fold = np.sort(s_curve.z.values[s_curve.fold.values])[0]
+    assert 0.2e-9 < fold - z_jump < 0.6e-9
+
+
+@pytest.fixture(scope="module")
+def soft():
+    cs = ContinuationSetup(*parse_continuation(ex1(start="31 nm", end="29 nm"))[:2])
+    return cs
+
+
+@pytest.mark.parametrize("z_nm, tol_nm, tol_deg", [(31.0, 1e-4, 1e-3), (30.0, 0.01, 0.1), (29.7, 0.01, 0.1)])
+def test_harmonic_balance_agrees_with_shooting_in_soft_tapping(soft, z_nm, tol_nm, tol_deg):
+    """31 nm: 1 nm from the surface (no contact); 30 and 29.7 nm: attractive-regime soft
+    tapping (A/A0 > 0.98, the smallest gap at a0 = 0.164 nm or just inside)."""
+    pm = soft.pm
+    pm.set_p(z_nm * 1e-9 / soft.a0)
+    res = newton_fixed_point(pm, pm.start_state(), tol=1e-10, max_iterations=30)
+    assert res.converged
+    obs = window_observables(soft.setup, res.orbit.quad[None], res.orbit.mon[None], pm.period)
+    amp, phase = obs["harmonics"][0]
+    hb = harmonic_balance(soft.setup, pm.fp_template, pm.omega, (0.0, res.x[0], res.x[1]))
+    assert hb.converged and hb.residual < 1e-12
+    assert abs(hb.amplitude - amp) < tol_nm * 1e-9
+    assert abs(hb.phase - phase) < tol_deg
+
+
+def test_frequency_response_linear_far_from_resonance_and_folds_near_the_sample():
+    """At Z = 27 nm the tapping resonance bends and folds (four folds, unstable parts
+    between); where the tip stays > 5 nm from the sample the response is the linear one
+    of the same base motion (closed form, cantilever.linear_response)."""
+    ds = run_continuation(ex1(parameter="frequency", z="27 nm", start="347 kHz", end="353 kHz"))
+    assert ds.attrs["continuation_status"] == "complete"
+    assert ds.fold.values.sum() == 4
+    assert (~ds.stable.values).sum() > 5
+    assert ds.frequency.values[0] == pytest.approx(347e3) and ds.frequency.values[-1] == pytest.approx(353e3)
+    parsed = parse(examples.load(EX1))
+    modes, forcing = cantilever_and_drive(parsed.cantilever, parsed.excitation)
+    far = ds.min_gap.values > 5e-9
+    assert far.sum() > 20
+    for f, amp, ph in zip(ds.frequency.values[far], ds.amplitude.values[far], ds.phase.values[far]):
+        lin = complex(np.atleast_1d(linear_response(modal_forcing_from_drive(
+            "acoustic", modes, f, forcing.drive_amplitude, "photodiode")))[0])
+        assert amp == pytest.approx(abs(lin), rel=2e-3)
+        assert ph == pytest.approx(-math.degrees(np.angle(lin)) % 360, abs=0.2)
+
+
+class FailingMap(PeriodMap):
+    """The engine's period map, failing below a Z (a simulation that cannot proceed)."""
+
+    z_fail = 28.8e-9 / 30e-9
+
+    def orbit(self, x):
+        if self.z < self.z_fail:
+            raise SimulationError("tip through the sample (test)")
+        return super().orbit(x)
+
+
+def test_a_continuation_that_cannot_go_on_keeps_its_branch_and_says_where_and_why(soft):
+    cs = soft
+    pm = FailingMap(cs.setup, "z", z=31e-9 / cs.a0, omega=1.0, rtol=1e-11)
+    branch = continue_branch(pm, pm.start_state(), 31e-9 / cs.a0, 27e-9 / cs.a0, cs.settings)
+    assert not branch.reached_end and len(branch.points) > 3
+    assert "stopped at Z = 28.8" in branch.status and "min_step" in branch.status
+    assert "tip through the sample" in branch.status
+    ds = branch_dataset(cs, branch)
+    assert ds.attrs["status"] == "partial" and ds.sizes["point"] == len(branch.points)
+    assert ds.z.values.min() >= 28.8e-9
+
+
+def test_max_points_stops_with_a_partial_result():
+    ds = run_continuation(ex1(start="31 nm", end="29 nm", max_points=4))
+    assert ds.sizes["point"] == 4 and ds.attrs["status"] == "partial"
+    assert "continuation.max_points" in ds.attrs["continuation_status"]
+
+
+@pytest.mark.parametrize("table, words", [
+    ({"step": "-1 nm"}, ["step", "-1 nm", "> 0 nm"]),
+    ({"parameter": "amplitude"}, ["parameter", "'z'", "'frequency'"]),
+    ({"start": "30 nm", "end": "30 nm"}, ["range is empty"]),
+    ({"start": "30 nm", "end": "29 nm", "step": "5 nm"}, ["continuation.step", "max_step"]),
+    ({"min_step": "1 nm", "max_step": "0.1 nm"}, ["min_step", "max_step"]),
+    ({"start": "350 kHz", "end": "30 nm"}, ["end", "30 nm"]),
+    ({"start": 30}, ["start", "with its unit"]),
+    ({"parameter": "frequency"}, ["continuation.z"]),
+    ({"stepsize": "1 nm"}, ["stepsize"]),
+    ({"tolerance": 0.5}, ["tolerance", "0.5"]),
+])
+def test_invalid_settings_are_one_clear_error_naming_the_parameter(table, words):
+    with pytest.raises(ConfigError) as err:
+        cs = ContinuationSetup(*parse_continuation(ex1(**table))[:2])
+        del cs
+    msg = str(err.value)
+    for w in words:
+        assert w in msg, msg
+
+
+def test_a_tool_that_is_not_continued_is_refused():
+    raw = copy.deepcopy(examples.load("force-distance/1"))
+    with pytest.raises(ConfigError, match="force-distance.*am-approach-basic"):
+        parse_continuation(raw)
