@@ -68,6 +68,7 @@ nav:
       - fm-approach: tools/fm-approach.md
       - peak-force: tools/peak-force.md
       - single-point: tools/single-point.md
+  - Continuation: continuation.md
   - Configuration reference: config-reference.md
   - Model reference: models.md
   - Python API: api.md

@@ -91,6 +91,10 @@ def parse(config: Any, overrides=()) -> ParsedConfig:
     if not isinstance(name, str) or name not in TOOLS:
         raise ConfigError(f"tool = {show_value(name)} is not a known tool"
                           f"{did_you_mean(str(name), TOOLS.names())}; known: {', '.join(TOOLS.names())}")
+    if "continuation" in raw:
+        raise ConfigError("[continuation] is the section of `vedapy continue` (vedapy.continuation."
+                          "run_continuation), which continues this config's periodic orbits; "
+                          "`vedapy run` runs the config without it")
     return TOOLS.get(name).parse(raw)
 
 

@@ -251,3 +251,11 @@ def test_a_tool_that_is_not_continued_is_refused():
     raw = copy.deepcopy(examples.load("force-distance/1"))
     with pytest.raises(ConfigError, match="force-distance.*am-approach-basic"):
         parse_continuation(raw)
+
+
+def test_every_continuation_key_is_documented():
+    from pathlib import Path
+    from vedapy.continuation.config import ContinuationConfig
+    page = (Path(__file__).resolve().parents[2] / "docs" / "continuation.md").read_text()
+    for key in ContinuationConfig.model_fields:
+        assert f"`{key}`" in page, key
