@@ -210,7 +210,14 @@ def _cmd_continue(args) -> int:
         if path is not None:
             check_target(option, path, kinds[option], inputs)
     check_distinct(targets)
-    ds = run_continuation(source, args.set or ())
+    on_point = None
+    if not args.quiet and sys.stderr.isatty():
+        def on_point(n, p):
+            where = f"Z = {p * 1e9:.4f} nm" if p < 1e-3 else f"f = {p / 1e3:.5f} kHz"
+            print(f"\rcontinuation: {n} orbits, {where}   ", end="", file=sys.stderr, flush=True)
+    ds = run_continuation(source, args.set or (), on_point)
+    if on_point is not None:
+        print(file=sys.stderr)
     if _INTERRUPTED:
         raise KeyboardInterrupt
     if args.example:
@@ -527,6 +534,7 @@ def build_parser() -> argparse.ArgumentParser:
     ct.add_argument("--csv", type=Path, help="also export CSV")
     ct.add_argument("--set", action="append", metavar="KEY=VALUE",
                     help='override a config value, e.g. --set continuation.end="20 nm"')
+    ct.add_argument("-q", "--quiet", action="store_true", help="no progress line")
     ct.set_defaults(func=_cmd_continue)
 
     e = sub.add_parser("examples", help="list or show the worked examples")

@@ -259,3 +259,23 @@ def test_every_continuation_key_is_documented():
     page = (Path(__file__).resolve().parents[2] / "docs" / "continuation.md").read_text()
     for key in ContinuationConfig.model_fields:
         assert f"`{key}`" in page, key
+
+
+@pytest.mark.parametrize("mu_a, mu_b, kind", [
+    ([0.99 + 0.01j, 0.99 - 0.01j], [0.995, 1.01], "fold"),
+    ([1.01, 0.9], [0.99, 0.9], "fold"),
+    ([-0.99, 0.5], [-1.02, 0.5], "period_doubling"),
+    ([0.6 + 0.79j, 0.6 - 0.79j], [0.61 + 0.8j, 0.61 - 0.8j], "torus"),
+    ([0.99 + 0.01j, 0.99 - 0.01j], [0.98, 0.97], ""),
+])
+def test_the_multiplier_that_crosses_names_the_bifurcation(mu_a, mu_b, kind):
+    from vedapy.continuation.stability import crossing_kind
+    assert crossing_kind(np.array(mu_a), np.array(mu_b)) == kind
+    assert crossing_kind(np.array(mu_b), np.array(mu_a)) == kind     # either direction
+
+
+def test_grazings_are_where_the_smallest_gap_crosses_the_contact_gap():
+    from vedapy.continuation.stability import grazings
+    a0 = 0.164e-9
+    g = np.array([1.0, 0.5, 0.17, 0.1, -0.5, -0.4, 0.3]) * 1e-9
+    assert grazings(g, a0).tolist() == [False, False, False, True, False, False, True]

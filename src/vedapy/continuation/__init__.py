@@ -11,7 +11,7 @@ from __future__ import annotations
 __all__ = ["run_continuation"]
 
 
-def run_continuation(config, overrides=(), progress=None):
+def run_continuation(config, overrides=(), on_point=None):
     """See :func:`vedapy.continuation.run.run_continuation`."""
     from .run import run_continuation as _run
-    return _run(config, overrides, progress)
+    return _run(config, overrides, on_point)

@@ -42,7 +42,7 @@ class ContinuationConfig(Strict):
         "auto: 1e-6 of the range")
     tolerance: float = Field(1e-9, gt=0, le=1e-3, description="Newton tolerance on |P(x) - x| (the "
                              "state after one period minus the start state, / A0)")
-    rtol: float = Field(1e-11, gt=0, le=1e-6, description="relative tolerance of the period map's "
+    rtol: float = Field(1e-11, ge=1e-14, le=1e-6, description="relative tolerance of the period map's "
                         "integrator (tight: the monodromy matrix is taken by finite differences)")
     max_points: int = Field(2000, ge=2, le=100000, description="most points on the branch")
     max_newton_iterations: int = Field(8, ge=2, le=50, description="Newton iterations of one "

@@ -166,18 +166,35 @@ def _first_state(cs: ContinuationSetup) -> np.ndarray:
     return x
 
 
-def run_continuation(config, overrides=(), progress=None) -> xr.Dataset:
+def run_continuation(config, overrides=(), on_point=None) -> xr.Dataset:
     """Continue the periodic orbits of `config` (a path, dict or result file of an
     approach or frequency-sweep config, with an optional [continuation] section) and
-    return the branch as a Dataset along ``point`` (SI units)."""
+    return the branch as a Dataset along ``point`` (SI units).
+
+    ``overrides``: "section.key=value" strings, as for vedapy.run. ``on_point(n, p)`` is
+    called after each orbit with the number of orbits so far and the parameter (SI: m
+    or Hz), e.g. for progress."""
     parsed, cc, raw = parse_continuation(config, overrides)
     cs = ContinuationSetup(parsed, cc)
     x0 = _first_state(cs)
+    count = [0]
+
+    def report(point):
+        count[0] += 1
+        if on_point is not None:
+            on_point(count[0], cs.si(point.p))
     branch = continue_branch(cs.pm, x0, cs.nondim(cs.start), cs.nondim(cs.end), cs.settings,
-                             on_point=(lambda p: progress.update(1)) if progress is not None else None)
+                             on_point=report)
     ds = branch_dataset(cs, branch)
     ds.attrs.update({"config": dumps_toml(raw)})
     return ds
+
+
+def _crossings(p: np.ndarray, g: np.ndarray, flagged: np.ndarray) -> np.ndarray:
+    """The parameter where g crosses 0 between each flagged point and the one before it
+    (linear interpolation: as close as the points are)."""
+    i = np.flatnonzero(flagged)
+    return p[i - 1] + (0.0 - g[i - 1]) * (p[i] - p[i - 1]) / (g[i] - g[i - 1])
 
 
 def branch_dataset(cs: ContinuationSetup, branch: Branch) -> xr.Dataset:
@@ -243,7 +260,7 @@ def branch_dataset(cs: ContinuationSetup, branch: Branch) -> xr.Dataset:
         "folds_text": listed(pvals[fold]),
         "period_doublings": listed(pvals[flags["period_doubling"]]),
         "tori": listed(pvals[flags["torus"]]),
-        "grazings": listed(pvals[graze]),
+        "grazings": listed(_crossings(pvals, min_gap - contact_gap, graze)),
         "periods_integrated": int(pm.evaluations),
         "integrator_rtol": cs.cc.rtol,
         "newton_tolerance": cs.cc.tolerance,
