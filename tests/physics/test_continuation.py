@@ -279,3 +279,39 @@ def test_grazings_are_where_the_smallest_gap_crosses_the_contact_gap():
     a0 = 0.164e-9
     g = np.array([1.0, 0.5, 0.17, 0.1, -0.5, -0.4, 0.3]) * 1e-9
     assert grazings(g, a0).tolist() == [False, False, False, True, False, False, True]
+
+
+def test_period_doubling_is_located_where_a_multiplier_crosses_minus_one():
+    """A soft lever (0.5 N/m, Q = 50) oscillating in the attractive force above a stiff
+    sample (10 GPa): as Z falls, its complex pair of multipliers meets on the negative real
+    axis and one leaves the unit circle through -1 at Z = 7.21 nm. The located point has a
+    multiplier -1; beyond it, a deviation from the orbit integrated in time flips sign every
+    period and grows by |mu| (the period-2 signature), the orbit unstable."""
+    raw = ex1(start="35 nm", end="6.5 nm")
+    raw["cantilever"].update(Q=50, k="0.5 N/m")
+    raw["sample"]["youngs_modulus"] = "10 GPa"
+    cs = ContinuationSetup(*parse_continuation(raw)[:2])
+    from vedapy.continuation.run import _first_state
+    branch = continue_branch(cs.pm, _first_state(cs), cs.nondim(cs.start), cs.nondim(cs.end), cs.settings)
+    assert branch.reached_end
+    ds = branch_dataset(cs, branch)
+    k = np.flatnonzero(ds.period_doubling.values)
+    assert k.size == 1 and not ds.fold.values.any()
+    assert 7.0e-9 < ds.z.values[k[0]] < 7.4e-9
+    mu = branch.points[k[0]].multipliers
+    assert np.min(np.abs(mu + 1.0)) < 1e-4
+    assert ds.stable.values[:k[0]].all() and not ds.stable.values[k[0] + 1:].any()
+    past = branch.points[k[0] + 1]
+    mu, vec = np.linalg.eig(past.monodromy)
+    j = int(np.argmin(mu.real))
+    assert mu[j].real < -1.0
+    pm = cs.pm
+    pm.set_p(past.p)
+    v = vec[:, j].real
+    x = past.x + 1e-6 * v
+    dev = []
+    for _ in range(4):
+        x = pm(x)
+        dev.append((x - past.x) @ v)
+    ratios = np.array(dev[1:]) / np.array(dev[:-1])
+    np.testing.assert_allclose(ratios, mu[j].real, rtol=0.02)

@@ -11,8 +11,11 @@ singular): the branch goes around its folds onto the unstable part and on. The n
 tangent solves [[M - I, dP/ds], [t_k]] t = [0, 1] (its sign keeps the direction).
 
 A fold (saddle-node) is where the tangent's parameter component changes sign; it is
-located by a secant search in the arclength for the zero of that component and
-inserted as a point of its own (fold = True). The step grows after easy corrections,
+located by Brent's method in the arclength for the zero of that component and
+inserted as a point of its own (bifurcation = "fold"). A period doubling or a torus
+bifurcation (stability.crossing_kind: a multiplier through -1, or a complex pair through
+the unit circle) is located the same way, on the modulus of the multiplier that crosses,
+and inserted too. The step grows after easy corrections,
 shrinks after hard ones, and a corrector that fails, or turns the tangent by more than
 MAX_TURN, is retried at half the step; below min_step the continuation stops, keeping
 the branch so far, with a status that says where and why.
@@ -22,17 +25,21 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize import brentq
 
 from ..numerics.status import SimulationError
 from .period_map import Orbit, PeriodMap
 from .shooting import monodromy, newton_fixed_point, parameter_derivative
+from .stability import crossing_kind, unstable_count
 
 __all__ = ["BranchPoint", "Branch", "continue_branch", "ContinuationSettings"]
 
 MAX_TURN = 0.9          # cos of the largest turn of the tangent between two points (~26 deg)
 GROW, SHRINK = 1.6, 0.5
-FOLD_SEARCH_ITERATIONS = 8
-FOLD_TANGENT_TOL = 1e-7  # |parameter component of the tangent| that counts as the fold
+LOCATE_ITERATIONS = 40
+LOCATE_XTOL = 1e-10      # of the step: where a bifurcation is located along it
+FOLD_TANGENT_TOL = 1e-5  # |parameter component of the tangent| that counts as the fold
+MULTIPLIER_TOL = 1e-5    # ||mu| - 1| of the crossing multiplier that counts as the crossing
 
 
 @dataclass(frozen=True)
@@ -54,8 +61,12 @@ class BranchPoint:
     orbit: Orbit                # its period: quadratures and monitors
     monodromy: np.ndarray       # dP/dx
     tangent: np.ndarray         # unit tangent in (x, s)
-    fold: bool = False
+    bifurcation: str = ""       # "fold", "period_doubling", "torus", "branch_point" (located here), or ""
     newton_iterations: int = 0
+
+    @property
+    def fold(self) -> bool:
+        return self.bifurcation == "fold"
 
     @property
     def multipliers(self) -> np.ndarray:
@@ -178,12 +189,18 @@ def continue_branch(pm: PeriodMap, x0: np.ndarray, p_start: float, p_end: float,
                                  f"the step fell below continuation.min_step; last failure: {err}")
                 return branch
             continue
-        if np.sign(new.tangent[m]) != np.sign(prev.tangent[m]) and prev.tangent[m] != 0.0:
-            fold = _locate_fold(prob, prev, ds, cfg)
-            if fold is not None:
-                branch.points.append(fold)
+        kind = ("fold" if np.sign(new.tangent[m]) != np.sign(prev.tangent[m]) and prev.tangent[m] != 0.0
+                else crossing_kind(prev.multipliers, new.multipliers))
+        if kind == "fold" and np.sign(new.tangent[m]) == np.sign(prev.tangent[m]):
+            kind = "branch_point"     # a multiplier through +1 where the branch does not turn
+        if kind:
+            located = _locate(prob, prev, new, ds, cfg, kind)
+            if located is not None:
+                branch.points.append(located)
                 if on_point:
-                    on_point(fold)
+                    on_point(located)
+            elif kind != "fold":
+                new.bifurcation = kind      # (not located: marked where it was seen)
         s_new = u_new[m]
         if s_new > 1.0:
             new = _at_end(prob, prev, new, cfg) or new
@@ -217,31 +234,50 @@ def _at_end(prob: _Problem, prev: BranchPoint, new: BranchPoint, cfg: Continuati
         return None
 
 
-def _locate_fold(prob: _Problem, prev: BranchPoint, ds: float, cfg: ContinuationSettings):
-    """The fold between prev and the point at arclength ds from it: the zero of the
-    tangent's parameter component, by the secant method in the arclength."""
+def _test_function(kind: str, a: BranchPoint, b: BranchPoint):
+    """The scalar whose zero is the bifurcation `kind` between points a and b: the
+    tangent's parameter component (fold), or |mu| - 1 of the multiplier that crosses,
+    the k-th largest where k - 1 are outside at the more stable end (the rest)."""
+    if kind == "fold":
+        return lambda pt: pt.tangent[-1], FOLD_TANGENT_TOL
+    k = min(unstable_count(a.multipliers), unstable_count(b.multipliers))
+    return (lambda pt: float(np.sort(np.abs(pt.multipliers))[::-1][k]) - 1.0), MULTIPLIER_TOL
+
+
+def _locate(prob: _Problem, prev: BranchPoint, new: BranchPoint, ds: float, cfg: ContinuationSettings,
+            kind: str):
+    """The bifurcation `kind` between prev and new (at arclength ds from prev): the zero of
+    its test function along the arclength (Brent's method on the bracket [0, ds]: the
+    multipliers' moduli have a kink where a complex pair meets the real axis, which the
+    bracket survives); None if not found."""
+    test, tol = _test_function(kind, prev, new)
     m = prev.x.size
     u_prev = np.append(prev.x, prob.s_of(prev.p))
-    a, fa = 0.0, prev.tangent[m]
-    b, fb = ds, None
-    pt_b = None
+    found = {}
+
+    def f(c):
+        if c <= 0.0:
+            return test(prev)
+        if c >= ds:
+            return test(new)
+        u, orb, its = prob.correct(u_prev + c * prev.tangent, prev.tangent, cfg)
+        pt = prob.point(u, orb, prev.tangent, its)
+        found[c] = pt
+        return test(pt)
     try:
-        u, orb, its = prob.correct(u_prev + b * prev.tangent, prev.tangent, cfg)
-        pt_b = prob.point(u, orb, prev.tangent, its)
-        fb = pt_b.tangent[m]
-        for _ in range(FOLD_SEARCH_ITERATIONS):
-            if abs(fb) < FOLD_TANGENT_TOL or fb == fa:
-                break
-            c = b - fb * (b - a) / (fb - fa)
-            if not min(a, b) - ds < c < max(a, b) + ds:
-                c = 0.5 * (a + b)
-            u, orb, its = prob.correct(u_prev + c * prev.tangent, prev.tangent, cfg)
-            pt = prob.point(u, orb, prev.tangent, its)
-            a, fa, b, fb, pt_b = b, fb, c, pt.tangent[m], pt
-    except (_NoConvergence, SimulationError, np.linalg.LinAlgError):
+        if not f(0.0) * f(ds) < 0.0:
+            return None
+        c = brentq(f, 0.0, ds, xtol=LOCATE_XTOL * ds, maxiter=LOCATE_ITERATIONS)
+        pt = found.get(c)
+        if pt is None:
+            f(c)
+            pt = found[c]
+    except (_NoConvergence, SimulationError, np.linalg.LinAlgError, RuntimeError, KeyError):
         return None
-    pt_b.fold = True
-    return pt_b
+    if abs(test(pt)) > tol:
+        return None
+    pt.bifurcation = kind
+    return pt
 
 
 def _where(pm: PeriodMap, p: float) -> str:

@@ -28,7 +28,7 @@ from .arclength import Branch, ContinuationSettings, continue_branch
 from .config import PARAMETER_UNITS, ContinuationConfig
 from .period_map import PeriodMap
 from .shooting import newton_fixed_point
-from .stability import crossing_kind, grazings, is_stable
+from .stability import grazings, is_stable
 
 __all__ = ["run_continuation", "parse_continuation", "SOURCE_TOOLS", "ContinuationSetup"]
 
@@ -213,7 +213,7 @@ def branch_dataset(cs: ContinuationSetup, branch: Branch) -> xr.Dataset:
     order = np.argsort(-np.abs(mu), axis=1)            # largest modulus first
     mu = np.take_along_axis(mu, order, axis=1)
     stable = np.array([is_stable(m) for m in mu])
-    kinds = [""] + [crossing_kind(mu[i - 1], mu[i]) for i in range(1, len(pts))]
+    kinds = [p.bifurcation for p in pts]
     fold = np.array([p.fold for p in pts])
     min_gap = np.array([r["min_gap"] for r in rows])
     contact_gap = cs.parsed.sample.contact_gap() if cs.parsed.sample is not None else 0.0
@@ -229,15 +229,22 @@ def branch_dataset(cs: ContinuationSetup, branch: Branch) -> xr.Dataset:
         data[name] = variable(name, dim, [r[name] for r in rows])
     flags = {"stable": stable, "fold": fold,
              "period_doubling": np.array([k == "period_doubling" for k in kinds]),
-             "torus": np.array([k == "torus" for k in kinds]), "grazing": graze}
+             "torus": np.array([k == "torus" for k in kinds]),
+             "branch_point": np.array([k == "branch_point" for k in kinds]), "grazing": graze}
     for name, values in flags.items():
         data[name] = variable(name, dim, values).astype(bool)
+    n = setup.n_modes
+    lam, om = setup.length_scale, setup.time_scale
+    states = np.array([p.x for p in pts])
+    data["strobe_mode_displacement"] = variable("strobe_mode_displacement", (dim, "mode"), states[:, :n] * lam)
+    data["strobe_mode_velocity"] = variable("strobe_mode_velocity", (dim, "mode"), states[:, n:2 * n] * lam * om)
     data["floquet_multipliers"] = variable("floquet_multipliers", (dim, "multiplier", "complex"),
                                            np.stack([mu.real, mu.imag], axis=-1))
     data["floquet_modulus"] = variable("floquet_modulus", dim, np.abs(mu[:, 0]))
     pname = cs.parameter
     pvals = np.array([cs.si(p.p) for p in pts])
     coords = {dim: np.arange(len(pts)), pname: variable(pname, dim, pvals),
+              "mode": variable("mode", "mode", np.arange(1, n + 1)),
               "complex": ("complex", ["real", "imag"])}
     ds = xr.Dataset(data, coords=coords)
     unit = PARAMETER_UNITS[pname]
@@ -260,6 +267,7 @@ def branch_dataset(cs: ContinuationSetup, branch: Branch) -> xr.Dataset:
         "folds_text": listed(pvals[fold]),
         "period_doublings": listed(pvals[flags["period_doubling"]]),
         "tori": listed(pvals[flags["torus"]]),
+        "branch_points": listed(pvals[flags["branch_point"]]),
         "grazings": listed(_crossings(pvals, min_gap - contact_gap, graze)),
         "periods_integrated": int(pm.evaluations),
         "integrator_rtol": cs.cc.rtol,

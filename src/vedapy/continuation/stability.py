@@ -6,7 +6,8 @@ pair has |mu| = exp(-pi w0 / (Q w_d)), within 1% of 1 at Q = 400). Between two
 consecutive points, a change in the number of multipliers outside the unit circle is a
 bifurcation, named by where the multiplier crossed:
 
-* at +1: a fold (saddle-node; also found from the tangent, arclength.py),
+* at +1: a fold (saddle-node; where the branch turns back, found from the tangent,
+  arclength.py), or, where the branch does not turn, a branch point,
 * at -1: a period doubling (a flip: the period-2 orbit branches off),
 * elsewhere on the circle (a complex pair): a Neimark-Sacker (torus) bifurcation.
 

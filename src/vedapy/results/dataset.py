@@ -81,6 +81,7 @@ VARIABLES = {
     "fold": ("1", "a fold (saddle-node) of the branch: the parameter turns back here"),
     "period_doubling": ("1", "a Floquet multiplier crossed -1 since the previous point"),
     "torus": ("1", "a complex pair of Floquet multipliers crossed the unit circle since the previous point"),
+    "branch_point": ("1", "a Floquet multiplier crossed +1 where the branch does not turn (another branch crosses)"),
     "grazing": ("1", "the smallest gap crossed the contact boundary since the previous point"),
     "floquet_multipliers": ("1", "Floquet multipliers (eigenvalues of the monodromy matrix), largest first"),
     "floquet_modulus": ("1", "largest |Floquet multiplier|"),
