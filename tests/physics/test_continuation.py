@@ -279,6 +279,8 @@ def test_grazings_are_where_the_smallest_gap_crosses_the_contact_gap():
     a0 = 0.164e-9
     g = np.array([1.0, 0.5, 0.17, 0.1, -0.5, -0.4, 0.3]) * 1e-9
     assert grazings(g, a0).tolist() == [False, False, False, True, False, False, True]
+    impacts = np.array([0, 0, 0, 1, 1, 2, 2])     # a second impact per period from point 5
+    assert grazings(g, a0, impacts).tolist() == [False, False, False, True, False, True, True]
 
 
 def test_period_doubling_is_located_where_a_multiplier_crosses_minus_one():
@@ -315,3 +317,28 @@ def test_period_doubling_is_located_where_a_multiplier_crosses_minus_one():
         dev.append((x - past.x) @ v)
     ratios = np.array(dev[1:]) / np.array(dev[:-1])
     np.testing.assert_allclose(ratios, mu[j].real, rtol=0.02)
+
+
+def test_two_mode_biolever_in_liquid_overlays_its_time_integrated_curve_and_its_impact_regimes():
+    """am-approach-advanced/1 (two eigenmodes, Q = 1.2 and 2, Hertz) from 10.5 to 7.5 nm: one
+    stable branch without folds, on which the time-integrated approach (20 nm/s) lies, and
+    the grazings where an impact per cycle appears (0 -> 1 at 10.01 nm, 1 -> 2 at 8.76 nm)
+    where the time-integrated impacts per cycle step up."""
+    raw = examples.load("am-approach-advanced/1")
+    raw["approach"].update({"z_start": "10.5 nm", "z_end": "7.5 nm"})
+    raw["output"]["time_histories"] = {"amplitude_ratios": []}
+    del raw["simulation"]["points_per_cycle"]
+    raw["simulation"]["points"] = 300
+    ds = run_continuation({**raw, "continuation": {"step": "0.02 nm"}})
+    assert ds.attrs["continuation_status"] == "complete" and ds.stable.values.all()
+    assert not ds.fold.values.any()
+    run = vedapy.run(raw)
+    z = run.z.values
+    o = np.argsort(ds.z.values)
+    np.testing.assert_allclose(run.amplitude.values, np.interp(z, ds.z.values[o], ds.amplitude.values[o]),
+                               atol=0.01e-9)
+    grazing = np.sort(np.array([float(v.split()[0]) for v in ds.attrs["grazings"].split(", ")])) * 1e-9
+    steps = np.flatnonzero(np.diff(np.floor(run.impacts.values + 1e-9)) > 0)
+    stepped = np.sort(0.5 * (z[steps] + z[steps + 1]))
+    assert grazing.size == stepped.size == 2
+    np.testing.assert_allclose(grazing, stepped, atol=0.03e-9)

@@ -192,9 +192,13 @@ def run_continuation(config, overrides=(), on_point=None) -> xr.Dataset:
 
 def _crossings(p: np.ndarray, g: np.ndarray, flagged: np.ndarray) -> np.ndarray:
     """The parameter where g crosses 0 between each flagged point and the one before it
-    (linear interpolation: as close as the points are)."""
+    (linear interpolation: as close as the points are), or their midpoint where g keeps
+    its sign (a change in the impacts per period)."""
     i = np.flatnonzero(flagged)
-    return p[i - 1] + (0.0 - g[i - 1]) * (p[i] - p[i - 1]) / (g[i] - g[i - 1])
+    cross = np.sign(g[i]) != np.sign(g[i - 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        at = p[i - 1] + (0.0 - g[i - 1]) * (p[i] - p[i - 1]) / (g[i] - g[i - 1])
+    return np.where(cross, at, 0.5 * (p[i] + p[i - 1]))
 
 
 def branch_dataset(cs: ContinuationSetup, branch: Branch) -> xr.Dataset:
@@ -217,7 +221,9 @@ def branch_dataset(cs: ContinuationSetup, branch: Branch) -> xr.Dataset:
     fold = np.array([p.fold for p in pts])
     min_gap = np.array([r["min_gap"] for r in rows])
     contact_gap = cs.parsed.sample.contact_gap() if cs.parsed.sample is not None else 0.0
-    graze = grazings(min_gap, contact_gap) if setup.n_components else np.zeros(len(pts), dtype=bool)
+    impacts = np.array([r["impacts"] for r in rows])
+    graze = (grazings(min_gap, contact_gap, impacts) if setup.n_components
+             else np.zeros(len(pts), dtype=bool))
     amp = np.array([r["harmonics"][0][0] for r in rows])
     data = {
         "amplitude": variable("amplitude", dim, amp),

@@ -12,8 +12,9 @@ bifurcation, named by where the multiplier crossed:
 * elsewhere on the circle (a complex pair): a Neimark-Sacker (torus) bifurcation.
 
 A grazing is where the orbit's smallest gap crosses the contact boundary (the contact
-model's contact gap: 0, or a0 for DMT-type models): the sequence of contact events
-changes there and the period map is not smooth (shooting.py).
+model's contact gap: 0, or a0 for DMT-type models), or where a further impact per
+period appears: the sequence of contact events changes there and the period map is not
+smooth (shooting.py).
 """
 from __future__ import annotations
 
@@ -52,10 +53,16 @@ def crossing_kind(mu_a: np.ndarray, mu_b: np.ndarray) -> str:
     return "fold" if crossed.real > 0.0 else "period_doubling"
 
 
-def grazings(min_gap: np.ndarray, contact_gap: float) -> np.ndarray:
+def grazings(min_gap: np.ndarray, contact_gap: float, impacts: np.ndarray | None = None) -> np.ndarray:
     """Per point: True where the smallest gap crossed the contact boundary since the
-    previous point (the later point of the pair is marked)."""
+    previous point, or where the number of impacts per period changed (a further impact
+    grazes in: the multiple-impact regimes of am-approach-advanced/1); the later point
+    of the pair is marked."""
     side = np.sign(np.asarray(min_gap) - contact_gap)
     out = np.zeros(side.size, dtype=bool)
     out[1:] = (side[1:] != side[:-1]) & (side[1:] != 0) & (side[:-1] != 0)
+    if impacts is not None:
+        n = np.round(np.asarray(impacts, dtype=float))
+        ok = np.isfinite(n)
+        out[1:] |= ok[1:] & ok[:-1] & (n[1:] != n[:-1])
     return out
