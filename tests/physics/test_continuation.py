@@ -31,6 +31,7 @@ from vedapy.continuation.harmonic_balance import harmonic_balance
 from vedapy.continuation.period_map import PeriodMap
 from vedapy.continuation.run import ContinuationSetup, branch_dataset, parse_continuation, run_continuation
 from vedapy.continuation.shooting import monodromy, newton_fixed_point
+from vedapy.continuation.stability import is_stable
 from vedapy.engine.build import ZProgram, build_engine
 from vedapy.numerics.status import SimulationError
 from vedapy.observables import window_observables
@@ -169,7 +170,7 @@ def test_harmonic_balance_agrees_with_shooting_in_soft_tapping(soft, z_nm, tol_n
     pm.set_p(z_nm * 1e-9 / soft.a0)
     res = newton_fixed_point(pm, pm.start_state(), tol=1e-10, max_iterations=30)
     assert res.converged
-    obs = window_observables(soft.setup, res.orbit.quad[None], res.orbit.mon[None], pm.period)
+    obs = window_observables(soft.setup, res.orbit.quad, res.orbit.mon, pm.period)
     amp, phase = obs["harmonics"][0]
     hb = harmonic_balance(soft.setup, pm.fp_template, pm.omega, (0.0, res.x[0], res.x[1]))
     assert hb.converged and hb.residual < 1e-12
@@ -230,7 +231,8 @@ def test_max_points_stops_with_a_partial_result():
     ({"step": "-1 nm"}, ["step", "-1 nm", "> 0 nm"]),
     ({"parameter": "amplitude"}, ["parameter", "'z'", "'frequency'"]),
     ({"start": "30 nm", "end": "30 nm"}, ["range is empty"]),
-    ({"start": "30 nm", "end": "29 nm", "step": "5 nm"}, ["continuation.step", "max_step"]),
+    ({"start": "30 nm", "end": "29 nm", "step": "5 nm"}, ["continuation.step", "exceeds the range"]),
+    ({"step": "1 nm", "max_step": "0.5 nm"}, ["continuation.step", "continuation.max_step = 0.5 nm"]),
     ({"min_step": "1 nm", "max_step": "0.1 nm"}, ["min_step", "max_step"]),
     ({"start": "350 kHz", "end": "30 nm"}, ["end", "30 nm"]),
     ({"start": 30}, ["start", "with its unit"]),
@@ -283,27 +285,32 @@ def test_grazings_are_where_the_smallest_gap_crosses_the_contact_gap():
     assert grazings(g, a0, impacts).tolist() == [False, False, False, True, False, True, True]
 
 
-def test_period_doubling_is_located_where_a_multiplier_crosses_minus_one():
-    """A soft lever (0.5 N/m, Q = 50) oscillating in the attractive force above a stiff
-    sample (10 GPa): as Z falls, its complex pair of multipliers meets on the negative real
-    axis and one leaves the unit circle through -1 at Z = 7.21 nm. The located point has a
-    multiplier -1; beyond it, a deviation from the orbit integrated in time flips sign every
-    period and grows by |mu| (the period-2 signature), the orbit unstable."""
-    raw = ex1(start="35 nm", end="6.5 nm")
-    raw["cantilever"].update(Q=50, k="0.5 N/m")
-    raw["sample"]["youngs_modulus"] = "10 GPa"
+def test_period_doubling_is_located_and_its_period_two_branch_followed():
+    """A soft lever (1 N/m, Q = 50) oscillating in the attractive force above a stiff
+    sample (50 GPa): as Z falls, its complex pair of multipliers meets on the negative real
+    axis and one leaves the unit circle through -1 at Z = 11.29 nm. The located point has a
+    multiplier -1; past it, a deviation from the period-1 orbit integrated in time flips sign
+    every period and grows by |mu|, and settles on the period-2 orbit that the continuation
+    follows from the period doubling (supercritical: stable, P(x) != x, P(P(x)) = x), until
+    that orbit doubles again at 10.47 nm (period 4)."""
+    raw = ex1(start="35 nm", end="10.3 nm")
+    raw["cantilever"].update(Q=50, k="1 N/m")
+    raw["sample"]["youngs_modulus"] = "50 GPa"
     cs = ContinuationSetup(*parse_continuation(raw)[:2])
-    from vedapy.continuation.run import _first_state
-    branch = continue_branch(cs.pm, _first_state(cs), cs.nondim(cs.start), cs.nondim(cs.end), cs.settings)
+    from vedapy.continuation.run import _doubled_branch, _first_state
+    p0, p1 = cs.nondim(cs.start), cs.nondim(cs.end)
+    branch = continue_branch(cs.pm, _first_state(cs), p0, p1, cs.settings)
     assert branch.reached_end
-    ds = branch_dataset(cs, branch)
-    k = np.flatnonzero(ds.period_doubling.values)
-    assert k.size == 1 and not ds.fold.values.any()
-    assert 7.0e-9 < ds.z.values[k[0]] < 7.4e-9
-    mu = branch.points[k[0]].multipliers
-    assert np.min(np.abs(mu + 1.0)) < 1e-4
-    assert ds.stable.values[:k[0]].all() and not ds.stable.values[k[0] + 1:].any()
-    past = branch.points[k[0] + 1]
+    pds = [i for i, p in enumerate(branch.points) if p.bifurcation == "period_doubling"]
+    assert len(pds) == 1
+    pd = branch.points[pds[0]]
+    assert cs.si(pd.p) == pytest.approx(11.29e-9, abs=0.01e-9)
+    assert np.min(np.abs(pd.multipliers + 1.0)) < 1e-4
+    assert all(p.multipliers is not None for p in branch.points)
+    st = [is_stable(p.multipliers) for p in branch.points]
+    assert all(st[:pds[0]]) and not any(st[pds[0] + 1:])
+    # the flip, in time: a deviation along the multiplier's eigenvector
+    past = branch.points[pds[0] + 1]
     mu, vec = np.linalg.eig(past.monodromy)
     j = int(np.argmin(mu.real))
     assert mu[j].real < -1.0
@@ -317,6 +324,37 @@ def test_period_doubling_is_located_where_a_multiplier_crosses_minus_one():
         dev.append((x - past.x) @ v)
     ratios = np.array(dev[1:]) / np.array(dev[:-1])
     np.testing.assert_allclose(ratios, mu[j].real, rtol=0.02)
+    # the period-2 branch, and the attractor the time integration reaches at one of its Z
+    two = _doubled_branch(cs, pd, p0, p1, None)
+    assert two.periods == 2 and two.reached_end and len(two.points) > 5
+    q = min(two.points, key=lambda b: abs(cs.si(b.p) - 11.1e-9))
+    pm.set_p(q.p)
+    split = np.max(np.abs(pm(q.x) - q.x))
+    assert split > 1e-3 and np.max(np.abs(pm(pm(q.x)) - q.x)) < 1e-8
+    assert is_stable(q.multipliers)
+    # at the first point past the doubling, the time integration from the (unstable)
+    # period-1 orbit, nudged along the flip's eigenvector, settles on a period-2 orbit whose
+    # amplitude (over its two periods) is the continued period-2 branch's there
+    pm.set_p(past.p)
+    y = past.x + 1e-3 * v / np.linalg.norm(v)
+    for _ in range(3000):
+        y = pm(y)
+    assert np.max(np.abs(pm(pm(y)) - y)) < 1e-9 and np.max(np.abs(pm(y) - y)) > 1e-3
+    pm.periods = 2
+    orb = pm.orbit(y)
+    pm.periods = 1
+    amp = window_observables(cs.setup, orb.quad, orb.mon, pm.period)["harmonics"][0][0]
+    ds2 = branch_dataset(cs, two)
+    stable2 = ds2.stable.values
+    z2, a2 = ds2.z.values[stable2], ds2.amplitude.values[stable2]
+    o = np.argsort(z2)
+    assert z2.min() < cs.si(past.p) < z2.max()
+    assert amp == pytest.approx(np.interp(cs.si(past.p), z2[o], a2[o]), abs=1e-3 * 1e-9)
+    ds = branch_dataset(cs, branch, [two])
+    assert ds.attrs["branches"] == 2 and set(np.unique(ds.orbit_periods.values)) == {1, 2}
+    assert ds.period_doubling.values.sum() == 2          # 11.29 nm (period 1 -> 2), 10.47 nm (2 -> 4)
+    second = ds.z.values[ds.period_doubling.values & (ds.branch.values == 1)]
+    assert second == pytest.approx([10.465e-9], abs=0.01e-9)
 
 
 def test_two_mode_biolever_in_liquid_overlays_its_time_integrated_curve_and_its_impact_regimes():
@@ -342,3 +380,15 @@ def test_two_mode_biolever_in_liquid_overlays_its_time_integrated_curve_and_its_
     stepped = np.sort(0.5 * (z[steps] + z[steps + 1]))
     assert grazing.size == stepped.size == 2
     np.testing.assert_allclose(grazing, stepped, atol=0.03e-9)
+
+
+def test_a_period_one_orbit_continued_as_a_period_two_orbit_is_the_same_with_squared_multipliers():
+    one = run_continuation(ex1(start="30.5 nm", end="29.5 nm", step="0.1 nm"))
+    two = run_continuation(ex1(start="30.5 nm", end="29.5 nm", step="0.1 nm", periods=2))
+    assert two.attrs["orbit_periods"] == 2 and two.attrs["continuation_status"] == "complete"
+    o = np.argsort(one.z.values)
+    np.testing.assert_allclose(two.amplitude.values, np.interp(two.z.values, one.z.values[o], one.amplitude.values[o]),
+                               atol=1e-4 * 1e-9)
+    mu1 = one.floquet_multipliers.values[0, :, 0] + 1j * one.floquet_multipliers.values[0, :, 1]
+    mu2 = two.floquet_multipliers.values[0, :, 0] + 1j * two.floquet_multipliers.values[0, :, 1]
+    np.testing.assert_allclose(np.sort_complex(mu2), np.sort_complex(mu1 ** 2), atol=1e-7)

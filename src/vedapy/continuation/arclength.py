@@ -32,8 +32,9 @@ from .period_map import Orbit, PeriodMap
 from .shooting import monodromy, newton_fixed_point, parameter_derivative
 from .stability import crossing_kind, unstable_count
 
-__all__ = ["BranchPoint", "Branch", "continue_branch", "ContinuationSettings"]
+__all__ = ["BranchPoint", "Branch", "continue_branch", "ContinuationSettings", "period_doubled_start"]
 
+SWITCH_STEPS = (1e-3, 3e-4, 3e-3)   # arclength from a period doubling onto the doubled branch
 MAX_TURN = 0.9          # cos of the largest turn of the tangent between two points (~26 deg)
 GROW, SHRINK = 1.6, 0.5
 LOCATE_ITERATIONS = 40
@@ -79,6 +80,7 @@ class Branch:
     points: list = field(default_factory=list)
     status: str = "ok"          # "ok", or "stopped: ..." (where and why)
     reached_end: bool = False
+    periods: int = 1            # drive periods of its orbits
 
 
 class _Problem:
@@ -155,7 +157,7 @@ def continue_branch(pm: PeriodMap, x0: np.ndarray, p_start: float, p_end: float,
     folds, until the parameter leaves [p_start, p_end], max_points, or a step below
     cfg.min_step fails. ``on_point(point)`` is called for each point (progress)."""
     prob = _Problem(pm, p_start, p_end)
-    branch = Branch()
+    branch = Branch(periods=pm.periods)
     pm.set_p(p_start)
     try:
         first = newton_fixed_point(pm, x0, tol=cfg.tol, max_iterations=4 * cfg.max_newton)
@@ -278,6 +280,44 @@ def _locate(prob: _Problem, prev: BranchPoint, new: BranchPoint, ds: float, cfg:
         return None
     pt.bifurcation = kind
     return pt
+
+
+def period_doubled_start(pm: PeriodMap, p_start: float, p_end: float, pd: BranchPoint,
+                         cfg: ContinuationSettings):
+    """A first orbit of the branch of twice the period that starts at the period doubling
+    `pd` (of a branch of pm.periods periods): (x, p), or None.
+
+    For the map of twice the periods the period doubling is a pitchfork: the doubled
+    branch leaves it along the eigenvector v of the multiplier -1, at right angles to the
+    parameter. A step from pd along (v, 0), corrected on the extended system with that
+    direction as the constraint's normal, lands on it (or back on the branch of pd,
+    which the check that P(x) != x refuses); both signs and a few step sizes are tried."""
+    k = pm.periods
+    mu, vecs = np.linalg.eig(pd.monodromy)
+    v = vecs[:, int(np.argmin(np.abs(mu + 1.0)))].real
+    v /= np.linalg.norm(v)
+    prob = _Problem(pm, p_start, p_end)
+    u_pd = np.append(pd.x, prob.s_of(pd.p))
+    t = np.append(v, 0.0)
+    try:
+        for ds in SWITCH_STEPS:
+            for sign in (1.0, -1.0):
+                pm.periods = 2 * k
+                try:
+                    u, _, _ = prob.correct(u_pd + sign * ds * t, sign * t, cfg)
+                except (_NoConvergence, SimulationError, np.linalg.LinAlgError):
+                    continue
+                pm.periods = k
+                pm.set_p(prob.p_of(u[-1]))
+                try:
+                    split = float(np.max(np.abs(pm(u[:-1]) - u[:-1])))
+                except SimulationError:
+                    continue
+                if split > 0.1 * ds:
+                    return u[:-1].copy(), prob.p_of(u[-1])
+    finally:
+        pm.periods = k
+    return None
 
 
 def _where(pm: PeriodMap, p: float) -> str:

@@ -40,6 +40,12 @@ class ContinuationConfig(Strict):
     min_step: Union[Literal["auto"], float] = Field(
         "auto", description="smallest step before the continuation stops (parameter's unit); "
         "auto: 1e-6 of the range")
+    periods: int = Field(1, ge=1, le=16, description="drive periods of the orbits: 1, or k for "
+                         "period-k orbits (after a period doubling: 2), started from the state the "
+                         "transient cycles lead to at start")
+    period_doubling_branches: bool = Field(True, description="follow the branch of twice the period "
+                                           "from each period doubling (the first four) to the end of "
+                                           "the range on its side")
     tolerance: float = Field(1e-9, gt=0, le=1e-3, description="Newton tolerance on |P(x) - x| (the "
                              "state after one period minus the start state, / A0)")
     rtol: float = Field(1e-11, ge=1e-14, le=1e-6, description="relative tolerance of the period map's "

@@ -1,5 +1,6 @@
 """The continuation's figure: each quantity along the branch against the parameter,
-stable parts solid, unstable parts dashed, folds, period doublings and grazings marked."""
+stable parts solid, unstable parts dashed, folds, period doublings and grazings marked;
+the branches of twice the period that start at period doublings in their own colour."""
 from __future__ import annotations
 
 import numpy as np
@@ -10,6 +11,8 @@ from ..units import display_unit
 __all__ = ["continuation_figure", "PANELS"]
 
 PANELS = ("amplitude", "phase", "mean_force", "peak_force_repulsive", "min_gap", "floquet_modulus")
+FLOQUET_TOP = 2.0
+COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown")
 MARKERS = {"fold": ("o", "fold"), "period_doubling": ("s", "period doubling"),
            "torus": ("D", "torus"), "grazing": ("|", "grazing")}
 
@@ -48,17 +51,27 @@ def continuation_figure(ds, panels=PANELS):
     xname = ds.attrs.get("parameter", "z")
     x, xunit = _scaled(ds, xname)
     stable = ds["stable"].values.astype(bool)
+    branch = ds["branch"].values if "branch" in ds else np.zeros(x.size, dtype=int)
+    periods = ds["orbit_periods"].values if "orbit_periods" in ds else np.ones(x.size, dtype=int)
     for ax, name in zip(axes, names):
         y, unit = _scaled(ds, name)
-        for a, b, st in _runs(stable):
-            ax.plot(x[a:b + 1], y[a:b + 1], color="tab:blue", lw=1.3, ls="-" if st else "--",
-                    label=("stable" if st else "unstable"))
+        for k in np.unique(branch):
+            idx = np.flatnonzero(branch == k)
+            colour = COLOURS[int(k) % len(COLOURS)]
+            what = "" if periods[idx[0]] == 1 else f", period {int(periods[idx[0]])}"
+            for a, b, st in _runs(stable[idx]):
+                sel = idx[a:b + 1]
+                ax.plot(x[sel], y[sel], color=colour, lw=1.3, ls="-" if st else "--",
+                        label=("stable" if st else "unstable") + what)
         for flag, (marker, label) in MARKERS.items():
             if flag in ds and ds[flag].values.any():
                 k = ds[flag].values.astype(bool)
                 ax.plot(x[k], y[k], marker, color="k", ms=6, mfc="none", ls="none", label=label)
         if name == "floquet_modulus":
             ax.axhline(1.0, color="0.6", lw=0.6, ls=":")
+            if np.nanmax(y) > FLOQUET_TOP:       # (far unstable orbits would hide the crossings)
+                ax.set_ylim(top=FLOQUET_TOP)
+                ax.set_title(f"clipped at {FLOQUET_TOP:g}", fontsize=7, loc="right")
         if name == "phase" and np.nanmin(y) < 90.0 < np.nanmax(y):
             ax.axhline(90.0, color="0.6", lw=0.6, ls=":")
         ax.set_xlabel(f"{xname} [{xunit}]" if xunit else xname)

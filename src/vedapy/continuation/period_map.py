@@ -1,5 +1,5 @@
-"""The period map P(x; p): one drive period of the engine from a given state, at a fixed
-parameter p (the Z position, or the drive frequency).
+"""The period map P(x; p): one drive period (or k: period-k orbits) of the engine from a
+given state, at a fixed parameter p (the Z position, or the drive frequency).
 
 A periodic orbit of the driven cantilever is a fixed point of P (shooting). P is the
 engine itself: the same compiled DOP853 (or Radau) loop with event location that every
@@ -31,12 +31,13 @@ __all__ = ["PeriodMap", "Orbit"]
 
 
 class Orbit:
-    """One period from a start state: the end state and the engine's per-period record."""
+    """The map's periods from a start state: the end state and the engine's per-period
+    record (rows: the drive periods; observables.window_observables takes them as they are)."""
 
     def __init__(self, x_end: np.ndarray, quad: np.ndarray, mon: np.ndarray):
         self.x_end = x_end
-        self.quad = quad        # (n_quadratures,) the period's exact integrals
-        self.mon = mon          # (n_monitors,) its extrema (min gap, peak force ...)
+        self.quad = quad        # (periods, n_quadratures): each period's exact integrals
+        self.mon = mon          # (periods, n_monitors): its extrema (min gap, peak force ...)
 
 
 class PeriodMap:
@@ -51,20 +52,25 @@ class PeriodMap:
         "z" (p = Z / Lambda) or "frequency" (p = drive angular frequency / Omega).
     z, omega : float
         The fixed values of the other parameter (nondim): Z / Lambda and omega_d / Omega.
+    periods : int
+        Drive periods per map (k > 1: the fixed points include the period-k orbits).
     rtol, atol, method, max_steps
         The integrator's settings (a tight rtol: Newton and the finite-difference
         monodromy matrix need P far more accurate than a time-integrated curve).
     """
 
     def __init__(self, setup: EngineSetup, parameter: str, *, z: float, omega: float,
-                 rtol: float = 1e-11, atol: float | None = None, method: str = "dop853",
+                 periods: int = 1, rtol: float = 1e-11, atol: float | None = None, method: str = "dop853",
                  max_steps: int = 10**7):
         if int(setup.ip[S.IP_NLOCKIN]) != 0:
             raise ValueError("the period map needs an engine built without a lock-in")
         if parameter not in ("z", "frequency"):
             raise ValueError(f"parameter = {parameter!r}: allowed 'z' or 'frequency'")
+        if int(periods) < 1:
+            raise ValueError(f"periods = {periods}: allowed 1 or more drive periods")
         self.setup = setup
         self.parameter = parameter
+        self.periods = int(periods)
         n = setup.n_modes
         lay = setup.layout
         self.index = np.concatenate([np.arange(2 * n), np.asarray(lay.index("state", "aux"), dtype=np.int64)])
@@ -110,7 +116,7 @@ class PeriodMap:
         return self.setup.y0[self.index].copy()
 
     def orbit(self, x: np.ndarray) -> Orbit:
-        """Integrate one period from the shooting state x (at tau = 0, drive phase 0)."""
+        """Integrate the map's periods from the shooting state x (at tau = 0, drive phase 0)."""
         s, integ = self.setup, self.integ
         s.fp[:] = self.fp_template
         y = s.y0.copy()
@@ -125,9 +131,9 @@ class PeriodMap:
         integ.work[:] = self.work0
         integ.mon[:] = 0.0
         s.branches[:] = initial_branches(s, 0.0, y)
-        rec = integ.advance(1)
-        self.evaluations += 1
-        return Orbit(integ.y[self.index].copy(), rec.quad[0].copy(), rec.mon[0].copy())
+        rec = integ.advance(self.periods)
+        self.evaluations += self.periods
+        return Orbit(integ.y[self.index].copy(), rec.quad.copy(), rec.mon.copy())
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         return self.orbit(x).x_end

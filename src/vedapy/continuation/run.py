@@ -24,7 +24,7 @@ from ..numerics.status import SimulationError
 from ..observables import window_observables
 from ..results.dataset import variable
 from ..units import format_quantity, from_si
-from .arclength import Branch, ContinuationSettings, continue_branch
+from .arclength import Branch, ContinuationSettings, _where, continue_branch, period_doubled_start
 from .config import PARAMETER_UNITS, ContinuationConfig
 from .period_map import PeriodMap
 from .shooting import newton_fixed_point
@@ -35,6 +35,7 @@ __all__ = ["run_continuation", "parse_continuation", "SOURCE_TOOLS", "Continuati
 SOURCE_TOOLS = ("am-approach-basic", "am-approach-advanced", "frequency-sweep")
 AUTO_STEP, AUTO_MAX_STEP, AUTO_MIN_STEP = 1 / 200, 1 / 40, 1e-6   # of the range
 AUTO_FREQUENCY_HALF_WIDTH = 3.0       # auto frequency range: f_1 (1 -+ 3/Q)
+MAX_DOUBLED_BRANCHES = 4              # period-doubled branches followed (the first ones)
 
 
 def parse_continuation(config, overrides=()):
@@ -88,8 +89,9 @@ class ContinuationSetup:
         self.start, self.end = start, end
         span = abs(end - start)
         step = span * AUTO_STEP if cc.step == "auto" else cc.step
-        max_step = span * AUTO_MAX_STEP if cc.max_step == "auto" else cc.max_step
-        min_step = span * AUTO_MIN_STEP if cc.min_step == "auto" else cc.min_step
+        # an automatic bound gives way to the step given
+        max_step = max(span * AUTO_MAX_STEP, step) if cc.max_step == "auto" else cc.max_step
+        min_step = min(span * AUTO_MIN_STEP, step) if cc.min_step == "auto" else cc.min_step
         if not min_step <= step <= max_step:
             raise ConfigError(f"continuation.step = {format_quantity(step, unit)} must lie between "
                               f"continuation.min_step = {format_quantity(min_step, unit)} and "
@@ -97,9 +99,8 @@ class ContinuationSetup:
         if step > span:
             raise ConfigError(f"continuation.step = {format_quantity(step, unit)} exceeds the range "
                               f"{format_quantity(span, unit)}")
-        self.settings = ContinuationSettings(step=step / span, min_step=min_step / span,
-                                             max_step=max_step / span, tol=cc.tolerance,
-                                             max_points=cc.max_points, max_newton=cc.max_newton_iterations)
+        self.steps_si = (step, min_step, max_step)
+        self.settings = self.settings_for(span)
         self.z_fixed = None if parameter == "z" else self._z_held(tool)
         self.f_fixed = None if parameter == "frequency" else self.f_ref
         om = 2.0 * math.pi * self.f_ref
@@ -110,8 +111,16 @@ class ContinuationSetup:
                                   drive_law=parameter == "frequency" and forcing.source == "acoustic")
         sim = parsed.simulation
         omega_nd = (start / self.f_ref) if parameter == "frequency" else 1.0
-        self.pm = PeriodMap(self.setup, parameter, z=z_nd, omega=omega_nd, rtol=cc.rtol,
-                            method=sim.method)
+        self.pm = PeriodMap(self.setup, parameter, z=z_nd, omega=omega_nd, periods=cc.periods,
+                            rtol=cc.rtol, method=sim.method)
+
+    def settings_for(self, span: float) -> ContinuationSettings:
+        """The step controls for a range of `span` (SI; the steps are in its scaled units)."""
+        step, min_step, max_step = self.steps_si
+        cc = self.cc
+        return ContinuationSettings(step=min(step / span, 0.5), min_step=min_step / span,
+                                    max_step=max(max_step / span, min(step / span, 0.5)), tol=cc.tolerance,
+                                    max_points=cc.max_points, max_newton=cc.max_newton_iterations)
 
     def _range(self, parameter: str) -> tuple[float, float]:
         cc, parsed = self.cc, self.parsed
@@ -156,10 +165,12 @@ def _first_state(cs: ContinuationSetup) -> np.ndarray:
     pm = cs.pm
     x = pm.start_state()
     try:
-        if newton_fixed_point(pm, x, tol=cs.cc.tolerance).converged:
+        # (a period-k orbit: from the state the transient leads to; Newton on P^k from
+        # the linear state would find the period-1 orbit)
+        if pm.periods == 1 and newton_fixed_point(pm, x, tol=cs.cc.tolerance).converged:
             return x
         n = transient_cycles(cs.parsed.simulation.transient_cycles, cs.modes, cs.f_ref, None, 2)
-        for _ in range(int(n)):
+        for _ in range(math.ceil(n / pm.periods)):
             x = pm(x)
     except SimulationError:
         pass
@@ -183,11 +194,35 @@ def run_continuation(config, overrides=(), on_point=None) -> xr.Dataset:
         count[0] += 1
         if on_point is not None:
             on_point(count[0], cs.si(point.p))
-    branch = continue_branch(cs.pm, x0, cs.nondim(cs.start), cs.nondim(cs.end), cs.settings,
-                             on_point=report)
-    ds = branch_dataset(cs, branch)
+    p0, p1 = cs.nondim(cs.start), cs.nondim(cs.end)
+    branch = continue_branch(cs.pm, x0, p0, p1, cs.settings, on_point=report)
+    others = []
+    if cc.period_doubling_branches:
+        pds = [p for p in branch.points if p.bifurcation == "period_doubling"]
+        for pd in pds[:MAX_DOUBLED_BRANCHES]:
+            others.append(_doubled_branch(cs, pd, p0, p1, report))
+    ds = branch_dataset(cs, branch, others)
     ds.attrs.update({"config": dumps_toml(raw)})
     return ds
+
+
+def _doubled_branch(cs: ContinuationSetup, pd, p0: float, p1: float, report) -> Branch:
+    """The branch of twice the period from the period doubling pd, continued away from it
+    to the end of the range on its side."""
+    pm = cs.pm
+    k = pm.periods
+    start = period_doubled_start(pm, p0, p1, pd, cs.settings)
+    if start is None:
+        return Branch(status=f"no orbit of period {2 * k} found next to the period doubling at "
+                      f"{_where(pm, pd.p)}", periods=2 * k)
+    x, p = start
+    target = p1 if (p - pd.p) * (p1 - p0) > 0 else p0
+    pm.periods = 2 * k
+    try:
+        return continue_branch(pm, x, p, target, cs.settings_for(abs(cs.si(target) - cs.si(p))),
+                               on_point=report)
+    finally:
+        pm.periods = k
 
 
 def _crossings(p: np.ndarray, g: np.ndarray, flagged: np.ndarray) -> np.ndarray:
@@ -201,24 +236,19 @@ def _crossings(p: np.ndarray, g: np.ndarray, flagged: np.ndarray) -> np.ndarray:
     return np.where(cross, at, 0.5 * (p[i] + p[i - 1]))
 
 
-def branch_dataset(cs: ContinuationSetup, branch: Branch) -> xr.Dataset:
-    """The Dataset of a continued branch (see the module docstring)."""
-    from .. import __version__
+def _branch_variables(cs: ContinuationSetup, branch: Branch, number: int) -> tuple[xr.Dataset, np.ndarray]:
+    """The per-orbit variables of one branch (no attributes), and where it grazes (SI)."""
     pts = branch.points
-    if not pts:
-        raise SimulationError(f"continuation: no periodic orbit found: {branch.status}")
     setup, pm = cs.setup, cs.pm
     dim = "point"
     rows = []
     for p in pts:
         omega = p.p if cs.parameter == "frequency" else pm.omega
-        rows.append(window_observables(setup, p.orbit.quad[None], p.orbit.mon[None], 2.0 * math.pi / omega))
+        rows.append(window_observables(setup, p.orbit.quad, p.orbit.mon, 2.0 * math.pi / omega))
     mu = np.array([p.multipliers for p in pts])
     order = np.argsort(-np.abs(mu), axis=1)            # largest modulus first
     mu = np.take_along_axis(mu, order, axis=1)
-    stable = np.array([is_stable(m) for m in mu])
     kinds = [p.bifurcation for p in pts]
-    fold = np.array([p.fold for p in pts])
     min_gap = np.array([r["min_gap"] for r in rows])
     contact_gap = cs.parsed.sample.contact_gap() if cs.parsed.sample is not None else 0.0
     impacts = np.array([r["impacts"] for r in rows])
@@ -233,12 +263,15 @@ def branch_dataset(cs: ContinuationSetup, branch: Branch) -> xr.Dataset:
     for name in ("mean_force", "peak_force_repulsive", "peak_force_attractive", "indentation",
                  "contact_time", "dissipated_energy", "virial", "impacts", "min_gap"):
         data[name] = variable(name, dim, [r[name] for r in rows])
-    flags = {"stable": stable, "fold": fold,
+    flags = {"stable": np.array([is_stable(m) for m in mu]),
+             "fold": np.array([k == "fold" for k in kinds]),
              "period_doubling": np.array([k == "period_doubling" for k in kinds]),
              "torus": np.array([k == "torus" for k in kinds]),
              "branch_point": np.array([k == "branch_point" for k in kinds]), "grazing": graze}
     for name, values in flags.items():
         data[name] = variable(name, dim, values).astype(bool)
+    data["branch"] = variable("branch", dim, np.full(len(pts), number)).astype(np.int64)
+    data["orbit_periods"] = variable("orbit_periods", dim, np.full(len(pts), branch.periods)).astype(np.int64)
     n = setup.n_modes
     lam, om = setup.length_scale, setup.time_scale
     states = np.array([p.x for p in pts])
@@ -247,16 +280,34 @@ def branch_dataset(cs: ContinuationSetup, branch: Branch) -> xr.Dataset:
     data["floquet_multipliers"] = variable("floquet_multipliers", (dim, "multiplier", "complex"),
                                            np.stack([mu.real, mu.imag], axis=-1))
     data["floquet_modulus"] = variable("floquet_modulus", dim, np.abs(mu[:, 0]))
-    pname = cs.parameter
     pvals = np.array([cs.si(p.p) for p in pts])
-    coords = {dim: np.arange(len(pts)), pname: variable(pname, dim, pvals),
+    coords = {cs.parameter: variable(cs.parameter, dim, pvals),
               "mode": variable("mode", "mode", np.arange(1, n + 1)),
               "complex": ("complex", ["real", "imag"])}
-    ds = xr.Dataset(data, coords=coords)
+    return xr.Dataset(data, coords=coords), _crossings(pvals, min_gap - contact_gap, graze)
+
+
+def branch_dataset(cs: ContinuationSetup, branch: Branch, others=()) -> xr.Dataset:
+    """The Dataset of a continued branch and of the branches that start on it (`others`:
+    the period-2 branches of its period doublings), one after the other along ``point``,
+    told apart by the variable ``branch`` (0: the first); see the module docstring."""
+    from .. import __version__
+    if not branch.points:
+        raise SimulationError(f"continuation: no periodic orbit found: {branch.status}")
+    parts, grazed = [], []
+    for number, b in enumerate([branch, *[o for o in others if o.points]]):
+        part, where = _branch_variables(cs, b, number)
+        parts.append(part)
+        grazed.extend(where)
+    ds = xr.concat(parts, dim="point", data_vars="minimal", coords="minimal") if len(parts) > 1 else parts[0]
+    ds = ds.assign_coords(point=np.arange(ds.sizes["point"]))
+    pname = cs.parameter
     unit = PARAMETER_UNITS[pname]
+    pvals = ds[pname].values
 
     def listed(values):
         return ", ".join(f"{from_si(v, unit):.6g} {unit}" for v in values) or "none"
+    fold = ds["fold"].values
     fixed = ({"frequency_hz": cs.f_fixed} if pname == "z" else {"z_m": cs.z_fixed})
     ds.attrs.update({
         "tool": "continuation",
@@ -266,16 +317,21 @@ def branch_dataset(cs: ContinuationSetup, branch: Branch) -> xr.Dataset:
         "title": f"continuation in {pname} ({cs.parsed.tool}): {cs.parsed.sample.model if cs.parsed.sample else 'no sample'}",
         **fixed,
         "start": cs.start, "end": cs.end, "start_units": "m" if pname == "z" else "Hz",
+        "orbit_periods": branch.periods,
+        "branches": len(parts),
         "reached_end": int(branch.reached_end),
         "continuation_status": "complete" if branch.reached_end else branch.status,
         "status": "complete" if branch.reached_end else "partial",
+        "other_branches_status": "; ".join(f"branch {k + 1} (period {o.periods}): "
+                                           f"{'complete' if o.reached_end else o.status}"
+                                           for k, o in enumerate(others)) or "none",
         "folds": [float(v) for v in pvals[fold]] or "none",
         "folds_text": listed(pvals[fold]),
-        "period_doublings": listed(pvals[flags["period_doubling"]]),
-        "tori": listed(pvals[flags["torus"]]),
-        "branch_points": listed(pvals[flags["branch_point"]]),
-        "grazings": listed(_crossings(pvals, min_gap - contact_gap, graze)),
-        "periods_integrated": int(pm.evaluations),
+        "period_doublings": listed(pvals[ds["period_doubling"].values]),
+        "tori": listed(pvals[ds["torus"].values]),
+        "branch_points": listed(pvals[ds["branch_point"].values]),
+        "grazings": listed(grazed),
+        "periods_integrated": int(cs.pm.evaluations),
         "integrator_rtol": cs.cc.rtol,
         "newton_tolerance": cs.cc.tolerance,
         "vedapy_version": __version__,

@@ -79,12 +79,14 @@ VARIABLES = {
     # continuation (vedapy continue): per orbit of a continued branch
     "stable": ("1", "the periodic orbit is stable (every Floquet multiplier inside the unit circle)"),
     "fold": ("1", "a fold (saddle-node) of the branch: the parameter turns back here"),
-    "period_doubling": ("1", "a Floquet multiplier crossed -1 since the previous point"),
-    "torus": ("1", "a complex pair of Floquet multipliers crossed the unit circle since the previous point"),
-    "branch_point": ("1", "a Floquet multiplier crossed +1 where the branch does not turn (another branch crosses)"),
+    "period_doubling": ("1", "a Floquet multiplier crosses -1 here (period doubling)"),
+    "torus": ("1", "a complex pair of Floquet multipliers crosses the unit circle here (torus bifurcation)"),
+    "branch_point": ("1", "a Floquet multiplier crosses +1 here where the branch does not turn (another branch crosses)"),
     "grazing": ("1", "the smallest gap crossed the contact boundary since the previous point"),
     "floquet_multipliers": ("1", "Floquet multipliers (eigenvalues of the monodromy matrix), largest first"),
     "floquet_modulus": ("1", "largest |Floquet multiplier|"),
+    "branch": ("1", "the branch the orbit is on (0: the continued one; then the branches that start on it)"),
+    "orbit_periods": ("1", "drive periods of the orbit (2: a period-2 orbit)"),
 }
 
 
