@@ -130,9 +130,9 @@ def test_folds_are_the_jumps_of_slow_time_integrated_curves(s_curve, direction):
     ds = s_curve
     folds = np.sort(ds.z.values[ds.fold.values])      # (L branch's fold, H branch's fold)
     if direction == "approach":     # from the attractive branch only (above the H fold)
-        run, fold, before, after = _time_integrated("29 nm", "27.3 nm", "10 nm/s"), folds[0], True, False
+        run, fold, before, after = _time_integrated("28.8 nm", "27.4 nm", "10 nm/s"), folds[0], True, False
     else:                           # from the repulsive branch only (below the L fold)
-        run, fold, before, after = _time_integrated("27.5 nm", "29.2 nm", "10 nm/s"), folds[1], False, True
+        run, fold, before, after = _time_integrated("27.6 nm", "29.0 nm", "10 nm/s"), folds[1], False, True
     z_jump, k = _jump(run)
     assert abs(z_jump - fold) < 0.1e-9, (direction, z_jump, fold)
     lag = (fold - z_jump) if direction == "approach" else (z_jump - fold)

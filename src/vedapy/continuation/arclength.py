@@ -32,7 +32,7 @@ from .period_map import Orbit, PeriodMap
 from .shooting import monodromy, newton_fixed_point, parameter_derivative
 from .stability import crossing_kind, unstable_count
 
-__all__ = ["BranchPoint", "Branch", "continue_branch", "ContinuationSettings", "period_doubled_start"]
+__all__ = ["BranchPoint", "Branch", "continue_branch", "ContinuationSettings", "period_doubled_start", "parameter_text"]
 
 SWITCH_STEPS = (1e-3, 3e-4, 3e-3)   # arclength from a period doubling onto the doubled branch
 MAX_TURN = 0.9          # cos of the largest turn of the tangent between two points (~26 deg)
@@ -162,10 +162,10 @@ def continue_branch(pm: PeriodMap, x0: np.ndarray, p_start: float, p_end: float,
     try:
         first = newton_fixed_point(pm, x0, tol=cfg.tol, max_iterations=4 * cfg.max_newton)
     except SimulationError as err:
-        branch.status = f"stopped at the start ({_where(pm, p_start)}): {err}"
+        branch.status = f"stopped at the start ({parameter_text(pm, p_start)}): {err}"
         return branch
     if not first.converged:
-        branch.status = f"stopped at the start ({_where(pm, p_start)}): the shooting did not converge: {first.reason}"
+        branch.status = f"stopped at the start ({parameter_text(pm, p_start)}): the shooting did not converge: {first.reason}"
         return branch
     m = x0.size
     t_ref = np.zeros(m + 1)
@@ -187,7 +187,7 @@ def continue_branch(pm: PeriodMap, x0: np.ndarray, p_start: float, p_end: float,
         except (_NoConvergence, SimulationError, np.linalg.LinAlgError) as err:
             ds *= SHRINK
             if ds < cfg.min_step:
-                branch.status = (f"stopped at {_where(pm, prev.p)} after {len(branch.points)} points: "
+                branch.status = (f"stopped at {parameter_text(pm, prev.p)} after {len(branch.points)} points: "
                                  f"the step fell below continuation.min_step; last failure: {err}")
                 return branch
             continue
@@ -212,11 +212,11 @@ def continue_branch(pm: PeriodMap, x0: np.ndarray, p_start: float, p_end: float,
         if s_new >= 1.0 or s_new < -0.05:
             branch.reached_end = s_new >= 1.0
             if not branch.reached_end:
-                branch.status = (f"stopped at {_where(pm, new.p)}: the branch turned back out of the "
+                branch.status = (f"stopped at {parameter_text(pm, new.p)}: the branch turned back out of the "
                                  f"range before its end")
             return branch
         ds = min(cfg.max_step, ds * (GROW if its <= 2 else 1.0 if its <= 4 else SHRINK))
-    branch.status = f"stopped at {_where(pm, branch.points[-1].p)}: continuation.max_points ({cfg.max_points}) reached"
+    branch.status = f"stopped at {parameter_text(pm, branch.points[-1].p)}: continuation.max_points ({cfg.max_points}) reached"
     return branch
 
 
@@ -320,7 +320,7 @@ def period_doubled_start(pm: PeriodMap, p_start: float, p_end: float, pd: Branch
     return None
 
 
-def _where(pm: PeriodMap, p: float) -> str:
+def parameter_text(pm: PeriodMap, p: float) -> str:
     """The parameter value in words (SI)."""
     s = pm.setup
     if pm.parameter == "z":

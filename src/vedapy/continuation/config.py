@@ -5,7 +5,7 @@ Quantities are in the continued parameter's unit: nm for ``parameter = "z"``, kH
 """
 from __future__ import annotations
 
-from typing import Any, Literal, Optional, Union
+from typing import Any, Literal, Union
 
 from pydantic import Field, model_validator
 

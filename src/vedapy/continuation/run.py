@@ -7,7 +7,9 @@ drive) or of the frequency sweep, plus an optional ``[continuation]`` section
 (observables.window_observables over the orbit's one period), the Floquet multipliers,
 and the flags ``stable``, ``fold``, ``period_doubling``, ``torus``, ``grazing``. The
 attribute ``continuation_status`` says whether the branch reached the end of the range,
-or where it stopped and why (the branch computed so far is kept).
+or where it stopped and why (the branch computed so far is kept). The period-2 branches
+that start at the branch's period doublings follow it along ``point`` (variables
+``branch`` and ``orbit_periods``).
 """
 from __future__ import annotations
 
@@ -24,7 +26,7 @@ from ..numerics.status import SimulationError
 from ..observables import window_observables
 from ..results.dataset import variable
 from ..units import format_quantity, from_si
-from .arclength import Branch, ContinuationSettings, _where, continue_branch, period_doubled_start
+from .arclength import Branch, ContinuationSettings, continue_branch, parameter_text, period_doubled_start
 from .config import PARAMETER_UNITS, ContinuationConfig
 from .period_map import PeriodMap
 from .shooting import newton_fixed_point
@@ -214,7 +216,7 @@ def _doubled_branch(cs: ContinuationSetup, pd, p0: float, p1: float, report) -> 
     start = period_doubled_start(pm, p0, p1, pd, cs.settings)
     if start is None:
         return Branch(status=f"no orbit of period {2 * k} found next to the period doubling at "
-                      f"{_where(pm, pd.p)}", periods=2 * k)
+                      f"{parameter_text(pm, pd.p)}", periods=2 * k)
     x, p = start
     target = p1 if (p - pd.p) * (p1 - p0) > 0 else p0
     pm.periods = 2 * k
