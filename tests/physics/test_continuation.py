@@ -392,3 +392,34 @@ def test_a_period_one_orbit_continued_as_a_period_two_orbit_is_the_same_with_squ
     mu1 = one.floquet_multipliers.values[0, :, 0] + 1j * one.floquet_multipliers.values[0, :, 1]
     mu2 = two.floquet_multipliers.values[0, :, 0] + 1j * two.floquet_multipliers.values[0, :, 1]
     np.testing.assert_allclose(np.sort_complex(mu2), np.sort_complex(mu1 ** 2), atol=1e-7)
+
+
+def test_a_discontinuous_period_map_is_crossed_by_a_restart_jkr():
+    """JKR's force jumps at contact (the neck forms at d = 0 and breaks below it): the first
+    orbit that touches loses a finite energy, so the period map, and the branch, jump where
+    the orbit grazes. The continuation stops there, says so, and restarts past it from the
+    state a time integration reaches; both pieces lie on the time-integrated approach."""
+    raw = examples.load(EX1)
+    raw["sample"] = {"model": "jkr", "tip_radius": "10 nm", "tip_youngs_modulus": "130 GPa",
+                     "tip_poisson": 0.3, "youngs_modulus": "1 GPa", "poisson": 0.3,
+                     "adhesion_force": "1.4167 nN"}
+    raw["approach"].update({"z_start": "30.6 nm", "z_end": "29.4 nm"})
+    raw["output"]["time_histories"] = {"amplitude_ratios": []}
+    del raw["simulation"]["points_per_cycle"]
+    raw["simulation"]["points"] = 100
+    ds = run_continuation(raw)
+    assert ds.attrs["status"] == "complete" and ds.attrs["branches"] == 2
+    assert "restarted past where the period map was discontinuous" in ds.attrs["continuation_status"]
+    first, second = (ds.branch.values == 0), (ds.branch.values == 1)
+    z_stop, z_restart = ds.z.values[first][-1], ds.z.values[second][0]
+    assert 0 < z_stop - z_restart < 0.1e-9
+    assert np.all(ds.dissipated_energy.values[first] < 1e-22)       # no touch: no loss
+    assert np.all(ds.dissipated_energy.values[second] > 1e-20)      # the neck's hysteresis
+    run = vedapy.run(raw)
+    z = run.z.values
+    for piece in (first, second):
+        zp, ap = ds.z.values[piece], ds.amplitude.values[piece]
+        o = np.argsort(zp)
+        sel = (z > zp.min()) & (z < zp.max()) & (np.abs(z - z_stop) > 0.15e-9)
+        assert sel.sum() > 10
+        np.testing.assert_allclose(run.amplitude.values[sel], np.interp(z[sel], zp[o], ap[o]), atol=0.05e-9)

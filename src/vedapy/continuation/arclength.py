@@ -35,6 +35,7 @@ from .stability import crossing_kind, unstable_count
 __all__ = ["BranchPoint", "Branch", "continue_branch", "ContinuationSettings", "period_doubled_start", "parameter_text"]
 
 SWITCH_STEPS = (1e-3, 3e-4, 3e-3)   # arclength from a period doubling onto the doubled branch
+GRAZING_HINT = 0.01     # of the length scale (A0): an orbit this close to contact grazes
 MAX_TURN = 0.9          # cos of the largest turn of the tangent between two points (~26 deg)
 GROW, SHRINK = 1.6, 0.5
 LOCATE_ITERATIONS = 40
@@ -81,6 +82,7 @@ class Branch:
     status: str = "ok"          # "ok", or "stopped: ..." (where and why)
     reached_end: bool = False
     periods: int = 1            # drive periods of its orbits
+    stopped_at_min_step: bool = False   # a step below min_step failed (it may go on past a gap)
 
 
 class _Problem:
@@ -188,7 +190,9 @@ def continue_branch(pm: PeriodMap, x0: np.ndarray, p_start: float, p_end: float,
             ds *= SHRINK
             if ds < cfg.min_step:
                 branch.status = (f"stopped at {parameter_text(pm, prev.p)} after {len(branch.points)} points: "
-                                 f"the step fell below continuation.min_step; last failure: {err}")
+                                 f"the step fell below continuation.min_step; last failure: {err}"
+                                 f"{_grazing_hint(pm, prev)}")
+                branch.stopped_at_min_step = True
                 return branch
             continue
         kind = ("fold" if np.sign(new.tangent[m]) != np.sign(prev.tangent[m]) and prev.tangent[m] != 0.0
@@ -318,6 +322,21 @@ def period_doubled_start(pm: PeriodMap, p_start: float, p_end: float, pd: Branch
     finally:
         pm.periods = k
     return None
+
+
+def _grazing_hint(pm: PeriodMap, pt: BranchPoint) -> str:
+    """Where the orbit grazes the contact boundary: a note that the period map may not be
+    continuous there (a force that jumps at contact); '' elsewhere."""
+    s = pm.setup
+    if not s.n_components:
+        return ""
+    from ..engine import system as S
+    gap = float(np.min(s.layout.get("monitor", pt.orbit.mon, "gap_min")))
+    contact = float(s.fp[S.FP_CONTACT_GAP])
+    if abs(gap - contact) > GRAZING_HINT * s.length_scale:
+        return ""
+    return (f" (the orbit grazes the sample there: its smallest gap {gap * 1e9:.4g} nm, contact at "
+            f"{contact * 1e9:.4g} nm; a force that jumps at contact makes the period map discontinuous)")
 
 
 def parameter_text(pm: PeriodMap, p: float) -> str:

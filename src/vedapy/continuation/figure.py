@@ -57,7 +57,8 @@ def continuation_figure(ds, panels=PANELS):
         y, unit = _scaled(ds, name)
         for k in np.unique(branch):
             idx = np.flatnonzero(branch == k)
-            colour = COLOURS[int(k) % len(COLOURS)]
+            # (a colour per orbit period: the pieces of one branch past a discontinuity alike)
+            colour = COLOURS[int(np.log2(max(1, int(periods[idx[0]])))) % len(COLOURS)]
             what = "" if periods[idx[0]] == 1 else f", period {int(periods[idx[0]])}"
             for a, b, st in _runs(stable[idx]):
                 sel = idx[a:b + 1]

@@ -38,6 +38,8 @@ SOURCE_TOOLS = ("am-approach-basic", "am-approach-advanced", "frequency-sweep")
 AUTO_STEP, AUTO_MAX_STEP, AUTO_MIN_STEP = 1 / 200, 1 / 40, 1e-6   # of the range
 AUTO_FREQUENCY_HALF_WIDTH = 3.0       # auto frequency range: f_1 (1 -+ 3/Q)
 MAX_DOUBLED_BRANCHES = 4              # period-doubled branches followed (the first ones)
+MAX_RESTARTS = 10                     # pieces after the first, past discontinuities of the map
+RESTART_JUMPS = (1, 4, 16)            # how far past the stop a restart tries, in first steps
 
 
 def parse_continuation(config, overrides=()):
@@ -198,14 +200,59 @@ def run_continuation(config, overrides=(), on_point=None) -> xr.Dataset:
             on_point(count[0], cs.si(point.p))
     p0, p1 = cs.nondim(cs.start), cs.nondim(cs.end)
     branch = continue_branch(cs.pm, x0, p0, p1, cs.settings, on_point=report)
-    others = []
+    pieces = [branch]
+    while (branch.points and not branch.reached_end and branch.stopped_at_min_step
+           and len(pieces) <= MAX_RESTARTS):
+        branch = _restart(cs, branch, p0, p1, report)
+        if branch is None:
+            break
+        pieces.append(branch)
+    others = pieces[1:]
     if cc.period_doubling_branches:
-        pds = [p for p in branch.points if p.bifurcation == "period_doubling"]
+        pds = [p for b in pieces for p in b.points if p.bifurcation == "period_doubling"]
         for pd in pds[:MAX_DOUBLED_BRANCHES]:
             others.append(_doubled_branch(cs, pd, p0, p1, report))
-    ds = branch_dataset(cs, branch, others)
+    ds = branch_dataset(cs, pieces[0], others)
+    if len(pieces) > 1:
+        last = pieces[-1]
+        unit = PARAMETER_UNITS[cs.parameter]
+        ds.attrs.update({
+            "restarts": ", ".join(f"{from_si(cs.si(b.points[0].p), unit):.6g} {unit}" for b in pieces[1:]),
+            "reached_end": int(last.reached_end),
+            "continuation_status": ("complete" if last.reached_end else last.status)
+            + f" (in {len(pieces)} pieces: restarted past where the period map was discontinuous, "
+              f"at {', '.join(parameter_text(cs.pm, b.points[-1].p) for b in pieces[:-1])})",
+            "status": "complete" if last.reached_end else "partial"})
     ds.attrs.update({"config": dumps_toml(raw)})
     return ds
+
+
+def _restart(cs: ContinuationSetup, stopped: Branch, p0: float, p1: float, report):
+    """A new piece of the branch past where `stopped` could not go on (a period map that
+    is discontinuous there: a force that jumps at contact, JKR's, grazing): one first step
+    further towards the end, from the state the transient cycles lead to from its last
+    orbit (what a slow time-integrated sweep would do), continued to the end; None if the
+    shooting does not converge there either."""
+    from ..tools.common import transient_cycles
+    pm = cs.pm
+    last = stopped.points[-1]
+    n = transient_cycles(cs.parsed.simulation.transient_cycles, cs.modes, cs.f_ref, None, 2)
+    for jump in RESTART_JUMPS:          # (in first steps: the nearer the gap, the harder)
+        s_next = (last.p - p0) / (p1 - p0) + jump * cs.settings.step
+        if s_next >= 1.0:
+            return None
+        p = p0 + s_next * (p1 - p0)
+        x = last.x
+        try:
+            pm.set_p(p)
+            for _ in range(math.ceil(n / pm.periods)):
+                x = pm(x)
+        except SimulationError:
+            continue
+        piece = continue_branch(pm, x, p, p1, cs.settings_for(abs(cs.si(p1) - cs.si(p))), on_point=report)
+        if piece.points:
+            return piece
+    return None
 
 
 def _doubled_branch(cs: ContinuationSetup, pd, p0: float, p1: float, report) -> Branch:
