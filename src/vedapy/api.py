@@ -3,9 +3,7 @@ from __future__ import annotations
 
 import re
 
-from typing import Any
-
-import xarray as xr
+from typing import TYPE_CHECKING, Any
 
 from . import __version__
 from .config.load import apply_overrides, dumps_toml, load_raw
@@ -13,6 +11,9 @@ from .config.errors import ConfigError, show_value
 from .registry import did_you_mean
 from .tools import TOOLS, ParsedConfig, Progress
 from .tools.size import check_run_size
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = ["run", "parse", "progress_sink"]
 

@@ -1,7 +1,13 @@
-"""A small name -> object registry with a decorator, used for models and tools."""
+"""A small name -> object registry with a decorator, used for models and tools.
+
+A name can also be declared with the module that registers it (``declare``): the module
+is imported on the first ``get`` of that name, so that a run imports the models and tools
+it uses, not all of them, while ``names()`` and ``in`` know every name from the start.
+"""
 from __future__ import annotations
 
 import difflib
+import importlib
 from typing import Callable, Generic, Iterator, TypeVar
 
 T = TypeVar("T")
@@ -21,6 +27,7 @@ class Registry(Generic[T]):
     def __init__(self, kind: str):
         self.kind = kind
         self._items: dict[str, T] = {}
+        self._declared: dict[str, str] = {}      # name -> module that registers it (not loaded yet)
 
     def register(self, name: str) -> Callable[[T], T]:
         def deco(obj: T) -> T:
@@ -33,19 +40,39 @@ class Registry(Generic[T]):
     def add(self, name: str, obj: T) -> T:
         return self.register(name)(obj)
 
+    def declare(self, module: str, *names: str) -> None:
+        """Names that module ``module`` (absolute, dotted) registers when imported."""
+        for name in names:
+            if name in self._declared or name in self._items:
+                raise ValueError(f"{self.kind} {name!r} is declared twice")
+            self._declared[name] = module
+
     def get(self, name: str) -> T:
         try:
             return self._items[name]
         except KeyError:
+            pass
+        module = self._declared.get(name)
+        if module is None:
             raise ValueError(
-                f"unknown {self.kind} {name!r}{did_you_mean(name, self._items)}; "
-                f"known: {', '.join(sorted(self._items))}") from None
+                f"unknown {self.kind} {name!r}{did_you_mean(name, self.names())}; "
+                f"known: {', '.join(self.names())}") from None
+        importlib.import_module(module)
+        if name not in self._items:
+            raise RuntimeError(f"module {module} was declared to register {self.kind} {name!r} "
+                               "but does not")
+        return self._items[name]
+
+    def load_all(self) -> None:
+        """Import every declared module (each name then registered)."""
+        for name in self.names():
+            self.get(name)
 
     def names(self) -> list[str]:
-        return sorted(self._items)
+        return sorted(set(self._items) | set(self._declared))
 
     def __contains__(self, name: str) -> bool:
-        return name in self._items
+        return name in self._items or name in self._declared
 
     def __iter__(self) -> Iterator[str]:
         return iter(self.names())

@@ -19,12 +19,31 @@ __all__ = ["to_si", "from_si", "format_quantity", "format_length_nm", "si_unit_o
 
 @functools.lru_cache(maxsize=1)
 def ureg():
-    """The shared pint UnitRegistry (created lazily: it costs ~0.3 s)."""
+    """The shared pint UnitRegistry (created lazily). Parsing pint's definitions is most
+    of a command's start-up, so the parsed registry is kept on disk (pint's own
+    ``cache_folder``, keyed by the definitions' content) in ``<cache>/vedapy/pint``; a
+    cache that cannot be used (a read-only home, a file another process is still
+    writing) falls back to parsing."""
     import pint
 
-    reg = pint.UnitRegistry()
-    reg.define("@alias micrometer = um")
+    try:
+        reg = pint.UnitRegistry(cache_folder=_pint_cache_folder())
+    except Exception:  # noqa: BLE001 - any failure of the cache: parse instead
+        reg = pint.UnitRegistry()
+    if "um" not in reg:       # (pint reads the u of um as micro itself; older versions did not)
+        reg.define("@alias micrometer = um")
     return reg
+
+
+def _pint_cache_folder():
+    import os
+    from pathlib import Path
+    root = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "vedapy" / "pint"
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    return root if os.access(root, os.W_OK) else None
 
 
 @functools.lru_cache(maxsize=256)

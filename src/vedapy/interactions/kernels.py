@@ -15,74 +15,60 @@ do the same from Python, by kernel id (tests, tools, notebooks).
 """
 from __future__ import annotations
 
+import importlib
+
 from numba import cfunc
 
-from .dmt import dmt_entry
-from .linear import linear_entry
-from .linear_attractive import linear_attractive_entry
-from .hertz import hertz_entry
-from .hertz_cone import hertz_cone_entry
-from .dmt_dlvo import dmt_dlvo_entry
-from .jkr import jkr_entry
-from .chadwick import chadwick_entry
-from .hertz_bottom_effect import hertz_bottom_effect_entry
-from .cone_bottom_effect import cone_bottom_effect_entry
-from .viscoelastic.kelvin_voigt import linear_kv_entry, hertz_kv_entry
-from .capillary import capillary_entry
-from .lennard_jones import lennard_jones_entry
-from .morse import morse_entry
-from .electrostatic import electrostatic_xu_entry, electrostatic_gil_entry
-from .solvation import solvation_entry, hydration_entry
-from .magnetic import magnetic_dipole_entry
-from .dissipative import squeeze_film_entry, solvation_damping_entry
-from .molecular import wlc_entry
-from .custom import custom_table_entry
-from .viscoelastic.mdr import mdr_aux_entry, mdr_entry
-from .surface_energy_hysteresis import dmt_seh_entry
-from .attard.model import attard_aux_entry, attard_entry
 from ..numerics.fnptr import AUX_SIGNATURE, ENTRY_SIGNATURE
 from .calls import model_aux_rhs, model_force, model_initial_branch, model_next_branch, model_switch
 from .kernel_table import (_COMPILED, _COMPILED_AUX, FIRST_RUNTIME_ID, KERNEL_IDS,  # noqa: F401
                            register_aux_entry, register_entry)
 
-
-
+# each kernel's entry: (its module in this package, the entry's name), imported on first
+# use, so that a run imports only the models it uses
 ENTRIES = {
-    0: dmt_entry,
-    1: linear_entry,
-    2: linear_attractive_entry,
-    3: hertz_entry,
-    4: hertz_cone_entry,
-    5: dmt_dlvo_entry,
-    6: jkr_entry,
-    7: chadwick_entry,
-    8: hertz_bottom_effect_entry,
-    9: cone_bottom_effect_entry,
-    10: linear_kv_entry,
-    11: hertz_kv_entry,
-    12: capillary_entry,
-    13: squeeze_film_entry,
-    14: solvation_damping_entry,
-    15: wlc_entry,
-    16: custom_table_entry,
-    17: mdr_entry,
-    18: dmt_seh_entry,
-    19: attard_entry,
-    50: lennard_jones_entry,
-    51: morse_entry,
-    52: electrostatic_xu_entry,
-    53: electrostatic_gil_entry,
-    54: solvation_entry,
-    55: hydration_entry,
-    56: magnetic_dipole_entry,
+    0: ("dmt", "dmt_entry"),
+    1: ("linear", "linear_entry"),
+    2: ("linear_attractive", "linear_attractive_entry"),
+    3: ("hertz", "hertz_entry"),
+    4: ("hertz_cone", "hertz_cone_entry"),
+    5: ("dmt_dlvo", "dmt_dlvo_entry"),
+    6: ("jkr", "jkr_entry"),
+    7: ("chadwick", "chadwick_entry"),
+    8: ("hertz_bottom_effect", "hertz_bottom_effect_entry"),
+    9: ("cone_bottom_effect", "cone_bottom_effect_entry"),
+    10: ("viscoelastic.kelvin_voigt", "linear_kv_entry"),
+    11: ("viscoelastic.kelvin_voigt", "hertz_kv_entry"),
+    12: ("capillary", "capillary_entry"),
+    13: ("dissipative", "squeeze_film_entry"),
+    14: ("dissipative", "solvation_damping_entry"),
+    15: ("molecular", "wlc_entry"),
+    16: ("custom", "custom_table_entry"),
+    17: ("viscoelastic.mdr", "mdr_entry"),
+    18: ("surface_energy_hysteresis", "dmt_seh_entry"),
+    19: ("attard.model", "attard_entry"),
+    50: ("lennard_jones", "lennard_jones_entry"),
+    51: ("morse", "morse_entry"),
+    52: ("electrostatic", "electrostatic_xu_entry"),
+    53: ("electrostatic", "electrostatic_gil_entry"),
+    54: ("solvation", "solvation_entry"),
+    55: ("solvation", "hydration_entry"),
+    56: ("magnetic", "magnetic_dipole_entry"),
 }
 
 
 # derivative entries of the kernels with internal states (base.py)
 AUX_ENTRIES = {
-    17: mdr_aux_entry,
-    19: attard_aux_entry,
+    17: ("viscoelastic.mdr", "mdr_aux_entry"),
+    19: ("attard.model", "attard_aux_entry"),
 }
+
+
+def _entry(table: dict, kid: int):
+    """The Python function of entry ``kid`` of ``table`` (its module imported)."""
+    module, name = table[kid]
+    return getattr(importlib.import_module(f"{__package__}.{module}"), name)
+
 
 def aux_entry_address(kid: int) -> int:
     """Address of kernel ``kid``'s derivative entry, or 0 if it has no internal states."""
@@ -90,7 +76,7 @@ def aux_entry_address(kid: int) -> int:
         return 0
     fn = _COMPILED_AUX.get(kid)
     if fn is None:
-        fn = cfunc(AUX_SIGNATURE, cache=True, error_model="numpy")(AUX_ENTRIES[kid])
+        fn = cfunc(AUX_SIGNATURE, cache=True, error_model="numpy")(_entry(AUX_ENTRIES, kid))
         _COMPILED_AUX[kid] = fn
     return int(fn.address)
 
@@ -101,7 +87,7 @@ def entry_address(kid: int) -> int:
     if fn is None:
         if kid not in ENTRIES:
             raise KeyError(f"no tip-sample kernel with id {kid}")
-        fn = cfunc(ENTRY_SIGNATURE, cache=True, error_model="numpy")(ENTRIES[kid])
+        fn = cfunc(ENTRY_SIGNATURE, cache=True, error_model="numpy")(_entry(ENTRIES, kid))
         _COMPILED[kid] = fn
     return int(fn.address)
 

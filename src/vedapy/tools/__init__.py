@@ -1,10 +1,15 @@
-"""The VEDA tools: one module per tool family; importing registers them in TOOLS."""
+"""The VEDA tools: one module per tool family, each registering its tools in TOOLS.
+
+Every tool is declared here by name with its module, imported on the first use of the
+name (``TOOLS.get``), so a run imports only its own tool while ``TOOLS.names()`` lists all.
+"""
 from .base import TOOLS, ParsedConfig, Progress, Tool, plot_defaults  # noqa: F401
-from . import approach, single_point  # noqa: F401  (registration)
-from . import force_viewer  # noqa: F401  (registration)
-from . import force_distance  # noqa: F401  (registration)
-from . import scan  # noqa: F401  (registration)
-from . import contact_scan  # noqa: F401  (registration)
-from . import frequency_sweep  # noqa: F401  (registration)
-from . import peak_force  # noqa: F401  (registration)
-from . import fm_approach  # noqa: F401  (registration)
+
+for _module, _names in {
+        "approach": ("am-approach-basic", "am-approach-advanced"), "single_point": ("single-point",),
+        "force_viewer": ("force-viewer",), "force_distance": ("force-distance",),
+        "scan": ("am-scan-basic", "am-scan-advanced"), "contact_scan": ("contact-scan",),
+        "frequency_sweep": ("frequency-sweep",), "peak_force": ("peak-force",),
+        "fm_approach": ("fm-approach",)}.items():
+    TOOLS.declare(f"{__name__}.{_module}", *_names)
+del _module, _names

@@ -50,7 +50,6 @@ import numba as nb
 import numpy as np
 import xarray as xr
 from pydantic import Field
-from scipy import integrate, optimize
 
 from ..config.errors import ConfigError
 from ..config.fields import Quantity, Strict, quantity
@@ -254,6 +253,8 @@ def walk_branches(comp, path: GapProgram) -> list[tuple[float, int, int]]:
     The branch at u = 0 is ``initial_branch`` (the first element, with before = after);
     see the module docstring for how each switch is located.
     """
+    from scipy import optimize
+
     def g_at(u, k, b):
         return float(_eval(_SWITCH, comp, b, path.gap(u, k), path.rate(u, k))[0])
 
@@ -329,6 +330,7 @@ def _path_integrals(comps, path, pieces):
     """Dissipated energy -closed-int F dd [J] and virial -(1/T) int F (d - d_mid) dt [J]."""
     mid = 0.5 * (path.gap_start + path.gap_end)
     work = vir = 0.0
+    from scipy import integrate       # (here: a quasi-static sweep never needs it)
     opts = dict(epsabs=0.0, epsrel=1e-12, limit=500)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", integrate.IntegrationWarning)
@@ -345,6 +347,7 @@ def _path_integrals(comps, path, pieces):
 
 def _extremes(comps, path, pieces):
     """Exact (min, max) of the force along the path (one-sided limits at the events)."""
+    from scipy import optimize
     fmin, fmax = math.inf, -math.inf
     for ua, ub, k, br in pieces:
         grid = path.scan_grid(k)
