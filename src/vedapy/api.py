@@ -22,7 +22,7 @@ class ProgressBar(Progress):
     """A tqdm progress bar in drive cycles (tqdm.auto: a widget in a notebook)."""
 
     def __init__(self, auto: bool = True, **options):
-        self.auto, self.options, self.bar = auto, options, None
+        self.auto, self.options, self.bar, self._ticker = auto, options, None, None
 
     def start(self, total, description=""):
         if self.auto:
@@ -39,13 +39,55 @@ class ProgressBar(Progress):
             self.bar.update(n)
 
     def close(self):
+        self._end_note()
         if self.bar is not None:
             self.bar.close()
             self.bar = None
 
     def note(self, text):
+        """A line about work that is not integration (compiling). On a terminal a line that
+        ends in "..." counts the seconds at its end until the next note replaces it: one
+        line, ``vedapy: compiling the engine (...) ... 12 s``, then ``... compiled in 40 s``."""
         import sys
-        print(text, file=self.options.get("file", sys.stderr), flush=True)
+        file = self.options.get("file", sys.stderr)
+        self._end_note()
+        isatty = getattr(file, "isatty", None)
+        if text.endswith("...") and isatty is not None and isatty():
+            self._ticker = _Ticker(text, file)
+        else:
+            print(text, file=file, flush=True)
+
+    def _end_note(self):
+        ticker = getattr(self, "_ticker", None)
+        if ticker is not None:
+            ticker.end()
+            self._ticker = None
+
+
+class _Ticker:
+    """A terminal line ``TEXT N s`` rewritten every second until ``end`` clears it."""
+
+    def __init__(self, text, file):
+        import threading
+        import time
+        self.text, self.file, self.start = text, file, time.perf_counter()
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self):
+        import time
+        while True:
+            self.file.write(f"\r{self.text} {time.perf_counter() - self.start:.0f} s")
+            self.file.flush()
+            if self.stop.wait(1.0):
+                return
+
+    def end(self):
+        self.stop.set()
+        self.thread.join()
+        self.file.write("\r\x1b[K")       # (the line is cleared: the next note takes its place)
+        self.file.flush()
 
 
 def progress_sink(progress) -> Progress:

@@ -44,8 +44,8 @@ def _cmd_run(args) -> int:
     if args.movie is not None:
         _check_movie(args.movie, tool, parsed)
 
-    bar = ProgressBar(auto=False, file=sys.stderr, leave=False) if (
-        not args.quiet and sys.stderr.isatty()) else None
+    bar = None if args.quiet else (ProgressBar(auto=False, file=sys.stderr, leave=False)
+                                   if sys.stderr.isatty() else _notes_only(sys.stderr))
     ds = run(parsed, progress=bar, allow_long_run=args.yes)
     if _INTERRUPTED:
         # a Ctrl-C that landed where a library swallowed it (numba's compiler): the user
@@ -67,6 +67,17 @@ def _cmd_run(args) -> int:
         surface_movie(ds, args.movie)
         print(f"wrote {args.movie}")
     return 0
+
+
+def _notes_only(file):
+    """The progress sink of a run whose stderr is not a terminal (a log): no bar, but the
+    notes (compiling the engine, how long it took) as lines, so no minute is silent."""
+    from .tools.base import Progress
+
+    class Notes(Progress):
+        def note(self, text):
+            print(text, file=file, flush=True)
+    return Notes()
 
 
 def _cmd_sweep(args) -> int:
@@ -419,6 +430,23 @@ def _cmd_import_veda(args) -> int:
     return 0
 
 
+def _cmd_warmup(args) -> int:
+    from ._numba_cache import cache_root
+    from .warmup import jobs, warmup
+    if args.list:
+        for name in jobs():
+            print(name)
+        return 0
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"warmup: --workers {args.workers}: give 1 or more processes")
+    try:
+        seconds = warmup(args.workers, args.only, report=lambda line: print(line, flush=True))
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    print(f"vedapy: warmup done in {seconds:.0f} s; compiled kernels are cached in {cache_root()}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
     p = argparse.ArgumentParser(prog="vedapy", description="Virtual Environment for Dynamic AFM")
@@ -538,6 +566,14 @@ def build_parser() -> argparse.ArgumentParser:
                                             "amp_red_avg", "peakforcebasic"],
                     help="the VEDA tool that wrote the file (default: recognised from its inputs)")
     iv.set_defaults(func=_cmd_import_veda)
+
+    w = sub.add_parser("warmup", help="compile every kernel into the cache now (after installing), "
+                       "in parallel processes, so that no later run compiles")
+    w.add_argument("--workers", type=int, help="processes (default: all cores)")
+    w.add_argument("--only", nargs="+", metavar="JOB", help="only these jobs (e.g. engine, \"model dmt\", "
+                   "or model for every model; see --list)")
+    w.add_argument("--list", action="store_true", help="list the jobs and exit")
+    w.set_defaults(func=_cmd_warmup)
     return p
 
 
