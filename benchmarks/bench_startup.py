@@ -7,6 +7,7 @@ after one warm-up run), divided by ../shared/benchmarks/yardstick.py timed in th
 |---|---|---|---|
 | import | ``python -c "import vedapy"`` | yardstick warm | <= 0.3 |
 | force-viewer | ``vedapy run --example force-viewer/1 -o tmp.nc`` (warm cache) | yardstick warm | <= 0.8 |
+| floor | the libraries a force-viewer run needs, imported, and a small result written, without vedapy (``FLOOR``) | yardstick warm | |
 | first run | the README's first command, ``vedapy run --example am-approach-basic/1 -o ex1.nc --plot ex1.png``, on an empty cache (new NUMBA_CACHE_DIR and XDG_CACHE_HOME) | yardstick cold process | <= 2 |
 | after warmup | the same command after ``vedapy warmup`` into another empty cache (``--warmup``) | yardstick cold process | |
 | reinstalled | the same command from a second copy of the package installed elsewhere (``pip install --target``), on the cache the first copy filled (``--reinstall``) | yardstick cold process | warm: no compile |
@@ -34,6 +35,16 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 SHARED = Path(os.environ.get("VEDAPY_SHARED", REPO.parent / "shared"))
+# The libraries a force-viewer run cannot do without, imported and used as little as
+# possible with no vedapy code: numba (the model's compiled force), scipy.optimize (its
+# branch switches), pydantic and pint (the config and its units; pint's registry from its
+# disk cache, as vedapy loads it), xarray with h5netcdf (the result file). xarray's
+# to_netcdf imports dask.distributed when dask is installed (the test extra here).
+FLOOR = """
+import numpy as np, numba, scipy.optimize, pydantic, pint, xarray as xr, sys
+pint.UnitRegistry(cache_folder=sys.argv[1])
+xr.Dataset({"force": ("gap", np.zeros(1000))}).to_netcdf(sys.argv[2], engine="h5netcdf")
+"""
 README_COMMAND = ["run", "--example", "am-approach-basic/1", "-o", "ex1.nc", "--plot", "ex1.png"]
 
 
@@ -56,7 +67,9 @@ def _median(cmd, repeat, env=None, cwd=None, warmup=1) -> dict:
     for _ in range(warmup):
         _time(cmd, env, cwd)
     times = [_time(cmd, env, cwd)[0] for _ in range(repeat)]
-    return {"median_s": statistics.median(times), "min_s": min(times), "max_s": max(times)}
+    out = {"median_s": statistics.median(times), "min_s": min(times), "max_s": max(times)}
+    print(f"  {' '.join(map(str, cmd))[-70:]}: {out['median_s']:.3f} s", file=sys.stderr)
+    return out
 
 
 def _empty_cache_env(root: Path, base=None) -> dict:
@@ -76,8 +89,10 @@ def first_run(env: dict, cwd: Path) -> dict:
     """The README's first command in a fresh process on the cache of ``env``."""
     env = dict(env, NUMBA_DEBUG_CACHE="1")
     seconds, err = _time(_vedapy(*README_COMMAND, "--overwrite"), env, cwd)
-    return {"s": seconds, "compiled": _compiled_kernels(err),
-            "messages": [line for line in err.splitlines() if line.startswith("vedapy:")]}
+    out = {"s": seconds, "compiled": _compiled_kernels(err),
+           "messages": [line for line in err.splitlines() if line.startswith("vedapy:")]}
+    print(f"  first command: {seconds:.1f} s, {out['compiled']} functions compiled", file=sys.stderr)
+    return out
 
 
 def reinstall_check(cwd: Path) -> dict:
@@ -87,7 +102,7 @@ def reinstall_check(cwd: Path) -> dict:
         tmp = Path(tmp)
         for name in ("site-a", "site-b"):
             subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps",
-                            "--no-build-isolation", "--target", str(tmp / name), str(REPO)],
+                            "--target", str(tmp / name), str(REPO)],
                            check=True, stdout=subprocess.DEVNULL)
         env = _empty_cache_env(tmp / "cache")
         out = {}
@@ -123,6 +138,9 @@ def main(argv=None) -> int:
         r = _median(_vedapy("run", "--example", "force-viewer/1", "-o", "tmp.nc", "--overwrite"),
                     args.repeat, cwd=work)
         rows.append(("vedapy run --example force-viewer/1", r, warm, "warm", 0.8))
+        r = _median([sys.executable, "-c", FLOOR, str(work / "pint"), str(work / "floor.nc")],
+                    args.repeat, cwd=work)
+        rows.append(("floor: its libraries, no vedapy", r, warm, "warm", None))
         if not args.no_first_run:
             f = first_run(_empty_cache_env(work / "cache-first"), work)
             extra["first_run"] = f
@@ -139,6 +157,8 @@ def main(argv=None) -> int:
             extra["reinstall"] = reinstall_check(work)
             for name, f in extra["reinstall"].items():
                 rows.append((f"first command, install {name}", {"median_s": f["s"]}, cold, "cold", None))
+    except (RuntimeError, subprocess.CalledProcessError) as exc:     # the figures so far are kept
+        print(f"stopped: {exc}", file=sys.stderr)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
