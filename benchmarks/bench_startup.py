@@ -35,13 +35,21 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 SHARED = Path(os.environ.get("VEDAPY_SHARED", REPO.parent / "shared"))
-# The libraries a force-viewer run cannot do without, imported and used as little as
-# possible with no vedapy code: numba (the model's compiled force), scipy.optimize (its
-# branch switches), pydantic and pint (the config and its units; pint's registry from its
-# disk cache, as vedapy loads it), xarray with h5netcdf (the result file). xarray's
-# to_netcdf imports dask.distributed when dask is installed (the test extra here).
+# The floor of a force-viewer process: the libraries it cannot do without, imported and
+# used as little as possible, with no vedapy code: numba loading one cached compiled
+# function (the model's force; numba's first load from its cache sets up its lowering
+# registries, ~0.4 s), scipy.optimize (the branch switches), pydantic and pint (the config
+# and its units; pint's registry from its disk cache, as vedapy loads it), xarray with
+# h5netcdf (the result file). xarray's to_netcdf imports dask.distributed when dask is
+# installed (the test extra here), and pint imports dask.base.
 FLOOR = """
 import numpy as np, numba, scipy.optimize, pydantic, pint, xarray as xr, sys
+
+@numba.njit(cache=True)
+def force(d):
+    return -1e-19 / (6.0 * d * d)
+
+force(1e-9)
 pint.UnitRegistry(cache_folder=sys.argv[1])
 xr.Dataset({"force": ("gap", np.zeros(1000))}).to_netcdf(sys.argv[2], engine="h5netcdf")
 """
@@ -138,7 +146,8 @@ def main(argv=None) -> int:
         r = _median(_vedapy("run", "--example", "force-viewer/1", "-o", "tmp.nc", "--overwrite"),
                     args.repeat, cwd=work)
         rows.append(("vedapy run --example force-viewer/1", r, warm, "warm", 0.8))
-        r = _median([sys.executable, "-c", FLOOR, str(work / "pint"), str(work / "floor.nc")],
+        (work / "floor.py").write_text(FLOOR)      # (a file: numba caches what a file defines)
+        r = _median([sys.executable, str(work / "floor.py"), str(work / "pint"), str(work / "floor.nc")],
                     args.repeat, cwd=work)
         rows.append(("floor: its libraries, no vedapy", r, warm, "warm", None))
         if not args.no_first_run:

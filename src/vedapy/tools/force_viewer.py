@@ -54,7 +54,6 @@ from pydantic import Field
 from ..config.errors import ConfigError
 from ..config.fields import Quantity, Strict, quantity
 from ..engine.path import R_AUX, R_BRANCH, R_FORCE, R_GAP, R_RATE, R_STIFF, path_gap_array, program_params
-from ..engine.path_run import integrate_path
 from ..interactions.kernels import (entry_address, model_force, model_initial_branch,
                                     model_next_branch, model_switch)
 from ..numerics.status import CHATTER, SimulationError
@@ -436,6 +435,7 @@ def _integrated(cfg, path, comps, points, progress) -> ViewerResult:
     engine's loop (engine.path); the others go the same way (one mechanism per run). The
     extremes: of one component, its force at every accepted step, event and sample; of
     several, the samples of their sum."""
+    from ..engine.path_run import integrate_path      # (its loop: only the stateful samples)
     T = path.duration
     runs = []
     for comp in comps:
