@@ -56,17 +56,12 @@ class Registry(Generic[T]):
         if module is None:
             raise ValueError(
                 f"unknown {self.kind} {name!r}{did_you_mean(name, self.names())}; "
-                f"known: {', '.join(self.names())}") from None
+                f"known: {', '.join(self.names())}")
         importlib.import_module(module)
         if name not in self._items:
             raise RuntimeError(f"module {module} was declared to register {self.kind} {name!r} "
                                "but does not")
         return self._items[name]
-
-    def load_all(self) -> None:
-        """Import every declared module (each name then registered)."""
-        for name in self.names():
-            self.get(name)
 
     def names(self) -> list[str]:
         return sorted(set(self._items) | set(self._declared))

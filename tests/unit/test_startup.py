@@ -150,3 +150,18 @@ def test_the_compile_note_is_one_terminal_line_with_its_seconds():
     bar.note("vedapy: compiling the engine ...")
     bar.note("vedapy: engine compiled in 40 s")
     assert log.getvalue() == "vedapy: compiling the engine ...\nvedapy: engine compiled in 40 s\n"
+
+
+def test_units_parse_the_same_from_pints_disk_cache(tmp_path):
+    """pint's parsed registry is kept in <cache>/vedapy/pint: a process that parses the
+    definitions and one that loads them from there read every unit alike."""
+    code = ("import json\nfrom vedapy.units import si_unit_of, to_si\n"
+            "vals = [('30 nm', 'nm'), ('0.001 um', 'nm'), ('2 µm', 'nm'), ('350 kHz', 'kHz'), (1.2, 'GPa'),\n"
+            "        ('3.4e-20 J', 'J'), ('500 Pa s', 'Pa*s'), ('200 nm/s', 'nm/s')]\n"
+            "print(json.dumps([[to_si(v, u) for v, u in vals], [si_unit_of(u) for u in ('nm/s', 'GPa', 'um')]]))")
+    env = dict(os.environ, XDG_CACHE_HOME=str(tmp_path))
+    first = json.loads(_python(code, env))
+    assert list((tmp_path / "vedapy" / "pint").glob("*.pickle"))
+    assert json.loads(_python(code, env)) == first
+    assert first[0] == pytest.approx([30e-9, 1e-9, 2e-6, 350e3, 1.2e9, 3.4e-20, 500.0, 200e-9], rel=1e-12)
+    assert first[1] == ["m / s", "kg / m / s ** 2", "m"]
