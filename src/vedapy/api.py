@@ -76,9 +76,15 @@ class _Ticker:
         self.thread.start()
 
     def _run(self):
+        import shutil
         import time
         while True:
-            self.file.write(f"\r{self.text} {time.perf_counter() - self.start:.0f} s")
+            seconds = f" {time.perf_counter() - self.start:.0f} s"
+            # shortened to the terminal's width: a line that wraps could not be rewritten
+            width = shutil.get_terminal_size((80, 24)).columns - 1
+            text = self.text if len(self.text) + len(seconds) <= width else \
+                self.text[:max(0, width - len(seconds) - 4)] + " ..."
+            self.file.write(f"\r{text}{seconds}")
             self.file.flush()
             if self.stop.wait(1.0):
                 return
