@@ -569,7 +569,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     w = sub.add_parser("warmup", help="compile every kernel into the cache now (after installing), "
                        "in parallel processes, so that no later run compiles")
-    w.add_argument("--workers", type=int, help="processes (default: all cores)")
+    w.add_argument("--workers", type=int, help="processes (default and at most: the machine's cores)")
     w.add_argument("--only", nargs="+", metavar="JOB", help="only these jobs (e.g. engine, \"model dmt\", "
                    "or model for every model; see --list)")
     w.add_argument("--list", action="store_true", help="list the jobs and exit")

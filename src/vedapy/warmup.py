@@ -73,16 +73,25 @@ def warmup(workers: int | None = None, only=None, report=print) -> float:
     names = [n for n in jobs() if not only or any(n == o or n.startswith(o + " ") for o in only)]
     if not names:
         raise ValueError(f"warmup --only {' '.join(only)}: no such job; jobs: {', '.join(jobs())}")
-    workers = max(1, min(workers or os.cpu_count() or 1, len(names)))
+    # at most a process per core: each compiling process holds a few hundred MB
+    cores = os.cpu_count() or 1
+    workers = max(1, min(workers or cores, cores, len(names)))
     # fork where it is safe (Linux; this process has not started numba): no re-import per job
     methods = multiprocessing.get_all_start_methods()
     context = multiprocessing.get_context("fork" if sys.platform == "linux" and "fork" in methods
                                           and "numba" not in sys.modules else "spawn")
     start = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    try:
         futures = [pool.submit(_run_job, n) for n in names]
         for done, future in enumerate(as_completed(futures), 1):
             name, seconds = future.result()
             report(f"vedapy: warmup {done}/{len(names)}: {name} ({seconds:.0f} s, "
                    f"{time.perf_counter() - start:.0f} s so far)")
+    except BaseException:
+        # Ctrl-C (which the workers receive too) or a failed job: the jobs not started are
+        # dropped; what finished stays cached (numba writes each file whole)
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown()
     return time.perf_counter() - start
