@@ -12,7 +12,9 @@ versions of one function at the same moment can leave an index that names a file
 other one rewrote. The loops share their helper functions (the system, the integrator's
 pieces) and each may add versions of them, so they are compiled one after another in one
 process; the model entries are each a function of their own (their kernels are inlined
-into them) and compile beside the loops, several at a time.
+into them) and compile beside the loops, several at a time. (One entry compiled by two
+processes at once, as the force viewer's runs do for DMT, is one version written twice:
+the same index, whole files.)
 """
 from __future__ import annotations
 
