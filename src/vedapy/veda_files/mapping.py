@@ -9,9 +9,10 @@ VEDA tool maps onto one vedapy tool (docs/veda-algorithms.md 6.4):
     scan_contact -> contact-scan    fzcurves_new -> force-distance
     forceViewer -> force-viewer     freqsweep -> frequency-sweep
 
+    amp_red_avg -> am-approach-steady-state (steady_state_map.py)
+
 and fmac (FM approach) and peakforcebasic (peak force), whose vedapy tools (fm-approach,
-peak-force) have no import mapping yet, and amp_red_avg (the steady-state tool), which
-has no vedapy tool yet. Every input the file's choices make active is mapped by
+peak-force) have no import mapping yet. Every input the file's choices make active is mapped by
 name and unit (bare numbers in VEDA's GUI units become quantity strings with that unit),
 or listed with the reason it could not be; inputs its choices leave inactive (another
 model's parameters, plot selections) are not.
@@ -23,6 +24,7 @@ from dataclasses import dataclass, field
 
 from .inputs import RawInputs, VedaFileError, read_inputs
 from .sample_map import map_sample
+from .steady_state_map import map_steady_state
 from .source import Source, fmt
 
 __all__ = ["Imported", "import_inputs", "detect_tool", "VEDA_TOOLS", "UNSUPPORTED_TOOLS"]
@@ -31,12 +33,11 @@ VEDA_TOOLS = {
     "dac": "am-approach-basic", "adac": "am-approach-advanced", "scanbasic": "am-scan-basic",
     "scanning": "am-scan-advanced", "scan_contact": "contact-scan", "fzcurves_new": "force-distance",
     "forceViewer": "force-viewer", "freqsweep": "frequency-sweep",
+    "amp_red_avg": "am-approach-steady-state",
 }
 UNSUPPORTED_TOOLS = {
     "fmac": "VEDA's FM approach tool (rappture/fmac): its files are not imported yet (write an "
             "fm-approach config; see vedapy examples)",
-    "amp_red_avg": "VEDA's amplitude-reduction steady-state tool (rappture/amp_red_avg): vedapy "
-                   "has no am-approach-steady-state tool yet",
     "peakforcebasic": "VEDA's peak-force tapping tool (rappture/peakforcebasic): its files are not "
                       "imported yet (write a peak-force config; see vedapy examples)",
 }
@@ -698,4 +699,5 @@ _MAPPERS = {
     "fzcurves_new": _map_force_distance,
     "forceViewer": _map_force_viewer,
     "freqsweep": _map_frequency_sweep,
+    "amp_red_avg": map_steady_state,
 }
