@@ -9,15 +9,16 @@ the tip from the undeformed surface):
 
 sampled at ``n`` points over the common period of the drives (the winding number q of
 cycles of drive 1, p of drive 2; one cycle with one drive), starting at the top of the
-motion. Along it the force components are evaluated at every sample with their branch
-(discrete state) updated there from the switching functions (interactions/base.py), and
-the internal states of the models that have them (Attard's surface, relaxing samples) are
-advanced between samples by the classical 4th-order Runge-Kutta step, the gap taken from
-the trajectory at the step's own times (the prescribed motion makes them an ODE in time
-alone). The samples start from the model's initial state at the top (the surface at rest:
-the method assumes it relaxes between taps, as VEDA does).
+motion. Along it the force components are evaluated with their branch (discrete state):
+where a switching function (interactions/base.py) changes sign between two samples the
+crossing is located on the trajectory and the interval split there, so every integral
+runs over smooth pieces only. The internal states of the models that have them (Attard's
+surface, relaxing samples) advance by the classical 4th-order Runge-Kutta step over each
+piece, the gap taken from the trajectory at the step's own times (the prescribed motion
+makes them an ODE in time alone). The cycle starts from the model's initial state at the
+top (the surface at rest: the method assumes it relaxes between taps, as VEDA does).
 
-Cycle integrals (periodic trapezoid rule = mean over the samples), per mode i:
+Cycle integrals (trapezoid rule on each smooth piece), per mode i:
 
     V_i = -(1/T) int F q_i dt        (virial, manual IV K: VEDA's sign)
     D_i = -int_cycle F q_i' dt       (energy the mode loses to the sample per own cycle)
@@ -46,8 +47,8 @@ from ...interactions.calls import (model_aux_rhs, model_force, model_initial_bra
 from ...numerics.jit import kernel
 
 # drive parameters (float array d)
-D_A01, D_A02, D_INVQ1, D_INVQ2, D_K1, D_K2, D_DT, D_CYC1, D_CYC2, D_TOL, D_A2GUESS = range(11)
-D_SIZE = 11
+D_A01, D_A02, D_INVQ1, D_INVQ2, D_K1, D_K2, D_DT, D_CYC1, D_CYC2, D_TOL, D_A2GUESS, D_W1, D_W2 = range(13)
+D_SIZE = 13
 # component table (int array ct, one row per force component)
 C_ENTRY, C_AUX, C_P0, C_NP, C_X0, C_NX = range(6)
 # cycle sums (array out)
@@ -67,11 +68,14 @@ MAX_BRENT = 100
 MAX_SEARCH = 60
 MAX_INNER = 60
 MAX_BRANCH_CHANGES = 5
+MAX_EVENTS = 8          # branch changes located within one sample interval
+MAX_LOCATE = 80
+LOCATE_TOL = 1e-13      # of the sample interval
 
 
 def trajectory_table(w1: float, w2: float, dt: float, n: int) -> np.ndarray:
-    """cos(w_1 t), -w_1 sin(w_1 t), cos(w_2 t), -w_2 sin(w_2 t) at t = j dt / 2,
-    j = 0 .. 2n - 1 (the samples and the midpoints of the RK4 steps)."""
+    """cos(w_1 t), -w_1 sin(w_1 t), cos(w_2 t), -w_2 sin(w_2 t) at the samples t = j dt / 2,
+    j even (j = 0 .. 2n - 1; the odd columns are the midpoints)."""
     t = np.arange(2 * n) * (0.5 * dt)
     return np.ascontiguousarray(np.vstack([np.cos(w1 * t), -w1 * np.sin(w1 * t),
                                            np.cos(w2 * t), -w2 * np.sin(w2 * t)]))
@@ -79,106 +83,246 @@ def trajectory_table(w1: float, w2: float, dt: float, n: int) -> np.ndarray:
 
 @kernel(inline=True)
 def _point(z, a1, a2, tr, j):
-    """(gap, rate) at half-sample j of the trajectory."""
+    """(gap, rate) at half-sample j of the trajectory (the table)."""
     return (z + a1 * tr[0, j] + a2 * tr[2, j], a1 * tr[1, j] + a2 * tr[3, j])
 
 
 @kernel(inline=True)
-def _rk4(z, a1, a2, tr, j, dt, entry, branch, x, p, k1, k2, k3, k4, tmp):
-    """One classical RK4 step of internal states x from half-sample j to j + 2."""
+def _at(z, a1, a2, w1, w2, t):
+    """(gap, rate, q1, q1', q2, q2') at time t."""
+    c1, s1 = math.cos(w1 * t), math.sin(w1 * t)
+    c2, s2 = math.cos(w2 * t), math.sin(w2 * t)
+    q1, v1, q2, v2 = a1 * c1, -w1 * a1 * s1, a2 * c2, -w2 * a2 * s2
+    return z + q1 + q2, v1 + v2, q1, v1, q2, v2
+
+
+@kernel(inline=True)
+def _rk4(z, a1, a2, w1, w2, t, h, entry, branch, x, p, k1, k2, k3, k4, tmp):
+    """One classical RK4 step of internal states x from t to t + h along the trajectory;
+    False if they became non-finite."""
     m = x.size
-    jm = j + 1
-    je = (j + 2) % tr.shape[1]
-    g, r = _point(z, a1, a2, tr, j)
+    g, r, _, _, _, _ = _at(z, a1, a2, w1, w2, t)
     model_aux_rhs(entry, branch, g, r, x, p, k1)
     for i in range(m):
-        tmp[i] = x[i] + 0.5 * dt * k1[i]
-    g, r = _point(z, a1, a2, tr, jm)
+        tmp[i] = x[i] + 0.5 * h * k1[i]
+    g, r, _, _, _, _ = _at(z, a1, a2, w1, w2, t + 0.5 * h)
     model_aux_rhs(entry, branch, g, r, tmp, p, k2)
     for i in range(m):
-        tmp[i] = x[i] + 0.5 * dt * k2[i]
+        tmp[i] = x[i] + 0.5 * h * k2[i]
     model_aux_rhs(entry, branch, g, r, tmp, p, k3)
     for i in range(m):
-        tmp[i] = x[i] + dt * k3[i]
-    g, r = _point(z, a1, a2, tr, je)
+        tmp[i] = x[i] + h * k3[i]
+    g, r, _, _, _, _ = _at(z, a1, a2, w1, w2, t + h)
     model_aux_rhs(entry, branch, g, r, tmp, p, k4)
     ok = True
     for i in range(m):
-        x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         if not math.isfinite(x[i]):
             ok = False
     return ok
 
 
+@kernel(inline=True)
+def _advance(z, a1, a2, w1, w2, t, h, ct, branch, x, p, work):
+    """Internal states of every component with them over [t, t + h], branches held."""
+    ok = True
+    for c in range(ct.shape[0]):
+        xn = ct[c, C_NX]
+        if xn == 0 or h <= 0.0:
+            continue
+        xs, ps, pn = ct[c, C_X0], ct[c, C_P0], ct[c, C_NP]
+        if not _rk4(z, a1, a2, w1, w2, t, h, ct[c, C_AUX], branch[c], x[xs:xs + xn], p[ps:ps + pn],
+                    work[0, xs:xs + xn], work[1, xs:xs + xn], work[2, xs:xs + xn],
+                    work[3, xs:xs + xn], work[4, xs:xs + xn]):
+            ok = False
+    return ok
+
+
+@kernel(inline=True)
+def _force(g, r, ct, branch, x, p):
+    """Total force [N] at (g, r) in the components' current branches."""
+    f = 0.0
+    for c in range(ct.shape[0]):
+        ps, pn, xs, xn = ct[c, C_P0], ct[c, C_NP], ct[c, C_X0], ct[c, C_NX]
+        f += model_force(ct[c, C_ENTRY], branch[c], g, r, x[xs:xs + xn], p[ps:ps + pn])
+    return f
+
+
+@kernel(inline=True)
+def _min_switch(g, r, ct, branch, x, p):
+    """(smallest switching function, its component) at (g, r)."""
+    lo, who = math.inf, -1
+    for c in range(ct.shape[0]):
+        ps, pn, xs, xn = ct[c, C_P0], ct[c, C_NP], ct[c, C_X0], ct[c, C_NX]
+        v = model_switch(ct[c, C_ENTRY], branch[c], g, r, x[xs:xs + xn], p[ps:ps + pn])
+        if v < lo:
+            lo, who = v, c
+    return lo, who
+
+
+@kernel(inline=True)
+def _switch_at(z, a1, a2, w1, w2, t, c, ct, branch, x, p, xa, xb, xi, ta, tb):
+    """Switching function of component c at time t, its internal states interpolated
+    linearly between xa (at ta) and xb (at tb) into xi."""
+    xs, xn, ps, pn = ct[c, C_X0], ct[c, C_NX], ct[c, C_P0], ct[c, C_NP]
+    u = (t - ta) / (tb - ta)
+    for k in range(xs, xs + xn):
+        xi[k] = xa[k] + u * (xb[k] - xa[k])
+    g, r, _, _, _, _ = _at(z, a1, a2, w1, w2, t)
+    return model_switch(ct[c, C_ENTRY], branch[c], g, r, xi[xs:xs + xn], p[ps:ps + pn])
+
+
+@kernel(inline=True)
+def _crossing(z, a1, a2, w1, w2, c, ct, branch, x, p, xa, xb, xi, ta, tb, g0):
+    """The time in (ta, tb] just past where component c's switching function falls below
+    g0 (< 0 at tb): Illinois regula falsi to 1e-13 of the interval, the end below."""
+    lo, hi = ta, tb
+    f_lo = _switch_at(z, a1, a2, w1, w2, lo, c, ct, branch, x, p, xa, xb, xi, ta, tb) - g0
+    f_hi = _switch_at(z, a1, a2, w1, w2, hi, c, ct, branch, x, p, xa, xb, xi, ta, tb) - g0
+    if f_lo < 0.0:          # outside at the start already (a rounding error past a restart)
+        return lo
+    side = 0
+    for _ in range(MAX_LOCATE):
+        if hi - lo <= LOCATE_TOL * (tb - ta):
+            break
+        t = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+        if not lo < t < hi:
+            t = 0.5 * (lo + hi)
+        f = _switch_at(z, a1, a2, w1, w2, t, c, ct, branch, x, p, xa, xb, xi, ta, tb) - g0
+        if f < 0.0:
+            hi, f_hi = t, f
+            if side == -1:
+                f_lo *= 0.5
+            side = -1
+        else:
+            lo, f_lo = t, f
+            if side == 1:
+                f_hi *= 0.5
+            side = 1
+    return hi
+
+
 @kernel
 def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
-    """Sample the force along the trajectory at rest separation z [m] with amplitudes a1,
-    a2 [m] over n samples; the sums into ``out`` (S_*). ``rec`` (4, n) receives gap, rate,
-    force and the contact model's branch when it has n columns, ``rec_x`` (n, n_aux) the
-    internal states (else both are empty)."""
+    """The force along the trajectory at rest separation z [m] with amplitudes a1, a2 [m]
+    over n samples (the common period); the integrals and extrema into ``out`` (S_*).
+
+    Between samples the force is integrated by the trapezoid rule on each smooth piece:
+    where a component's switching function changes sign the crossing is located on the
+    trajectory (Illinois), the piece ends there in the old branch, the branch changes
+    (next_branch) and the next piece starts in the new one, so a force jump (a capillary
+    neck forming) or kink (DMT's contact) costs no accuracy. Internal states advance by
+    RK4 over each piece. ``rec`` (4, n) receives gap, rate, force and the contact model's
+    branch at the samples when it has n columns, ``rec_x`` (n, n_aux) the internal states
+    (else both are empty)."""
     dt = d[D_DT]
+    w1, w2 = d[D_W1], d[D_W2]
     nc = ct.shape[0]
+    nx = x0.size
     for i in range(p0.size):
         p[i] = p0[i]
-    for i in range(x0.size):
+    for i in range(nx):
         x[i] = x0[i]
+    xa, xi = work[5], work[6]
     g, r = _point(z, a1, a2, tr, 0)
     for c in range(nc):
         ps, pn, xs, xn = ct[c, C_P0], ct[c, C_NP], ct[c, C_X0], ct[c, C_NX]
         branch[c] = model_initial_branch(ct[c, C_ENTRY], g, r, x[xs:xs + xn], p[ps:ps + pn])
     recording = rec.shape[1] == n
+    # the start: q1 = a1, q2 = a2, rates 0
+    f = _force(g, r, ct, branch, x, p)
+    pf, pq1, pv1, pq2, pv2 = f, f * a1, 0.0, f * a2, 0.0
     s_f = s_fq1 = s_fv1 = s_fq2 = s_fv2 = 0.0
-    fmax, fmin, gmin = -math.inf, math.inf, math.inf
-    contact = 0
+    fmax, fmin, gmin = f, f, g
+    t_contact = 0.0
     fail = 0.0
+    if recording:
+        rec[0, 0], rec[1, 0], rec[2, 0], rec[3, 0] = g, r, f, branch[0]
+        for k in range(nx):
+            rec_x[0, k] = x[k]
     for i in range(n):
-        j = 2 * i
-        g, r = _point(z, a1, a2, tr, j)
-        f = 0.0
-        for c in range(nc):
-            e, ps, pn, xs, xn = ct[c, C_ENTRY], ct[c, C_P0], ct[c, C_NP], ct[c, C_X0], ct[c, C_NX]
-            xa = x[xs:xs + xn]
-            pa = p[ps:ps + pn]
-            for _ in range(MAX_BRANCH_CHANGES):
-                if model_switch(e, branch[c], g, r, xa, pa) >= 0.0:
-                    break
-                b = model_next_branch(e, branch[c], g, r, xa, pa)
-                if b == branch[c]:
-                    break
-                branch[c] = b
-            f += model_force(e, branch[c], g, r, xa, pa)
+        ta = i * dt
+        tb = ta + dt
+        jb = 2 * i + 2 if i + 1 < n else 0
+        if nx > 0:
+            for k in range(nx):
+                xa[k] = x[k]
+            if not _advance(z, a1, a2, w1, w2, ta, dt, ct, branch, x, p, work):
+                fail = 1.0
+                break
+        gb, rb = _point(z, a1, a2, tr, jb)
+        lo_sw, who = _min_switch(gb, rb, ct, branch, x, p)
+        t0 = ta
+        events = 0
+        while lo_sw < 0.0 and events < MAX_EVENTS:
+            events += 1
+            # the earliest crossing among the components outside their branch at tb
+            te = tb
+            for c in range(nc):
+                ps, pn, xs, xn = ct[c, C_P0], ct[c, C_NP], ct[c, C_X0], ct[c, C_NX]
+                if model_switch(ct[c, C_ENTRY], branch[c], gb, rb, x[xs:xs + xn], p[ps:ps + pn]) < 0.0:
+                    tc = _crossing(z, a1, a2, w1, w2, c, ct, branch, x, p, xa, x, xi, t0, tb, 0.0)
+                    te = min(te, tc)
+            # the internal states at te (from t0, old branches)
+            if nx > 0:
+                for k in range(nx):
+                    x[k] = xa[k]
+                _advance(z, a1, a2, w1, w2, t0, te - t0, ct, branch, x, p, work)
+            ge, re, q1, v1, q2, v2 = _at(z, a1, a2, w1, w2, te)
+            fe = _force(ge, re, ct, branch, x, p)
+            h = 0.5 * (te - t0)
+            s_f += h * (pf + fe)
+            s_fq1 += h * (pq1 + fe * q1)
+            s_fv1 += h * (pv1 + fe * v1)
+            s_fq2 += h * (pq2 + fe * q2)
+            s_fv2 += h * (pv2 + fe * v2)
+            if branch[0] >= 1:
+                t_contact += te - t0
+            fmax, fmin, gmin = max(fmax, fe), min(fmin, fe), min(gmin, ge)
+            # the discrete update there, then on from te in the new branches
+            for c in range(nc):
+                ps, pn, xs, xn = ct[c, C_P0], ct[c, C_NP], ct[c, C_X0], ct[c, C_NX]
+                e = ct[c, C_ENTRY]
+                for _ in range(MAX_BRANCH_CHANGES):
+                    if model_switch(e, branch[c], ge, re, x[xs:xs + xn], p[ps:ps + pn]) >= 0.0:
+                        break
+                    b = model_next_branch(e, branch[c], ge, re, x[xs:xs + xn], p[ps:ps + pn])
+                    if b == branch[c]:
+                        break
+                    branch[c] = b
+            fe = _force(ge, re, ct, branch, x, p)
+            fmax, fmin = max(fmax, fe), min(fmin, fe)
+            pf, pq1, pv1, pq2, pv2 = fe, fe * q1, fe * v1, fe * q2, fe * v2
+            t0 = te
+            if nx > 0:
+                for k in range(nx):
+                    xa[k] = x[k]
+                _advance(z, a1, a2, w1, w2, t0, tb - t0, ct, branch, x, p, work)
+            lo_sw, who = _min_switch(gb, rb, ct, branch, x, p)
+            if te >= tb:
+                break
+        fb = _force(gb, rb, ct, branch, x, p)
+        q1, v1 = a1 * tr[0, jb], a1 * tr[1, jb]
+        q2, v2 = a2 * tr[2, jb], a2 * tr[3, jb]
+        h = 0.5 * (tb - t0)
+        s_f += h * (pf + fb)
+        s_fq1 += h * (pq1 + fb * q1)
+        s_fv1 += h * (pv1 + fb * v1)
+        s_fq2 += h * (pq2 + fb * q2)
+        s_fv2 += h * (pv2 + fb * v2)
         if branch[0] >= 1:
-            contact += 1
-        q1, v1 = a1 * tr[0, j], a1 * tr[1, j]
-        q2, v2 = a2 * tr[2, j], a2 * tr[3, j]
-        s_f += f
-        s_fq1 += f * q1
-        s_fv1 += f * v1
-        s_fq2 += f * q2
-        s_fv2 += f * v2
-        fmax = max(fmax, f)
-        fmin = min(fmin, f)
-        gmin = min(gmin, g)
-        if recording:
-            rec[0, i], rec[1, i], rec[2, i], rec[3, i] = g, r, f, branch[0]
-            for k in range(x.size):
-                rec_x[i, k] = x[k]
-        if not math.isfinite(f):
+            t_contact += tb - t0
+        pf, pq1, pv1, pq2, pv2 = fb, fb * q1, fb * v1, fb * q2, fb * v2
+        fmax, fmin, gmin = max(fmax, fb), min(fmin, fb), min(gmin, gb)
+        if not math.isfinite(fb):
             fail = 1.0
             break
-        for c in range(nc):
-            xn = ct[c, C_NX]
-            if xn == 0:
-                continue
-            xs, ps, pn = ct[c, C_X0], ct[c, C_P0], ct[c, C_NP]
-            if not _rk4(z, a1, a2, tr, j, dt, ct[c, C_AUX], branch[c], x[xs:xs + xn], p[ps:ps + pn],
-                        work[0, xs:xs + xn], work[1, xs:xs + xn], work[2, xs:xs + xn],
-                        work[3, xs:xs + xn], work[4, xs:xs + xn]):
-                fail = 1.0
-        if fail:
-            break
+        if recording and i + 1 < n:
+            rec[0, i + 1], rec[1, i + 1], rec[2, i + 1], rec[3, i + 1] = gb, rb, fb, branch[0]
+            for k in range(nx):
+                rec_x[i + 1, k] = x[k]
     out[S_F], out[S_FQ1], out[S_FV1], out[S_FQ2], out[S_FV2] = s_f, s_fq1, s_fv1, s_fq2, s_fv2
-    out[S_FMAX], out[S_FMIN], out[S_GMIN], out[S_CONTACT], out[S_FAIL] = fmax, fmin, gmin, contact, fail
+    out[S_FMAX], out[S_FMIN], out[S_GMIN], out[S_CONTACT], out[S_FAIL] = fmax, fmin, gmin, t_contact, fail
 
 
 @kernel(inline=True)
@@ -192,9 +336,9 @@ def ratio_of(v, dis, inv_q, k, a):
 @kernel(inline=True)
 def _integrals(n, d, out):
     """(V1, D1, V2, D2) from the cycle sums."""
-    dt = d[D_DT]
-    return (-out[S_FQ1] / n, -out[S_FV1] * dt / d[D_CYC1],
-            -out[S_FQ2] / n, -out[S_FV2] * dt / d[D_CYC2])
+    period = n * d[D_DT]
+    return (-out[S_FQ1] / period, -out[S_FV1] / d[D_CYC1],
+            -out[S_FQ2] / period, -out[S_FV2] / d[D_CYC2])
 
 
 @kernel
@@ -333,7 +477,7 @@ def solve_setpoints(setpoints, n, d, tr, ct, p0, p, x0, x, work, branch, rec, re
         v1, d1, v2, d2 = _integrals(n, d, out)
         row[R_Z], row[R_S1], row[R_S2] = z_sol, s, d[D_A2GUESS] if d[D_A02] > 0.0 else 0.0
         row[R_V1], row[R_D1], row[R_V2], row[R_D2] = v1, d1, v2, d2
-        row[R_FMEAN], row[R_FMAX], row[R_FMIN] = out[S_F] / n, out[S_FMAX], out[S_FMIN]
+        row[R_FMEAN], row[R_FMAX], row[R_FMIN] = out[S_F] / (n * d[D_DT]), out[S_FMAX], out[S_FMIN]
         row[R_GMIN], row[R_CONTACT], row[R_RES] = out[S_GMIN], out[S_CONTACT], best[B_SIGNED]
         z_prev2, s_prev2 = z_prev, s_prev
         z_prev, s_prev = z_sol, s

@@ -128,7 +128,7 @@ class _System:
         self.x0 = np.ascontiguousarray(np.concatenate(x0)) if any(len(v) for v in x0) else np.zeros(0)
         self.p = self.p0.copy()
         self.x = self.x0.copy()
-        self.work = np.zeros((5, self.x0.size))
+        self.work = np.zeros((7, self.x0.size))
         self.branch = np.zeros(len(comps), dtype=np.int64)
         self.out = np.zeros(K.S_SIZE)
         f1 = drive.frequency[0]
@@ -144,6 +144,7 @@ class _System:
             d[K.D_INVQ2], d[K.D_K2] = 1.0 / drive.quality[1], drive.stiffness[1]
         d[K.D_DT], d[K.D_CYC1], d[K.D_CYC2] = self.dt, drive.q, max(drive.p, 1)
         d[K.D_TOL], d[K.D_A2GUESS] = sim.setpoint_tolerance, 1.0
+        d[K.D_W1], d[K.D_W2] = w[0], (w[1] if drive.n > 1 else 0.0)
         self.d = d
         self.empty_rec, self.empty_x = np.zeros((4, 0)), np.zeros((0, max(self.x0.size, 1)))
 
@@ -213,7 +214,7 @@ def _dataset(cfg, drive: Drive, system: _System, setpoints, rows) -> xr.Dataset:
         "peak_force_attractive": variable("peak_force_attractive", dim, r["FMIN"]),
         "indentation": variable("indentation", dim, np.maximum(a0 - r["GMIN"], 0.0) if contact
                                 else np.full(setpoints.size, np.nan)),
-        "contact_time": variable("contact_time", dim, r["CONTACT"] * system.dt / q if contact
+        "contact_time": variable("contact_time", dim, r["CONTACT"] / q if contact
                                  else np.full(setpoints.size, np.nan)),
         "min_gap": variable("min_gap", dim, r["GMIN"]),
         "setpoint_residual": xr.Variable(dim, r["RES"], {
