@@ -181,3 +181,47 @@ def test_import_veda_maps_the_steady_state_tool():
     assert cfg["simulation"] == {"points_per_cycle": 750, "setpoint_tolerance": 0.001}
     ex = vedapy.examples.load("am-approach-steady-state/1")
     assert cfg["sample"]["model"] == ex["sample"]["model"] == "dmt"
+
+
+def test_ex3_attard_repulsive_first_setpoint_matches_veda():
+    """Attard's creeping polymer (VEDA's Amp_Red_Avg_Ex5C), its first setpoint: VEDA's
+    iteration tolerance is 0.01 in A/A0 (0.75 nm of Z here); its flat reset of the surface
+    far from the tip, where vedapy lets it relax, and its sampled sums leave a few percent."""
+    ds = run("am-approach-steady-state/3", approach={"setpoints": [0.9]},
+             output={"time_histories": {"amplitude_ratios": [0.9]}})
+    x, _ = veda_curve("Amp_Red_Avg_Ex5C", "Amp")
+    _, phase = veda_curve("Amp_Red_Avg_Ex5C", "Phase")
+    _, pts = veda_curve("Amp_Red_Avg_Ex5C", "Pts")
+    assert abs(ds.z.values[0] * 1e9 - x[0]) < 0.5
+    assert abs(ds.phase.values[0] - phase[0]) < 2.0 and ds.phase.values[0] < 90   # repulsive
+    assert ds.dissipated_energy.values[0] / EV == pytest.approx(pts[0], rel=0.1)
+    assert np.isnan(ds.indentation.values[0])          # no contact branch in Attard's model
+    # the surface under the tip is pushed down during the tap and back at rest at the top
+    u0 = ds.surface_displacement.values[0]
+    assert u0.min() < -1e-9 and abs(u0[0]) < 1e-12
+    assert ds.surface_profile.dims == ("history", "time", "radius")
+
+
+def test_ex5_bimodal_hertz_matches_veda():
+    ds = run("am-approach-steady-state/5")
+    assert ds.attrs["winding_number"] == 2 and ds.attrs["natural_frequencies_hz"] == [350e3, 2275e3]
+    assert ds.attrs["stiffnesses_n_per_m"][1] == pytest.approx(1571.0, rel=1e-3)   # VEDA's Misc
+    assert ds.attrs["chi"][1] == pytest.approx(3.4731, rel=1e-4)
+    dz = _against_veda(ds, "Amp_Red_Avg_Ex9", np.arange(20), [
+        ("Phase", "phase", 1.0, 0.15), ("Amp2", "amplitude_2", 1e9, 0.01),
+        ("Phase2", "phase_2", 1.0, 0.3), ("MeanForce", "mean_force", 1e9, 0.03),
+        ("virial", "virial", 1 / EV, 0.6)])
+    assert dz.max() < 0.01
+    assert np.allclose(ds.dissipated_energy.values, 0.0, atol=1e-25)   # conservative
+
+
+def test_ex6_frequencies_used_as_veda_reports_them():
+    """Manual III E: the exact frequencies used are in "Misc internal values" (VEDA's
+    Omega_i line for Amp_Red_Avg_Ex11: 0.2777778E+06 0.1736111E+07 Hz)."""
+    from vedapy.tools.base import TOOLS
+    from vedapy.tools.steady_state.tool import drive_of
+    cfg = TOOLS.get("am-approach-steady-state").parse(vedapy.examples.load("am-approach-steady-state/6"))
+    drive = drive_of(cfg)
+    assert (drive.p, drive.q) == (25, 4)
+    assert drive.frequency[1] == pytest.approx(1736111.25, rel=1e-9)
+    assert list(drive.chi) == [1.0, 1.0]                 # true deflection (interferometer)

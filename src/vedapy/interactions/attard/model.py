@@ -311,23 +311,37 @@ def surface_rhs(pressure, branch, gap, rate, aux, p, daux):
             daux[k] = -inv_tau * aux[k]
         return
     surface_force(pressure, gap, aux, p, True)
-    _, _, _, co, cto, gmo, _, po, ppo, ao, pivo, bo = _offsets(n, m)
+    _, _, _, co, cto, gmo, uo, po, ppo, ao, pivo, bo = _offsets(n, m)
     j0, jinf = p[H_J0], p[H_JINF]
     # A = C^T C - (1/E0) G P' C ;  b = -(d'/E0) G p' - (C^T C a + (1/E_inf) G p) / tau_c
+    # row k of G P' C: b_i = G_ki p'_i (into the u scratch, no longer needed), then
+    # sum_i b_i C_il with four independent partial sums (a single running sum is a chain
+    # of dependent additions, several times slower)
     for k in range(m):
         gp = 0.0
         gpp = 0.0
         for i in range(n):
             g = p[gmo + k * n + i]
             gp += g * p[po + i]
-            gpp += g * p[ppo + i]
+            b = g * p[ppo + i]
+            gpp += b
+            p[uo + i] = b
         cta = 0.0
         for l in range(m):
             cta += p[cto + k * m + l] * aux[l]
-            acc = 0.0
-            for i in range(n):
-                acc += p[gmo + k * n + i] * p[ppo + i] * p[co + i * m + l]
-            p[ao + k * m + l] = p[cto + k * m + l] - j0 * acc
+            s0 = s1 = s2 = s3 = 0.0
+            i = 0
+            while i + 3 < n:
+                c0 = co + i * m + l
+                s0 += p[uo + i] * p[c0]
+                s1 += p[uo + i + 1] * p[c0 + m]
+                s2 += p[uo + i + 2] * p[c0 + 2 * m]
+                s3 += p[uo + i + 3] * p[c0 + 3 * m]
+                i += 4
+            while i < n:
+                s0 += p[uo + i] * p[co + i * m + l]
+                i += 1
+            p[ao + k * m + l] = p[cto + k * m + l] - j0 * ((s0 + s1) + (s2 + s3))
         p[bo + k] = -j0 * rate * gpp - inv_tau * (cta + jinf * gp)
     if not lu_factor(p, ao, m, p, pivo):
         for k in range(m):

@@ -89,8 +89,8 @@ class SteadyStateSimulationConfig(Strict):
 
     points_per_cycle: int = Field(1000, ge=16, le=200000, description="samples of the tip "
                                   "trajectory per cycle of drive 1 (VEDA's deflection points per "
-                                  "cycle): the force integrals' rule and the step of the internal "
-                                  "states' RK4 (Attard, relaxing samples)")
+                                  "cycle): the force is integrated over them (trapezoid rule on "
+                                  "each smooth piece, force events located between them)")
     setpoint_tolerance: float = Field(1e-3, gt=0, le=0.1, description="the solution's residual: "
                                       "|A/A0 from the virial and dissipation - setpoint| "
                                       "(VEDA's iteration tolerance)")

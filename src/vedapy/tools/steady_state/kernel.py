@@ -13,9 +13,10 @@ motion. Along it the force components are evaluated with their branch (discrete 
 where a switching function (interactions/base.py) changes sign between two samples the
 crossing is located on the trajectory and the interval split there, so every integral
 runs over smooth pieces only. The internal states of the models that have them (Attard's
-surface, relaxing samples) advance by the classical 4th-order Runge-Kutta step over each
-piece, the gap taken from the trajectory at the step's own times (the prescribed motion
-makes them an ODE in time alone). The cycle starts from the model's initial state at the
+surface, relaxing samples) are integrated along the trajectory (the prescribed motion
+makes them an ODE in time alone) by Dormand-Prince 5(4) with error control (relative
+tolerance AUX_RTOL), its steps independent of the samples and interpolated (cubic Hermite)
+at them; a branch change restarts it at the located event. The cycle starts from the model's initial state at the
 top (the surface at rest: the method assumes it relaxes between taps, as VEDA does).
 
 Cycle integrals (trapezoid rule on each smooth piece), per mode i:
@@ -96,46 +97,121 @@ def _at(z, a1, a2, w1, w2, t):
     return z + q1 + q2, v1 + v2, q1, v1, q2, v2
 
 
+# Dormand-Prince 5(4) (Dormand & Prince 1980), the 5th-order solution propagated
+DP_C = (0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0)
+DP_A = ((0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        (0.2, 0.0, 0.0, 0.0, 0.0, 0.0),
+        (3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0),
+        (44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0),
+        (19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0),
+        (9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0),
+        (35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0))
+DP_E = (71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0,
+        -1.0 / 40.0)
+# rows of the work array (n_aux columns each)
+W_K = 0                 # the seven stages, rows 0-6
+W_XN, W_XS, W_FS, W_XE, W_FE, W_TMP, W_XA, W_SCALE, W_XI = range(7, 16)
+W_ROWS = 16
+AUX_RTOL = 1e-5
+MAX_STEP_GROWTH = 5.0
+
+
 @kernel(inline=True)
-def _rk4(z, a1, a2, w1, w2, t, h, entry, branch, x, p, k1, k2, k3, k4, tmp):
-    """One classical RK4 step of internal states x from t to t + h along the trajectory;
-    False if they became non-finite."""
-    m = x.size
+def _rhs_all(z, a1, a2, w1, w2, t, ct, branch, xin, p, kout):
+    """Rates of all internal states at time t (each component its slice)."""
     g, r, _, _, _, _ = _at(z, a1, a2, w1, w2, t)
-    model_aux_rhs(entry, branch, g, r, x, p, k1)
-    for i in range(m):
-        tmp[i] = x[i] + 0.5 * h * k1[i]
-    g, r, _, _, _, _ = _at(z, a1, a2, w1, w2, t + 0.5 * h)
-    model_aux_rhs(entry, branch, g, r, tmp, p, k2)
-    for i in range(m):
-        tmp[i] = x[i] + 0.5 * h * k2[i]
-    model_aux_rhs(entry, branch, g, r, tmp, p, k3)
-    for i in range(m):
-        tmp[i] = x[i] + h * k3[i]
-    g, r, _, _, _, _ = _at(z, a1, a2, w1, w2, t + h)
-    model_aux_rhs(entry, branch, g, r, tmp, p, k4)
-    ok = True
-    for i in range(m):
-        x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        if not math.isfinite(x[i]):
-            ok = False
-    return ok
-
-
-@kernel(inline=True)
-def _advance(z, a1, a2, w1, w2, t, h, ct, branch, x, p, work):
-    """Internal states of every component with them over [t, t + h], branches held."""
-    ok = True
     for c in range(ct.shape[0]):
         xn = ct[c, C_NX]
-        if xn == 0 or h <= 0.0:
+        if xn == 0:
             continue
         xs, ps, pn = ct[c, C_X0], ct[c, C_P0], ct[c, C_NP]
-        if not _rk4(z, a1, a2, w1, w2, t, h, ct[c, C_AUX], branch[c], x[xs:xs + xn], p[ps:ps + pn],
-                    work[0, xs:xs + xn], work[1, xs:xs + xn], work[2, xs:xs + xn],
-                    work[3, xs:xs + xn], work[4, xs:xs + xn]):
-            ok = False
-    return ok
+        model_aux_rhs(ct[c, C_AUX], branch[c], g, r, xin[xs:xs + xn], p[ps:ps + pn], kout[xs:xs + xn])
+
+
+@kernel
+def _dp_step(z, a1, a2, w1, w2, t, h, ct, branch, x, p, work):
+    """One Dormand-Prince step of size h from x (at t, its rate in work[W_K]): the new
+    state into work[W_XN], its rate into work[W_K + 6]; returns the error norm (RMS of the
+    error estimate over atol + rtol |x|; <= 1 is accepted), inf if not finite."""
+    m = x.size
+    tmp = work[W_TMP]
+    for st in range(1, 7):
+        for i in range(m):
+            acc = 0.0
+            for j in range(st):
+                acc += DP_A[st][j] * work[W_K + j, i]
+            tmp[i] = x[i] + h * acc
+        if st == 6:
+            for i in range(m):
+                work[W_XN, i] = tmp[i]
+        _rhs_all(z, a1, a2, w1, w2, t + DP_C[st] * h, ct, branch, tmp, p, work[W_K + st])
+    err = 0.0
+    for i in range(m):
+        e = 0.0
+        for j in range(7):
+            e += DP_E[j] * work[W_K + j, i]
+        sc = AUX_RTOL * (work[W_SCALE, i] + max(abs(x[i]), abs(work[W_XN, i])))
+        v = h * e / sc
+        err += v * v
+    err = math.sqrt(err / max(m, 1))
+    return err if math.isfinite(err) else math.inf
+
+
+@kernel(inline=True)
+def _restart(z, a1, a2, w1, w2, t, ct, branch, x, p, work):
+    """A new integration segment at t from state x (after an event, or the start)."""
+    m = x.size
+    for i in range(m):
+        work[W_XS, i] = x[i]
+        work[W_XE, i] = x[i]
+    _rhs_all(z, a1, a2, w1, w2, t, ct, branch, x, p, work[W_FE])
+    for i in range(m):
+        work[W_FS, i] = work[W_FE, i]
+
+
+@kernel
+def _ensure(z, a1, a2, w1, w2, t_target, t_s, t_e, h, h_max, ct, branch, p, work):
+    """Adaptive steps until the segment's end t_e reaches t_target (states in work:
+    segment start W_XS/W_FS at t_s, end W_XE/W_FE at t_e); returns (t_s, t_e, h, ok)."""
+    m = work.shape[1]
+    xe = work[W_XE]
+    while t_e < t_target:
+        for i in range(m):
+            work[W_K, i] = work[W_FE, i]
+        while True:
+            err = _dp_step(z, a1, a2, w1, w2, t_e, h, ct, branch, xe, p, work)
+            if err <= 1.0:
+                break
+            h *= max(0.2, 0.9 * err ** -0.2) if math.isfinite(err) else 0.2
+            if h < 1e-14 * h_max:
+                return t_s, t_e, h, False
+        for i in range(m):
+            work[W_XS, i] = xe[i]
+            work[W_FS, i] = work[W_FE, i]
+            xe[i] = work[W_XN, i]
+            work[W_FE, i] = work[W_K + 6, i]
+        t_s = t_e
+        t_e += h
+        grow = MAX_STEP_GROWTH if err < 1e-10 else min(MAX_STEP_GROWTH, 0.9 * err ** -0.2)
+        h = min(h * max(grow, 0.2), h_max)
+    return t_s, t_e, h, True
+
+
+@kernel(inline=True)
+def _interp(t, t_s, t_e, work, x):
+    """The states at t in [t_s, t_e] by cubic Hermite interpolation of the segment."""
+    hs = t_e - t_s
+    if hs <= 0.0:
+        for i in range(x.size):
+            x[i] = work[W_XE, i]
+        return
+    th = (t - t_s) / hs
+    h00 = (2.0 * th - 3.0) * th * th + 1.0
+    h10 = ((th - 2.0) * th + 1.0) * th * hs
+    h01 = (3.0 - 2.0 * th) * th * th
+    h11 = (th - 1.0) * th * th * hs
+    for i in range(x.size):
+        x[i] = h00 * work[W_XS, i] + h10 * work[W_FS, i] + h01 * work[W_XE, i] + h11 * work[W_FE, i]
 
 
 @kernel(inline=True)
@@ -211,8 +287,8 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
     where a component's switching function changes sign the crossing is located on the
     trajectory (Illinois), the piece ends there in the old branch, the branch changes
     (next_branch) and the next piece starts in the new one, so a force jump (a capillary
-    neck forming) or kink (DMT's contact) costs no accuracy. Internal states advance by
-    RK4 over each piece. ``rec`` (4, n) receives gap, rate, force and the contact model's
+    neck forming) or kink (DMT's contact) costs no accuracy. Internal states: adaptive
+    Dormand-Prince segments, interpolated at the samples, restarted at every event. ``rec`` (4, n) receives gap, rate, force and the contact model's
     branch at the samples when it has n columns, ``rec_x`` (n, n_aux) the internal states
     (else both are empty)."""
     dt = d[D_DT]
@@ -223,11 +299,17 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
         p[i] = p0[i]
     for i in range(nx):
         x[i] = x0[i]
-    xa, xi = work[5], work[6]
+    xa, xi = work[W_XA], work[W_XI]
     g, r = _point(z, a1, a2, tr, 0)
     for c in range(nc):
         ps, pn, xs, xn = ct[c, C_P0], ct[c, C_NP], ct[c, C_X0], ct[c, C_NX]
         branch[c] = model_initial_branch(ct[c, C_ENTRY], g, r, x[xs:xs + xn], p[ps:ps + pn])
+    # internal states: adaptive segments [t_s, t_e] (h the next step, at most 50 samples)
+    t_s = t_e = 0.0
+    h = dt
+    h_max = 50.0 * dt
+    if nx > 0:
+        _restart(z, a1, a2, w1, w2, 0.0, ct, branch, x, p, work)
     recording = rec.shape[1] == n
     # the start: q1 = a1, q2 = a2, rates 0
     f = _force(g, r, ct, branch, x, p)
@@ -247,9 +329,11 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
         if nx > 0:
             for k in range(nx):
                 xa[k] = x[k]
-            if not _advance(z, a1, a2, w1, w2, ta, dt, ct, branch, x, p, work):
+            t_s, t_e, h, ok = _ensure(z, a1, a2, w1, w2, tb, t_s, t_e, h, h_max, ct, branch, p, work)
+            if not ok:
                 fail = 1.0
                 break
+            _interp(tb, t_s, t_e, work, x)
         gb, rb = _point(z, a1, a2, tr, jb)
         lo_sw, who = _min_switch(gb, rb, ct, branch, x, p)
         t0 = ta
@@ -264,10 +348,14 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
                     tc = _crossing(z, a1, a2, w1, w2, c, ct, branch, x, p, xa, x, xi, t0, tb, 0.0)
                     te = min(te, tc)
             # the internal states at te (from t0, old branches)
-            if nx > 0:
+            if nx > 0:             # one step from t0 to the event, in the old branches
                 for k in range(nx):
                     x[k] = xa[k]
-                _advance(z, a1, a2, w1, w2, t0, te - t0, ct, branch, x, p, work)
+                if te > t0:
+                    _rhs_all(z, a1, a2, w1, w2, t0, ct, branch, x, p, work[W_K])
+                    _dp_step(z, a1, a2, w1, w2, t0, te - t0, ct, branch, x, p, work)
+                    for k in range(nx):
+                        x[k] = work[W_XN, k]
             ge, re, q1, v1, q2, v2 = _at(z, a1, a2, w1, w2, te)
             fe = _force(ge, re, ct, branch, x, p)
             h = 0.5 * (te - t0)
@@ -294,13 +382,22 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
             fmax, fmin = max(fmax, fe), min(fmin, fe)
             pf, pq1, pv1, pq2, pv2 = fe, fe * q1, fe * v1, fe * q2, fe * v2
             t0 = te
-            if nx > 0:
+            if nx > 0:             # a new segment from the event, in the new branches
                 for k in range(nx):
                     xa[k] = x[k]
-                _advance(z, a1, a2, w1, w2, t0, tb - t0, ct, branch, x, p, work)
+                _restart(z, a1, a2, w1, w2, te, ct, branch, x, p, work)
+                t_s = t_e = te
+                t_s, t_e, h, ok = _ensure(z, a1, a2, w1, w2, tb, t_s, t_e, min(h, dt), h_max, ct, branch,
+                                          p, work)
+                if not ok:
+                    fail = 1.0
+                    break
+                _interp(tb, t_s, t_e, work, x)
             lo_sw, who = _min_switch(gb, rb, ct, branch, x, p)
             if te >= tb:
                 break
+        if fail:
+            break
         fb = _force(gb, rb, ct, branch, x, p)
         q1, v1 = a1 * tr[0, jb], a1 * tr[1, jb]
         q2, v2 = a2 * tr[2, jb], a2 * tr[3, jb]

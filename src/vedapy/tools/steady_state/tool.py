@@ -128,7 +128,9 @@ class _System:
         self.x0 = np.ascontiguousarray(np.concatenate(x0)) if any(len(v) for v in x0) else np.zeros(0)
         self.p = self.p0.copy()
         self.x = self.x0.copy()
-        self.work = np.zeros((7, self.x0.size))
+        self.work = np.zeros((K.W_ROWS, self.x0.size))
+        if self.x0.size:
+            self.work[K.W_SCALE] = np.concatenate([np.asarray(c.aux_scales, float) for c in comps])
         self.branch = np.zeros(len(comps), dtype=np.int64)
         self.out = np.zeros(K.S_SIZE)
         f1 = drive.frequency[0]
