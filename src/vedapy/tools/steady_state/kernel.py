@@ -68,6 +68,8 @@ FATAL = (NO_UPPER, NO_LOWER, NO_CONVERGENCE, NOT_FINITE)
 MAX_BRENT = 100
 MAX_SEARCH = 60
 MAX_INNER = 60
+MAX_INNER_SECANT = 12
+S2_MIN, S2_MAX = 1e-6, 2.0     # bounds of A_2/A0_2 in the inner solve
 MAX_BRANCH_CHANGES = 5
 MAX_EVENTS = 8          # branch changes located within one sample interval
 MAX_LOCATE = 80
@@ -473,28 +475,51 @@ def _residual(z, s1, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, 
         r1, _ = ratios(z, a1, 0.0, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out)
         return r1 - s1
     tol = 0.01 * d[D_TOL]
+    a02 = d[D_A02]
+    # secant-accelerated fixed point from the last solution (A_2/A0_2 of the equation
+    # hardly depends on A_2 for a small second amplitude: two or three evaluations)
     sa = d[D_A2GUESS]
     evals[0] += 1
-    r1, r2 = ratios(z, a1, sa * d[D_A02], n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out)
+    r1, r2 = ratios(z, a1, sa * a02, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out)
     ha = r2 - sa
     if not math.isfinite(ha):
         return math.nan
-    sb = min(max(sa + ha, 1e-6), 2.0)
-    for _ in range(MAX_INNER):
-        if abs(ha) <= tol:
-            d[D_A2GUESS] = sa
-            return r1 - s1
+    if abs(ha) <= tol:
+        return r1 - s1
+    sb = min(max(sa + ha, S2_MIN), S2_MAX)
+    for _ in range(MAX_INNER_SECANT):
         evals[0] += 1
-        r1, r2 = ratios(z, a1, sb * d[D_A02], n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out)
+        r1, r2 = ratios(z, a1, sb * a02, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out)
         hb = r2 - sb
         if not math.isfinite(hb):
             return math.nan
+        if abs(hb) <= tol:
+            d[D_A2GUESS] = sb
+            return r1 - s1
         s_new = sb - hb * (sb - sa) / (hb - ha) if hb != ha else sb + hb
-        if not 0.0 < s_new <= 2.0:
-            s_new = min(max(sb + hb, 1e-6), 2.0)
+        if not S2_MIN <= s_new <= S2_MAX:
+            s_new = min(max(sb + hb, S2_MIN), S2_MAX)
         sa, ha, sb = sb, hb, s_new
-    d[D_A2GUESS] = sa
-    return math.nan         # the second amplitude did not settle
+    # no convergence (the equation jumps with A_2, e.g. a capillary neck forming or not):
+    # bisection on [S2_MIN, S2_MAX], where h = (equation) - A_2/A0_2 is > 0 at the low end
+    # and < 0 at the high one; a jump ends as the bracket closes on it
+    lo, hi = S2_MIN, S2_MAX
+    s_mid = 0.5 * (lo + hi)
+    for _ in range(MAX_INNER):
+        s_mid = 0.5 * (lo + hi)
+        evals[0] += 1
+        r1, r2 = ratios(z, a1, s_mid * a02, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out)
+        h = r2 - s_mid
+        if not math.isfinite(h):
+            return math.nan
+        if abs(h) <= tol or hi - lo < 1e-3 * tol:
+            break
+        if h > 0.0:
+            lo = s_mid
+        else:
+            hi = s_mid
+    d[D_A2GUESS] = s_mid
+    return r1 - s1
 
 
 @kernel
