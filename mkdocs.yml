@@ -59,6 +59,7 @@ nav:
       - tools/index.md
       - am-approach-basic: tools/am-approach-basic.md
       - am-approach-advanced: tools/am-approach-advanced.md
+      - am-approach-steady-state: tools/am-approach-steady-state.md
       - am-scan-basic: tools/am-scan-basic.md
       - am-scan-advanced: tools/am-scan-advanced.md
       - contact-scan: tools/contact-scan.md

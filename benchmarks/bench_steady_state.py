@@ -87,7 +87,8 @@ def main(argv=None):
     import yardstick
     ys = yardstick.warm_seconds()
     factor = ys / YARDSTICK_REFERENCE_S
-    print(f"yardstick warm {ys:.3f} s: this machine takes {factor:.2f}x the reference machine's time")
+    print(f"yardstick warm {ys:.3f} s: this machine takes {factor:.2f}x the reference machine's time "
+          "(timed again at the end: a loaded machine changes it)")
     rows = []
     for label, example, folder in CASES:
         if args.only and label not in args.only:
@@ -109,8 +110,12 @@ def main(argv=None):
               f"vedapy run {run_s:8.3f} s  solve {solve_s:8.3f} s  "
               f"VEDA/vedapy {row['ratio_run']:7.1f}x (solve {row['ratio_solve']:7.1f}x)  "
               f"{row['cycle_evaluations']} cycles of {row['samples_per_period']} samples", flush=True)
+    ys_end = yardstick.warm_seconds()
+    print(f"yardstick warm at the end {ys_end:.3f} s ({ys_end / YARDSTICK_REFERENCE_S:.2f}x); the ratios "
+          f"above use the start's, scale them by {ys_end / ys:.2f} for the end's")
     if args.json:
-        Path(args.json).write_text(json.dumps({"yardstick_warm_s": ys, "cases": rows}, indent=1))
+        Path(args.json).write_text(json.dumps({"yardstick_warm_s": ys, "yardstick_warm_end_s": ys_end,
+                                               "cases": rows}, indent=1))
 
 
 if __name__ == "__main__":

@@ -13,7 +13,8 @@ from .atomic import atomic_path
 __all__ = ["surface_movie"]
 
 
-def surface_movie(ds, path, *, frames: int = 150, fps: int = 20, tip_radius: float | None = None) -> Path:
+def surface_movie(ds, path, *, frames: int = 150, fps: int = 20, tip_radius: float | None = None,
+                  history: int = 0) -> Path:
     """Write the movie of ``ds.surface_profile`` to ``path`` (.gif or .mp4).
 
     Parameters
@@ -24,6 +25,9 @@ def surface_movie(ds, path, *, frames: int = 150, fps: int = 20, tip_radius: flo
         Number of frames (evenly spaced samples) and frames per second.
     tip_radius
         R [m] of the drawn tip (default: the result's ``tip_radius_m`` attribute).
+    history
+        Which time history, in a result with several (dimension ``history``:
+        am-approach-steady-state's).
     """
     import matplotlib
     matplotlib.use("Agg")
@@ -37,6 +41,8 @@ def surface_movie(ds, path, *, frames: int = 150, fps: int = 20, tip_radius: flo
     suffix = path.suffix.lower()
     if suffix not in (".gif", ".mp4"):
         raise ValueError(f"movie {path}: use a .gif or .mp4 file name")
+    if "history" in ds.surface_profile.dims:
+        ds = ds.isel(history=history)
     if tip_radius is None:
         tip_radius = float(ds.attrs["tip_radius_m"])
     dim = ds.surface_profile.dims[0]

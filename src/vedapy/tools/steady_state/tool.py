@@ -251,6 +251,7 @@ def _dataset(cfg, drive: Drive, system: _System, setpoints, rows) -> xr.Dataset:
     hist = _histories(cfg, drive, system, setpoints, rows)
     if hist is not None:
         ds = ds.merge(hist)
+        ds.attrs.update(hist.attrs)          # (the tip radius of Attard's movie)
     folds = np.flatnonzero(rows[:, K.R_STATUS] == K.FOLD)
     ds.attrs.update({
         "tool": cfg.tool,
