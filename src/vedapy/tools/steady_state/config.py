@@ -91,6 +91,10 @@ class SteadyStateSimulationConfig(Strict):
                                   "trajectory per cycle of drive 1 (VEDA's deflection points per "
                                   "cycle): the force is integrated over them (trapezoid rule on "
                                   "each smooth piece, force events located between them)")
+    rtol: float = Field(1e-6, gt=0, le=1e-2, description="relative tolerance of the adaptive "
+                        "integration of the sample's internal states along the motion (Attard's "
+                        "surface, relaxing samples): 1e-6 keeps am-approach-steady-state/3's cycle "
+                        "integrals within 1e-4 of a 1e-9 run")
     setpoint_tolerance: float = Field(1e-3, gt=0, le=0.1, description="the solution's residual: "
                                       "|A/A0 from the virial and dissipation - setpoint| "
                                       "(VEDA's iteration tolerance)")

@@ -14,8 +14,8 @@ where a switching function (interactions/base.py) changes sign between two sampl
 crossing is located on the trajectory and the interval split there, so every integral
 runs over smooth pieces only. The internal states of the models that have them (Attard's
 surface, relaxing samples) are integrated along the trajectory (the prescribed motion
-makes them an ODE in time alone) by Dormand-Prince 5(4) with error control (relative
-tolerance AUX_RTOL), its steps independent of the samples and interpolated (cubic Hermite)
+makes them an ODE in time alone) by Dormand-Prince 5(4) with error control (tolerance
+simulation.rtol), its steps independent of the samples and interpolated (cubic Hermite)
 at them; a branch change restarts it at the located event. The cycle starts from the model's initial state at the
 top (the surface at rest: the method assumes it relaxes between taps, as VEDA does).
 
@@ -53,8 +53,8 @@ D_SIZE = 13
 # component table (int array ct, one row per force component)
 C_ENTRY, C_AUX, C_P0, C_NP, C_X0, C_NX = range(6)
 # cycle sums (array out)
-S_F, S_FQ1, S_FV1, S_FQ2, S_FV2, S_FMAX, S_FMIN, S_GMIN, S_CONTACT, S_FAIL = range(10)
-S_SIZE = 10
+S_F, S_FQ1, S_FV1, S_FQ2, S_FV2, S_FMAX, S_FMIN, S_GMIN, S_CONTACT, S_FAIL, S_STEPS, S_REJECTED = range(12)
+S_SIZE = 12
 # solution row per setpoint (array rows)
 R_Z, R_S1, R_S2, R_V1, R_D1, R_V2, R_D2, R_FMEAN, R_FMAX, R_FMIN, R_GMIN, R_CONTACT, R_RES, R_EVALS, \
     R_STATUS = range(15)
@@ -112,9 +112,8 @@ DP_E = (71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0
         -1.0 / 40.0)
 # rows of the work array (n_aux columns each)
 W_K = 0                 # the seven stages, rows 0-6
-W_XN, W_XS, W_FS, W_XE, W_FE, W_TMP, W_XA, W_SCALE, W_XI = range(7, 16)
-W_ROWS = 16
-AUX_RTOL = 1e-5
+W_XN, W_XS, W_FS, W_XE, W_FE, W_TMP, W_XA, W_ATOL, W_XI, W_RTOL = range(7, 17)
+W_ROWS = 17           # (W_ATOL, W_RTOL: the tolerances of each internal state, set by the caller)
 MAX_STEP_GROWTH = 5.0
 
 
@@ -152,7 +151,7 @@ def _dp_step(z, a1, a2, w1, w2, t, h, ct, branch, x, p, work):
         e = 0.0
         for j in range(7):
             e += DP_E[j] * work[W_K + j, i]
-        sc = AUX_RTOL * (work[W_SCALE, i] + max(abs(x[i]), abs(work[W_XN, i])))
+        sc = work[W_ATOL, i] + work[W_RTOL, i] * max(abs(x[i]), abs(work[W_XN, i]))
         v = h * e / sc
         err += v * v
     err = math.sqrt(err / max(m, 1))
@@ -174,9 +173,12 @@ def _restart(z, a1, a2, w1, w2, t, ct, branch, x, p, work):
 @kernel
 def _ensure(z, a1, a2, w1, w2, t_target, t_s, t_e, h, h_max, ct, branch, p, work):
     """Adaptive steps until the segment's end t_e reaches t_target (states in work:
-    segment start W_XS/W_FS at t_s, end W_XE/W_FE at t_e); returns (t_s, t_e, h, ok)."""
+    segment start W_XS/W_FS at t_s, end W_XE/W_FE at t_e); returns (t_s, t_e, h, ok, steps
+    accepted, steps rejected)."""
     m = work.shape[1]
     xe = work[W_XE]
+    steps = 0
+    rejected = 0
     while t_e < t_target:
         for i in range(m):
             work[W_K, i] = work[W_FE, i]
@@ -184,9 +186,10 @@ def _ensure(z, a1, a2, w1, w2, t_target, t_s, t_e, h, h_max, ct, branch, p, work
             err = _dp_step(z, a1, a2, w1, w2, t_e, h, ct, branch, xe, p, work)
             if err <= 1.0:
                 break
+            rejected += 1
             h *= max(0.2, 0.9 * err ** -0.2) if math.isfinite(err) else 0.2
             if h < 1e-14 * h_max:
-                return t_s, t_e, h, False
+                return t_s, t_e, h, False, steps, rejected
         for i in range(m):
             work[W_XS, i] = xe[i]
             work[W_FS, i] = work[W_FE, i]
@@ -194,9 +197,10 @@ def _ensure(z, a1, a2, w1, w2, t_target, t_s, t_e, h, h_max, ct, branch, p, work
             work[W_FE, i] = work[W_K + 6, i]
         t_s = t_e
         t_e += h
+        steps += 1
         grow = MAX_STEP_GROWTH if err < 1e-10 else min(MAX_STEP_GROWTH, 0.9 * err ** -0.2)
         h = min(h * max(grow, 0.2), h_max)
-    return t_s, t_e, h, True
+    return t_s, t_e, h, True, steps, rejected
 
 
 @kernel(inline=True)
@@ -320,6 +324,7 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
     fmax, fmin, gmin = f, f, g
     t_contact = 0.0
     fail = 0.0
+    n_steps = n_rejected = 0
     if recording:
         rec[0, 0], rec[1, 0], rec[2, 0], rec[3, 0] = g, r, f, branch[0]
         for k in range(nx):
@@ -331,7 +336,9 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
         if nx > 0:
             for k in range(nx):
                 xa[k] = x[k]
-            t_s, t_e, h, ok = _ensure(z, a1, a2, w1, w2, tb, t_s, t_e, h, h_max, ct, branch, p, work)
+            t_s, t_e, h, ok, ns, nr = _ensure(z, a1, a2, w1, w2, tb, t_s, t_e, h, h_max, ct, branch, p, work)
+            n_steps += ns
+            n_rejected += nr
             if not ok:
                 fail = 1.0
                 break
@@ -360,12 +367,12 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
                         x[k] = work[W_XN, k]
             ge, re, q1, v1, q2, v2 = _at(z, a1, a2, w1, w2, te)
             fe = _force(ge, re, ct, branch, x, p)
-            h = 0.5 * (te - t0)
-            s_f += h * (pf + fe)
-            s_fq1 += h * (pq1 + fe * q1)
-            s_fv1 += h * (pv1 + fe * v1)
-            s_fq2 += h * (pq2 + fe * q2)
-            s_fv2 += h * (pv2 + fe * v2)
+            hw = 0.5 * (te - t0)
+            s_f += hw * (pf + fe)
+            s_fq1 += hw * (pq1 + fe * q1)
+            s_fv1 += hw * (pv1 + fe * v1)
+            s_fq2 += hw * (pq2 + fe * q2)
+            s_fv2 += hw * (pv2 + fe * v2)
             if branch[0] >= 1:
                 t_contact += te - t0
             fmax, fmin, gmin = max(fmax, fe), min(fmin, fe), min(gmin, ge)
@@ -389,8 +396,10 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
                     xa[k] = x[k]
                 _restart(z, a1, a2, w1, w2, te, ct, branch, x, p, work)
                 t_s = t_e = te
-                t_s, t_e, h, ok = _ensure(z, a1, a2, w1, w2, tb, t_s, t_e, min(h, dt), h_max, ct, branch,
-                                          p, work)
+                t_s, t_e, h, ok, ns, nr = _ensure(z, a1, a2, w1, w2, tb, t_s, t_e, min(h, dt), h_max, ct,
+                                                  branch, p, work)
+                n_steps += ns
+                n_rejected += nr
                 if not ok:
                     fail = 1.0
                     break
@@ -403,12 +412,12 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
         fb = _force(gb, rb, ct, branch, x, p)
         q1, v1 = a1 * tr[0, jb], a1 * tr[1, jb]
         q2, v2 = a2 * tr[2, jb], a2 * tr[3, jb]
-        h = 0.5 * (tb - t0)
-        s_f += h * (pf + fb)
-        s_fq1 += h * (pq1 + fb * q1)
-        s_fv1 += h * (pv1 + fb * v1)
-        s_fq2 += h * (pq2 + fb * q2)
-        s_fv2 += h * (pv2 + fb * v2)
+        hw = 0.5 * (tb - t0)
+        s_f += hw * (pf + fb)
+        s_fq1 += hw * (pq1 + fb * q1)
+        s_fv1 += hw * (pv1 + fb * v1)
+        s_fq2 += hw * (pq2 + fb * q2)
+        s_fv2 += hw * (pv2 + fb * v2)
         if branch[0] >= 1:
             t_contact += tb - t0
         pf, pq1, pv1, pq2, pv2 = fb, fb * q1, fb * v1, fb * q2, fb * v2
@@ -422,6 +431,7 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
                 rec_x[i + 1, k] = x[k]
     out[S_F], out[S_FQ1], out[S_FV1], out[S_FQ2], out[S_FV2] = s_f, s_fq1, s_fv1, s_fq2, s_fv2
     out[S_FMAX], out[S_FMIN], out[S_GMIN], out[S_CONTACT], out[S_FAIL] = fmax, fmin, gmin, t_contact, fail
+    out[S_STEPS], out[S_REJECTED] = n_steps, n_rejected
 
 
 @kernel(inline=True)

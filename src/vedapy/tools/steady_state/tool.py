@@ -129,8 +129,10 @@ class _System:
         self.p = self.p0.copy()
         self.x = self.x0.copy()
         self.work = np.zeros((K.W_ROWS, self.x0.size))
-        if self.x0.size:
-            self.work[K.W_SCALE] = np.concatenate([np.asarray(c.aux_scales, float) for c in comps])
+        if self.x0.size:           # tolerances of the internal states (their typical sizes)
+            scales = np.concatenate([np.asarray(c.aux_scales, float) for c in comps])
+            self.work[K.W_ATOL] = sim.rtol * scales
+            self.work[K.W_RTOL] = sim.rtol
         self.branch = np.zeros(len(comps), dtype=np.int64)
         self.out = np.zeros(K.S_SIZE)
         f1 = drive.frequency[0]
