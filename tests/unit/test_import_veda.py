@@ -31,7 +31,7 @@ FOLDERS = sorted(p.name for p in REFERENCE.glob("*") if (p / "driver.xml").exist
 RUNS = ["AMAC_EX1", "AMAC_EX2", "AMAC_adv_Ex1", "AMAC_adv_Ex2", "FZ_Ex1", "ForceViewer_Ex1"]
 
 # VEDA inputs that vedapy cannot express yet, per folder (a regression shows as a change here)
-UNSUPPORTED = {"amp_red_avg", "fmac", "peakforcebasic"}
+UNSUPPORTED = {"fmac", "peakforcebasic"}
 EXPECTED_UNMAPPED = {
     "AMAC_adv_Ex5_x2": {"sim.xchoice"},            # x axis A_2/A_0,2
     "AMAC_adv_Ex5_H9e-20_x2": {"sim.xchoice"},
@@ -45,7 +45,9 @@ PAIRS = {**{f"am-approach-basic/{i}": f"AMAC_EX{i}" for i in (1, 2, 3)},
          **{f"force-distance/{i}": f"FZ_Ex{i}" for i in (1, 2, 3)},
          **{f"force-viewer/{i}": f"ForceViewer_Ex{i}" for i in (1, 2, 3)},
          "frequency-sweep/1": "FreqSweep_Ex1", "frequency-sweep/2": "FreqSweep_Ex2_E5",
-         "frequency-sweep/3": "FreqSweep_Ex3_down"}
+         "frequency-sweep/3": "FreqSweep_Ex3_down",
+         **{f"am-approach-steady-state/{i}": f"Amp_Red_Avg_Ex{e}"
+            for i, e in ((1, "1A"), (2, "4"), (3, "5C"), (4, "6D"), (5, "9"), (6, "11"))}}
 # where an example deliberately differs from what VEDA's file says, and why
 KNOWN_DIFFERENCES = {
     # VEDA's steps per cycle in a scan: pad = ceil(numincycle f_d / f_s); 750 x 350 / 1000 =
@@ -54,6 +56,9 @@ KNOWN_DIFFERENCES = {
     # 1000 x 50 / 1000 = 50 exactly, but VEDA's floating-point ceiling made it 51 (1020 steps,
     # its Misc output), which the example copies; the import computes 50 (1000)
     ("am-scan-advanced/1", "noise.samples_per_cycle"),
+    # VEDA's file rounds f_2/f_1 to the nearest 1/30 (a value its GUI no longer offers), read
+    # as the closest p/q with q <= 30; the example uses the default 1 decimal: both 13/2
+    ("am-approach-steady-state/5", "excitation.ratio_max_denominator"),
 }
 
 
