@@ -41,183 +41,12 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from ...interactions.calls import (model_aux_rhs, model_force, model_initial_branch,
                                    model_next_branch, model_switch)
 from ...numerics.jit import kernel
-
-# drive parameters (float array d)
-D_A01, D_A02, D_INVQ1, D_INVQ2, D_K1, D_K2, D_DT, D_CYC1, D_CYC2, D_TOL, D_A2GUESS, D_W1, D_W2 = range(13)
-D_SIZE = 13
-# component table (int array ct, one row per force component)
-C_ENTRY, C_AUX, C_P0, C_NP, C_X0, C_NX = range(6)
-# cycle sums (array out)
-S_F, S_FQ1, S_FV1, S_FQ2, S_FV2, S_FMAX, S_FMIN, S_GMIN, S_CONTACT, S_FAIL, S_STEPS, S_REJECTED = range(12)
-S_SIZE = 12
-# solution row per setpoint (array rows)
-R_Z, R_S1, R_S2, R_V1, R_D1, R_V2, R_D2, R_FMEAN, R_FMAX, R_FMIN, R_GMIN, R_CONTACT, R_RES, R_EVALS, \
-    R_STATUS = range(15)
-R_SIZE = 15
-# the best evaluation of a setpoint (array best)
-B_Z, B_RES, B_S2, B_SIGNED, B_OUT = range(5)
-B_SIZE = B_OUT + S_SIZE
-# status codes of a setpoint
-OK, NO_UPPER, NO_LOWER, NO_CONVERGENCE, NOT_FINITE, FOLD = 0, 1, 2, 3, 4, 5
-FATAL = (NO_UPPER, NO_LOWER, NO_CONVERGENCE, NOT_FINITE)
-MAX_BRENT = 100
-MAX_SEARCH = 60
-MAX_INNER = 60
-MAX_INNER_SECANT = 12
-S2_MIN, S2_MAX = 1e-6, 2.0     # bounds of A_2/A0_2 in the inner solve
-MAX_BRANCH_CHANGES = 5
-MAX_EVENTS = 8          # branch changes located within one sample interval
-MAX_LOCATE = 80
-LOCATE_TOL = 1e-13      # of the sample interval
-
-
-def trajectory_table(w1: float, w2: float, dt: float, n: int) -> np.ndarray:
-    """cos(w_1 t), -w_1 sin(w_1 t), cos(w_2 t), -w_2 sin(w_2 t) at the samples t = j dt / 2,
-    j even (j = 0 .. 2n - 1; the odd columns are the midpoints)."""
-    t = np.arange(2 * n) * (0.5 * dt)
-    return np.ascontiguousarray(np.vstack([np.cos(w1 * t), -w1 * np.sin(w1 * t),
-                                           np.cos(w2 * t), -w2 * np.sin(w2 * t)]))
-
-
-@kernel(inline=True)
-def _point(z, a1, a2, tr, j):
-    """(gap, rate) at half-sample j of the trajectory (the table)."""
-    return (z + a1 * tr[0, j] + a2 * tr[2, j], a1 * tr[1, j] + a2 * tr[3, j])
-
-
-@kernel(inline=True)
-def _at(z, a1, a2, w1, w2, t):
-    """(gap, rate, q1, q1', q2, q2') at time t."""
-    c1, s1 = math.cos(w1 * t), math.sin(w1 * t)
-    c2, s2 = math.cos(w2 * t), math.sin(w2 * t)
-    q1, v1, q2, v2 = a1 * c1, -w1 * a1 * s1, a2 * c2, -w2 * a2 * s2
-    return z + q1 + q2, v1 + v2, q1, v1, q2, v2
-
-
-# Dormand-Prince 5(4) (Dormand & Prince 1980), the 5th-order solution propagated
-DP_C = (0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0)
-DP_A = ((0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-        (0.2, 0.0, 0.0, 0.0, 0.0, 0.0),
-        (3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0),
-        (44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0),
-        (19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0),
-        (9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0),
-        (35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0))
-DP_E = (71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0,
-        -1.0 / 40.0)
-# rows of the work array (n_aux columns each)
-W_K = 0                 # the seven stages, rows 0-6
-W_XN, W_XS, W_FS, W_XE, W_FE, W_TMP, W_XA, W_ATOL, W_XI, W_RTOL = range(7, 17)
-W_ROWS = 17           # (W_ATOL, W_RTOL: the tolerances of each internal state, set by the caller)
-MAX_STEP_GROWTH = 5.0
-
-
-@kernel(inline=True)
-def _rhs_all(z, a1, a2, w1, w2, t, ct, branch, xin, p, kout):
-    """Rates of all internal states at time t (each component its slice)."""
-    g, r, _, _, _, _ = _at(z, a1, a2, w1, w2, t)
-    for c in range(ct.shape[0]):
-        xn = ct[c, C_NX]
-        if xn == 0:
-            continue
-        xs, ps, pn = ct[c, C_X0], ct[c, C_P0], ct[c, C_NP]
-        model_aux_rhs(ct[c, C_AUX], branch[c], g, r, xin[xs:xs + xn], p[ps:ps + pn], kout[xs:xs + xn])
-
-
-@kernel
-def _dp_step(z, a1, a2, w1, w2, t, h, ct, branch, x, p, work):
-    """One Dormand-Prince step of size h from x (at t, its rate in work[W_K]): the new
-    state into work[W_XN], its rate into work[W_K + 6]; returns the error norm (RMS of the
-    error estimate over atol + rtol |x|; <= 1 is accepted), inf if not finite."""
-    m = x.size
-    tmp = work[W_TMP]
-    for st in range(1, 7):
-        for i in range(m):
-            acc = 0.0
-            for j in range(st):
-                acc += DP_A[st][j] * work[W_K + j, i]
-            tmp[i] = x[i] + h * acc
-        if st == 6:
-            for i in range(m):
-                work[W_XN, i] = tmp[i]
-        _rhs_all(z, a1, a2, w1, w2, t + DP_C[st] * h, ct, branch, tmp, p, work[W_K + st])
-    err = 0.0
-    for i in range(m):
-        e = 0.0
-        for j in range(7):
-            e += DP_E[j] * work[W_K + j, i]
-        sc = work[W_ATOL, i] + work[W_RTOL, i] * max(abs(x[i]), abs(work[W_XN, i]))
-        v = h * e / sc
-        err += v * v
-    err = math.sqrt(err / max(m, 1))
-    return err if math.isfinite(err) else math.inf
-
-
-@kernel(inline=True)
-def _restart(z, a1, a2, w1, w2, t, ct, branch, x, p, work):
-    """A new integration segment at t from state x (after an event, or the start)."""
-    m = x.size
-    for i in range(m):
-        work[W_XS, i] = x[i]
-        work[W_XE, i] = x[i]
-    _rhs_all(z, a1, a2, w1, w2, t, ct, branch, x, p, work[W_FE])
-    for i in range(m):
-        work[W_FS, i] = work[W_FE, i]
-
-
-@kernel
-def _ensure(z, a1, a2, w1, w2, t_target, t_s, t_e, h, h_max, ct, branch, p, work):
-    """Adaptive steps until the segment's end t_e reaches t_target (states in work:
-    segment start W_XS/W_FS at t_s, end W_XE/W_FE at t_e); returns (t_s, t_e, h, ok, steps
-    accepted, steps rejected)."""
-    m = work.shape[1]
-    xe = work[W_XE]
-    steps = 0
-    rejected = 0
-    while t_e < t_target:
-        for i in range(m):
-            work[W_K, i] = work[W_FE, i]
-        while True:
-            err = _dp_step(z, a1, a2, w1, w2, t_e, h, ct, branch, xe, p, work)
-            if err <= 1.0:
-                break
-            rejected += 1
-            h *= max(0.2, 0.9 * err ** -0.2) if math.isfinite(err) else 0.2
-            if h < 1e-14 * h_max:
-                return t_s, t_e, h, False, steps, rejected
-        for i in range(m):
-            work[W_XS, i] = xe[i]
-            work[W_FS, i] = work[W_FE, i]
-            xe[i] = work[W_XN, i]
-            work[W_FE, i] = work[W_K + 6, i]
-        t_s = t_e
-        t_e += h
-        steps += 1
-        grow = MAX_STEP_GROWTH if err < 1e-10 else min(MAX_STEP_GROWTH, 0.9 * err ** -0.2)
-        h = min(h * max(grow, 0.2), h_max)
-    return t_s, t_e, h, True, steps, rejected
-
-
-@kernel(inline=True)
-def _interp(t, t_s, t_e, work, x):
-    """The states at t in [t_s, t_e] by cubic Hermite interpolation of the segment."""
-    hs = t_e - t_s
-    if hs <= 0.0:
-        for i in range(x.size):
-            x[i] = work[W_XE, i]
-        return
-    th = (t - t_s) / hs
-    h00 = (2.0 * th - 3.0) * th * th + 1.0
-    h10 = ((th - 2.0) * th + 1.0) * th * hs
-    h01 = (3.0 - 2.0 * th) * th * th
-    h11 = (th - 1.0) * th * th * hs
-    for i in range(x.size):
-        x[i] = h00 * work[W_XS, i] + h10 * work[W_FS, i] + h01 * work[W_XE, i] + h11 * work[W_FE, i]
+from .layout import *  # noqa: F401,F403  (the array layouts)
+from .states import _dp_step, _ensure, _interp, _restart, _rhs_all
+from .trajectory import _at, _point
 
 
 @kernel(inline=True)
@@ -294,9 +123,10 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
     trajectory (Illinois), the piece ends there in the old branch, the branch changes
     (next_branch) and the next piece starts in the new one, so a force jump (a capillary
     neck forming) or kink (DMT's contact) costs no accuracy. Internal states: adaptive
-    Dormand-Prince segments, interpolated at the samples, restarted at every event. ``rec`` (4, n) receives gap, rate, force and the contact model's
-    branch at the samples when it has n columns, ``rec_x`` (n, n_aux) the internal states
-    (else both are empty)."""
+    Dormand-Prince segments, interpolated at the samples, restarted at every event.
+    ``rec`` (4, n) receives gap, rate, force and the contact model's branch at the samples
+    when it has n columns, ``rec_x`` (n, n_aux) the internal states (else both are empty);
+    out[S_STEPS], out[S_REJECTED] count the internal states' steps."""
     dt = d[D_DT]
     w1, w2 = d[D_W1], d[D_W2]
     nc = ct.shape[0]
@@ -344,7 +174,7 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
                 break
             _interp(tb, t_s, t_e, work, x)
         gb, rb = _point(z, a1, a2, tr, jb)
-        lo_sw, who = _min_switch(gb, rb, ct, branch, x, p)
+        lo_sw, _ = _min_switch(gb, rb, ct, branch, x, p)
         t0 = ta
         events = 0
         while lo_sw < 0.0 and events < MAX_EVENTS:
@@ -404,7 +234,7 @@ def cycle(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out):
                     fail = 1.0
                     break
                 _interp(tb, t_s, t_e, work, x)
-            lo_sw, who = _min_switch(gb, rb, ct, branch, x, p)
+            lo_sw, _ = _min_switch(gb, rb, ct, branch, x, p)
             if te >= tb:
                 break
         if fail:
@@ -461,208 +291,3 @@ def ratios(z, a1, a2, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out)
     s1 = ratio_of(v1, d1, d[D_INVQ1], d[D_K1], a1)
     s2 = ratio_of(v2, d2, d[D_INVQ2], d[D_K2], a2) if a2 > 0.0 else 0.0
     return s1, s2
-
-
-@kernel
-def residual(z, s1, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, evals, best):
-    """A_1/A0_1 from the equations at (z, s1 A0_1) minus the setpoint s1, with the second
-    amplitude (bimodal) solved for at this z (d[D_A2GUESS]: its start, updated). The
-    evaluation with the smallest |residual| so far is kept in ``best`` (B_*)."""
-    res = _residual(z, s1, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, evals, best)
-    if math.isfinite(res) and abs(res) < best[B_RES]:
-        best[B_Z], best[B_RES], best[B_S2] = z, abs(res), d[D_A2GUESS]
-        best[B_SIGNED] = res
-        for i in range(S_SIZE):
-            best[B_OUT + i] = out[i]
-    return res
-
-
-@kernel(inline=True)
-def _residual(z, s1, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, evals, best):
-    a1 = s1 * d[D_A01]
-    if d[D_A02] == 0.0:
-        evals[0] += 1
-        r1, _ = ratios(z, a1, 0.0, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out)
-        return r1 - s1
-    tol = 0.01 * d[D_TOL]
-    a02 = d[D_A02]
-    # secant-accelerated fixed point from the last solution (A_2/A0_2 of the equation
-    # hardly depends on A_2 for a small second amplitude: two or three evaluations)
-    sa = d[D_A2GUESS]
-    evals[0] += 1
-    r1, r2 = ratios(z, a1, sa * a02, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out)
-    ha = r2 - sa
-    if not math.isfinite(ha):
-        return math.nan
-    if abs(ha) <= tol:
-        return r1 - s1
-    sb = min(max(sa + ha, S2_MIN), S2_MAX)
-    for _ in range(MAX_INNER_SECANT):
-        evals[0] += 1
-        r1, r2 = ratios(z, a1, sb * a02, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out)
-        hb = r2 - sb
-        if not math.isfinite(hb):
-            return math.nan
-        if abs(hb) <= tol:
-            d[D_A2GUESS] = sb
-            return r1 - s1
-        s_new = sb - hb * (sb - sa) / (hb - ha) if hb != ha else sb + hb
-        if not S2_MIN <= s_new <= S2_MAX:
-            s_new = min(max(sb + hb, S2_MIN), S2_MAX)
-        sa, ha, sb = sb, hb, s_new
-    # no convergence (the equation jumps with A_2, e.g. a capillary neck forming or not):
-    # bisection on [S2_MIN, S2_MAX], where h = (equation) - A_2/A0_2 is > 0 at the low end
-    # and < 0 at the high one; a jump ends as the bracket closes on it
-    lo, hi = S2_MIN, S2_MAX
-    s_mid = 0.5 * (lo + hi)
-    for _ in range(MAX_INNER):
-        s_mid = 0.5 * (lo + hi)
-        evals[0] += 1
-        r1, r2 = ratios(z, a1, s_mid * a02, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out)
-        h = r2 - s_mid
-        if not math.isfinite(h):
-            return math.nan
-        if abs(h) <= tol or hi - lo < 1e-3 * tol:
-            break
-        if h > 0.0:
-            lo = s_mid
-        else:
-            hi = s_mid
-    d[D_A2GUESS] = s_mid
-    return r1 - s1
-
-
-@kernel
-def solve_setpoints(setpoints, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, rows, evals, best):
-    """Z and the cycle results at every setpoint (rows[i, R_*]); stops at the first
-    setpoint that fails (its R_STATUS), the rest left NaN; evals: an int64 scratch of 1."""
-    a01 = d[D_A01]
-    tol = d[D_TOL]
-    z_prev = math.nan
-    z_prev2 = math.nan
-    s_prev = 1.0
-    s_prev2 = 1.0
-    for k in range(setpoints.size):
-        s = setpoints[k]
-        evals[0] = 0
-        best[B_RES] = math.inf
-        ds = (s_prev - s) if k > 0 else 0.1
-        step = max(ds, 1e-3) * a01
-        if k == 0:
-            z_hi, z_lo = 1.05 * a01, s * a01
-        else:
-            slope = (z_prev - z_prev2) / (s_prev2 - s_prev) if k > 1 else a01
-            z_pred = z_prev - slope * (s_prev - s)
-            w = 0.1 * step
-            z_hi, z_lo = max(z_pred, z_prev - 0.9 * ds * a01) + w, z_pred - w
-            if z_hi > z_prev:
-                z_hi = z_prev
-            if z_lo >= z_hi:
-                z_lo = z_hi - w
-        f_hi = residual(z_hi, s, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, evals, best)
-        status = OK
-        f_lo = math.nan
-        m = 1.0
-        while f_hi < 0.0 and abs(f_hi) > tol:      # below the solution: move up
-            z_lo, f_lo = z_hi, f_hi
-            z_hi += m * step
-            m *= 2.0
-            if z_hi > 100.0 * a01 + 100e-9:
-                status = NO_UPPER
-                break
-            f_hi = residual(z_hi, s, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, evals, best)
-        if not math.isfinite(f_hi):
-            status = NOT_FINITE
-        z_sol, f_sol = z_hi, f_hi
-        if status == OK and abs(f_hi) > tol:
-            if not math.isfinite(f_lo):
-                f_lo = residual(z_lo, s, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, evals, best)
-            m = 1.0
-            it = 0
-            while status == OK and f_lo > 0.0 and abs(f_lo) > tol:   # above it: move down
-                z_hi, f_hi = z_lo, f_lo
-                z_lo -= m * step
-                m *= 2.0
-                it += 1
-                if it > MAX_SEARCH or z_lo < -1e4 * a01:
-                    status = NO_LOWER
-                    break
-                f_lo = residual(z_lo, s, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, evals, best)
-            if not math.isfinite(f_lo):
-                status = NOT_FINITE
-            if status == OK:
-                if abs(f_lo) <= tol:
-                    z_sol, f_sol = z_lo, f_lo
-                else:
-                    z_sol, f_sol, status = _brent(z_lo, f_lo, z_hi, f_hi, s, n, d, tr, ct, p0, p, x0, x,
-                                                  work, branch, rec, rec_x, out, evals, best)
-        row = rows[k]
-        row[R_STATUS] = status
-        row[R_EVALS] = evals[0]
-        if status != OK and status != FOLD:
-            return
-        # the solution: the evaluation nearest the setpoint (the root finder's last best)
-        z_sol = best[B_Z]
-        d[D_A2GUESS] = best[B_S2]
-        for i in range(S_SIZE):
-            out[i] = best[B_OUT + i]
-        v1, d1, v2, d2 = _integrals(n, d, out)
-        row[R_Z], row[R_S1], row[R_S2] = z_sol, s, d[D_A2GUESS] if d[D_A02] > 0.0 else 0.0
-        row[R_V1], row[R_D1], row[R_V2], row[R_D2] = v1, d1, v2, d2
-        row[R_FMEAN], row[R_FMAX], row[R_FMIN] = out[S_F] / (n * d[D_DT]), out[S_FMAX], out[S_FMIN]
-        row[R_GMIN], row[R_CONTACT], row[R_RES] = out[S_GMIN], out[S_CONTACT], best[B_SIGNED]
-        z_prev2, s_prev2 = z_prev, s_prev
-        z_prev, s_prev = z_sol, s
-
-
-@kernel
-def _brent(a, fa, b, fb, s, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, evals, best):
-    """Brent's root finder on [a, b] (residual of opposite signs at the ends), stopping
-    when |residual| <= the tolerance; (z, residual, status)."""
-    tol_f = d[D_TOL]
-    tol_x = 1e-9 * d[D_A01]
-    c, fc = a, fa
-    e = dd = b - a
-    for _ in range(MAX_BRENT):
-        if (fb > 0.0) == (fc > 0.0):
-            c, fc = a, fa
-            e = dd = b - a
-        if abs(fc) < abs(fb):
-            a, b, c = b, c, b
-            fa, fb, fc = fb, fc, fb
-        tol1 = 4e-16 * abs(b) + 0.5 * tol_x
-        xm = 0.5 * (c - b)
-        if abs(fb) <= tol_f:
-            return b, fb, OK
-        if abs(xm) <= tol1:
-            # the bracket closed on a jump of the residual (a fold: no steady state on
-            # this branch between the ends): report the end nearest zero
-            return b, fb, FOLD
-        if abs(e) >= tol1 and abs(fa) > abs(fb):
-            r3 = fb / fa
-            if a == c:
-                pp = 2.0 * xm * r3
-                qq = 1.0 - r3
-            else:
-                qq = fa / fc
-                r = fb / fc
-                pp = r3 * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0))
-                qq = (qq - 1.0) * (r - 1.0) * (r3 - 1.0)
-            if pp > 0.0:
-                qq = -qq
-            pp = abs(pp)
-            if 2.0 * pp < min(3.0 * xm * qq - abs(tol1 * qq), abs(e * qq)):
-                e = dd
-                dd = pp / qq
-            else:
-                dd = xm
-                e = dd
-        else:
-            dd = xm
-            e = dd
-        a, fa = b, fb
-        b += dd if abs(dd) > tol1 else math.copysign(tol1, xm)
-        fb = residual(b, s, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, evals, best)
-        if not math.isfinite(fb):
-            return b, fb, NOT_FINITE
-    return b, fb, NO_CONVERGENCE

@@ -23,7 +23,10 @@ from ...config.sections import CantileverConfig, OutputConfig
 from ...numerics.status import SimulationError
 from ...results.dataset import surface_variables, variable
 from ..base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
-from . import kernel as K
+from . import layout as K
+from .kernel import cycle
+from .solve import solve_setpoints
+from .trajectory import trajectory_table
 from .config import SteadyStateApproachConfig, SteadyStateExcitationConfig, SteadyStateSimulationConfig
 from .winding import rounded_ratio
 
@@ -139,7 +142,7 @@ class _System:
         self.n = sim.points_per_cycle * drive.q
         self.dt = 1.0 / (f1 * sim.points_per_cycle)
         w = 2.0 * math.pi * drive.frequency
-        self.tr = K.trajectory_table(w[0], w[1] if drive.n > 1 else 0.0, self.dt, self.n)
+        self.tr = trajectory_table(w[0], w[1] if drive.n > 1 else 0.0, self.dt, self.n)
         d = np.zeros(K.D_SIZE)
         d[K.D_A01] = drive.free_actual[0]
         d[K.D_INVQ1], d[K.D_K1] = 1.0 / drive.quality[0], drive.stiffness[0]
@@ -159,7 +162,7 @@ class _System:
     def record(self, z, a1, a2):
         """The samples of the cycle at (z, a1, a2): (rec (4, n), internal states (n, n_aux))."""
         rec, rec_x = np.zeros((4, self.n)), np.zeros((self.n, max(self.x0.size, 1)))
-        K.cycle(z, a1, a2, *self.args(), rec, rec_x, self.out)
+        cycle(z, a1, a2, *self.args(), rec, rec_x, self.out)
         return rec, rec_x[:, :self.x0.size]
 
 
@@ -186,7 +189,7 @@ def run_steady_state(cfg: ParsedConfig, progress: Progress | None = None) -> xr.
     evals = np.zeros(1, dtype=np.int64)
     best = np.zeros(K.B_SIZE)
     progress.start(setpoints.size, cfg.tool)
-    K.solve_setpoints(setpoints, *system.args(), system.empty_rec, system.empty_x, system.out, rows, evals, best)
+    solve_setpoints(setpoints, *system.args(), system.empty_rec, system.empty_x, system.out, rows, evals, best)
     progress.update(setpoints.size)
     progress.close()
     status = rows[:, K.R_STATUS]
