@@ -225,3 +225,40 @@ def test_ex6_frequencies_used_as_veda_reports_them():
     assert (drive.p, drive.q) == (25, 4)
     assert drive.frequency[1] == pytest.approx(1736111.25, rel=1e-9)
     assert list(drive.chi) == [1.0, 1.0]                 # true deflection (interferometer)
+
+
+def test_stability_of_the_three_steady_states_in_the_bistable_range(ex1):
+    """At A/A0 = 0.955 example 1 has three steady states (the residual changes sign three
+    times in Z): the attractive (phase > 90) and repulsive ones are stable, the middle one
+    a saddle of the averaged equations; the solved curve follows stable states."""
+    from scipy.optimize import brentq
+    from vedapy.tools.base import TOOLS
+    from vedapy.tools.steady_state import layout as L
+    from vedapy.tools.steady_state.kernel import ratios
+    from vedapy.tools.steady_state.stability import is_stable, jacobian
+    from vedapy.tools.steady_state.tool import _System, drive_of
+    cfg = TOOLS.get("am-approach-steady-state").parse(vedapy.examples.load("am-approach-steady-state/1"))
+    drive = drive_of(cfg)
+    system = _System(cfg, drive)
+    a0, k, q = drive.free_actual[0], drive.stiffness[0], drive.quality[0]
+    s = 0.955
+    a = s * a0
+
+    def residual(z):
+        r1, _ = ratios(z, a, 0.0, *system.args(), system.empty_rec, system.empty_x, system.out)
+        return r1 - s
+
+    zs = np.linspace(25e-9, 30e-9, 101)
+    r = np.array([residual(z) for z in zs])
+    roots = [brentq(residual, zs[i], zs[i + 1], xtol=1e-16) for i in range(100) if r[i] * r[i + 1] < 0]
+    assert len(roots) == 3
+    found = []
+    for z in roots:
+        residual(z)
+        v = -system.out[L.S_FQ1] / (system.n * system.d[L.D_DT])
+        phase = math.atan2(1 / q, 2 * v / (k * a * a))          # conservative: D = 0
+        found.append((math.degrees(phase), is_stable(jacobian(system, z, a, k, q, a0, phase))))
+    assert [st for _, st in found] == [True, False, True]      # repulsive, saddle, attractive
+    assert found[0][0] < 90 < found[2][0]
+    jump = int(np.argmax(np.abs(np.diff(ex1.phase.values))))
+    assert ex1.stable.values[:jump + 10].all()

@@ -26,6 +26,7 @@ from ..base import TOOLS, ParsedConfig, Progress, Tool, unused_setting
 from . import layout as K
 from .kernel import cycle
 from .solve import solve_setpoints
+from .stability import is_stable, jacobian
 from .trajectory import trajectory_table
 from .config import SteadyStateApproachConfig, SteadyStateExcitationConfig, SteadyStateSimulationConfig
 from .winding import rounded_ratio
@@ -230,6 +231,11 @@ def _dataset(cfg, drive: Drive, system: _System, setpoints, rows) -> xr.Dataset:
         "iterations": xr.Variable(dim, r["EVALS"], {
             "units": "1", "long_name": "force cycles evaluated to solve the setpoint"}),
     }
+    if drive.n == 1:
+        stable = [is_stable(jacobian(system, z, a, k1, drive.quality[0], drive.free_actual[0],
+                                     math.radians(ph))) for z, a, ph in zip(r["Z"], A1, phase)]
+        data["stable"] = xr.Variable(dim, np.array(stable), {
+            "units": "1", "long_name": "steady state stable in the averaged equations (slow flow)"})
     dis = r["D1"].copy()
     vir = r["V1"].copy()
     if drive.n > 1:
