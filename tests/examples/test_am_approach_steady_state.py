@@ -47,8 +47,10 @@ def test_ex1_matches_veda_point_by_point(ex1):
     """The same setpoints, the same Z within VEDA's iteration tolerance (A/A0 to 1e-3:
     dZ ~ 1e-3 A0), the same phase and forces; up to A/A0 = 0.079 (point 93 on VEDA's
     upward search jumps to another, attractive, root at larger Z: phase ~176 deg, where
-    vedapy continues the repulsive branch it was on)."""
-    pts = np.arange(93)
+    vedapy continues the repulsive branch it was on), except at the jump: at A/A0 = 0.9504
+    (point 4) vedapy still finds the attractive state (Z = 28.3 nm, the time-integrated
+    curve's there), VEDA's bracket search has already moved to the repulsive one."""
+    pts = np.delete(np.arange(93), 4)
     dz = _against_veda(ex1, "Amp_Red_Avg_Ex1A", pts, [
         ("Amp", "amplitude", 1e9, 1e-6), ("Phase", "phase", 1.0, 0.25),
         ("MeanForce", "mean_force", 1e9, 0.04), ("FPeakRep", "peak_force_repulsive", 1e9, 0.3),
@@ -56,6 +58,9 @@ def test_ex1_matches_veda_point_by_point(ex1):
     assert dz.max() < 0.01
     _, phase = veda_curve("Amp_Red_Avg_Ex1A", "Phase")
     assert phase[93] > 170 and ex1.phase.values[93] < 10
+    assert phase[4] < 90 < ex1.phase.values[4] and ex1.stable.values[4]
+    x, y = veda_curve("AMAC_EX1", "Amp")
+    assert abs(interp_on(ex1.z.values[4] * 1e9, x, y) - ex1.amplitude.values[4] * 1e9) < 0.1
 
 
 def test_ex1_jump_from_attractive_to_repulsive(ex1):

@@ -87,30 +87,39 @@ def solve_setpoints(setpoints, n, d, tr, ct, p0, p, x0, x, work, branch, rec, re
     setpoint that fails (its R_STATUS), the rest left NaN; evals: an int64 scratch of 1."""
     a01 = d[D_A01]
     tol = d[D_TOL]
-    z_prev = math.nan
-    z_prev2 = math.nan
-    s_prev = 1.0
-    s_prev2 = 1.0
+    z1 = z2 = z3 = math.nan       # the last three solutions, at setpoints s1, s2, s3
+    s1 = s2 = s3 = 1.0
     for k in range(setpoints.size):
         s = setpoints[k]
         evals[0] = 0
         best[B_RES] = math.inf
-        ds = (s_prev - s) if k > 0 else 0.1
+        ds = (s1 - s) if k > 0 else 0.1
         step = max(ds, 1e-3) * a01
+        f_lo = math.nan
         if k == 0:
             z_hi, z_lo = 1.05 * a01, s * a01
+            f_hi = residual(z_hi, s, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, evals, best)
         else:
-            slope = (z_prev - z_prev2) / (s_prev2 - s_prev) if k > 1 else a01
-            z_pred = z_prev - slope * (s_prev - s)
+            # the curve Z(s) extrapolated from the last solutions (quadratic from the third
+            # on; first Z falls as A: dZ/ds = A0); within tolerance there, one cycle
+            if k == 1:
+                z_pred = z1 - a01 * (s1 - s)
+            elif k == 2:
+                z_pred = z1 + (z1 - z2) / (s1 - s2) * (s - s1)
+            else:
+                z_pred = (z1 * (s - s2) * (s - s3) / ((s1 - s2) * (s1 - s3))
+                          + z2 * (s - s1) * (s - s3) / ((s2 - s1) * (s2 - s3))
+                          + z3 * (s - s1) * (s - s2) / ((s3 - s1) * (s3 - s2)))
+            z_pred = min(z_pred, z1)
             w = 0.1 * step
-            z_hi, z_lo = max(z_pred, z_prev - 0.9 * ds * a01) + w, z_pred - w
-            if z_hi > z_prev:
-                z_hi = z_prev
-            if z_lo >= z_hi:
-                z_lo = z_hi - w
-        f_hi = residual(z_hi, s, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, evals, best)
+            f0 = residual(z_pred, s, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, evals, best)
+            if not f0 < 0.0 or abs(f0) <= tol:       # above the solution (or on it, or NaN)
+                z_hi, f_hi, z_lo = z_pred, f0, z_pred - w
+            else:                                    # below it: the bracket's upper end
+                z_lo, f_lo, z_hi = z_pred, f0, z_pred + w
+                f_hi = residual(z_hi, s, n, d, tr, ct, p0, p, x0, x, work, branch, rec, rec_x, out, evals,
+                                best)
         status = OK
-        f_lo = math.nan
         m = 1.0
         while f_hi < 0.0 and abs(f_hi) > tol:      # below the solution: move up
             z_lo, f_lo = z_hi, f_hi
@@ -160,8 +169,8 @@ def solve_setpoints(setpoints, n, d, tr, ct, p0, p, x0, x, work, branch, rec, re
         row[R_V1], row[R_D1], row[R_V2], row[R_D2] = v1, d1, v2, d2
         row[R_FMEAN], row[R_FMAX], row[R_FMIN] = out[S_F] / (n * d[D_DT]), out[S_FMAX], out[S_FMIN]
         row[R_GMIN], row[R_CONTACT], row[R_RES] = out[S_GMIN], out[S_CONTACT], best[B_SIGNED]
-        z_prev2, s_prev2 = z_prev, s_prev
-        z_prev, s_prev = z_sol, s
+        z3, s3, z2, s2 = z2, s2, z1, s1
+        z1, s1 = z_sol, s
 
 
 @kernel
