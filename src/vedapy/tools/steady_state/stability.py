@@ -14,8 +14,8 @@ dissipation per cycle at the given Z). A fixed point is stable when the Jacobian
     dg_1/dA = -k / Q - d(D / (pi A)) / dA,   dg_1/dphi = F_0 cos(phi)
     dg_2/dA = -(2 / A) d(V / A) / dA,        dg_2/dphi = -F_0 sin(phi) / A
 
-(at the fixed point; the derivatives in A at fixed Z by central differences of two more
-cycles). References: Nayfeh & Mook, Nonlinear Oscillations (1979), ch. 4 (averaging);
+(at the fixed point; the derivatives in A at fixed Z by a forward difference: one more
+cycle, at A (1 + STEP)). References: Nayfeh & Mook, Nonlinear Oscillations (1979), ch. 4 (averaging);
 the same equations give VEDA's amplitude-reduction formula (manual III E).
 """
 from __future__ import annotations
@@ -42,14 +42,20 @@ def _v_over_a_and_d(system, z: float, a: float) -> tuple[float, float]:
     return v / a, dis / (math.pi * a)
 
 
-def jacobian(system, z: float, a: float, k: float, q: float, a0: float, phase_rad: float) -> np.ndarray:
-    """The slow flow's Jacobian d(g_1, g_2)/d(A, phi) at the steady state (z, a) [SI]."""
+def jacobian(system, z: float, a: float, k: float, q: float, a0: float, phase_rad: float,
+             v: float | None = None, dis: float | None = None) -> np.ndarray:
+    """The slow flow's Jacobian d(g_1, g_2)/d(A, phi) at the steady state (z, a) [SI];
+    ``v``, ``dis``: its virial [J] and dissipation [J per cycle] if known (else one more
+    cycle)."""
     h = STEP * a
+    if v is None or dis is None:
+        vm, dm = _v_over_a_and_d(system, z, a)
+    else:
+        vm, dm = v / a, dis / (math.pi * a)
     vp, dp = _v_over_a_and_d(system, z, a + h)
-    vm, dm = _v_over_a_and_d(system, z, a - h)
     f0 = k * a0 / q
-    return np.array([[-k / q - (dp - dm) / (2 * h), f0 * math.cos(phase_rad)],
-                     [-(2.0 / a) * (vp - vm) / (2 * h), -f0 * math.sin(phase_rad) / a]])
+    return np.array([[-k / q - (dp - dm) / h, f0 * math.cos(phase_rad)],
+                     [-(2.0 / a) * (vp - vm) / h, -f0 * math.sin(phase_rad) / a]])
 
 
 def is_stable(j: np.ndarray) -> bool:

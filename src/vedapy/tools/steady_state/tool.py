@@ -233,7 +233,8 @@ def _dataset(cfg, drive: Drive, system: _System, setpoints, rows) -> xr.Dataset:
     }
     if drive.n == 1:
         stable = [is_stable(jacobian(system, z, a, k1, drive.quality[0], drive.free_actual[0],
-                                     math.radians(ph))) for z, a, ph in zip(r["Z"], A1, phase)]
+                                     math.radians(ph), v, dd))
+                  for z, a, ph, v, dd in zip(r["Z"], A1, phase, r["V1"], r["D1"])]
         data["stable"] = xr.Variable(dim, np.array(stable), {
             "units": "1", "long_name": "steady state stable in the averaged equations (slow flow)"})
     dis = r["D1"].copy()
