@@ -10,6 +10,6 @@ for _module, _names in {
         "force_viewer": ("force-viewer",), "force_distance": ("force-distance",),
         "scan": ("am-scan-basic", "am-scan-advanced"), "contact_scan": ("contact-scan",),
         "frequency_sweep": ("frequency-sweep",), "peak_force": ("peak-force",),
-        "fm_approach": ("fm-approach",)}.items():
+        "fm_approach": ("fm-approach",), "steady_state": ("am-approach-steady-state",)}.items():
     TOOLS.declare(f"{__name__}.{_module}", *_names)
 del _module, _names
