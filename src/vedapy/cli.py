@@ -419,6 +419,17 @@ def _cmd_import_veda(args) -> int:
     return 0
 
 
+def _cmd_gui(args) -> int:
+    try:
+        import panel  # noqa: F401
+    except ImportError:
+        raise UsageError('gui: needs the gui extra: python -m pip install "vedapy[gui]"') from None
+    from .gui import serve
+    serve(port=args.port, address=args.address, show=args.show, workers=args.workers,
+          time_limit=args.time_limit)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
     p = argparse.ArgumentParser(prog="vedapy", description="Virtual Environment for Dynamic AFM")
@@ -538,6 +549,17 @@ def build_parser() -> argparse.ArgumentParser:
                                             "amp_red_avg", "peakforcebasic"],
                     help="the VEDA tool that wrote the file (default: recognised from its inputs)")
     iv.set_defaults(func=_cmd_import_veda)
+
+    g = sub.add_parser("gui", help="the browser GUI, served on localhost (needs the gui extra)")
+    g.add_argument("--port", type=int, default=5006, help="port to listen on (default 5006)")
+    g.add_argument("--address", default="127.0.0.1", help="address to listen on (default 127.0.0.1: "
+                   "this machine only; 0.0.0.0 opens it to the network)")
+    g.add_argument("--show", action="store_true", help="open the page in the default browser")
+    g.add_argument("--workers", type=int, default=1, help="simulations run at once, each in its own "
+                   "process (default 1)")
+    g.add_argument("--time-limit", type=float, default=900.0, help="seconds a run may take before it "
+                   "is stopped (default 900)")
+    g.set_defaults(func=_cmd_gui)
     return p
 
 

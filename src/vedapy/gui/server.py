@@ -1,0 +1,48 @@
+"""``vedapy gui``: the app served on localhost, a fresh app (and its own runs) per browser tab."""
+from __future__ import annotations
+
+import sys
+
+__all__ = ["serve", "page"]
+
+TITLE = "vedapy: Virtual Environment for Dynamic AFM"
+
+
+def page(runner):
+    """The page of one browser session: the app in a template, its jobs forgotten when
+    the tab closes."""
+    import panel as pn
+    from .app import VedapyApp
+    pn.extension("codeeditor")
+    app = VedapyApp(runner=runner)
+    pn.state.on_session_destroyed(lambda context: runner.forget(app.session))
+    return pn.template.FastListTemplate(title=TITLE, main=[app.view()], accent="#1f5f8b",
+                                        header_background="#1f5f8b", main_max_width="1800px",
+                                        theme_toggle=False)
+
+
+def serve(port: int = 5006, address: str = "127.0.0.1", *, show: bool = False, workers: int = 1,
+          time_limit: float = 900.0, max_jobs: int = 8, max_per_session: int = 2) -> None:
+    """Serve the GUI until interrupted (Ctrl-C), printing its URL.
+
+    Listens on `address` (localhost by default: only this machine can reach it); the
+    simulations run in `workers` worker processes, at most `max_jobs` queued or running
+    (`max_per_session` per browser tab), each stopped after `time_limit` seconds.
+    """
+    import panel as pn
+    from .jobs import shared_runner
+    runner = shared_runner(workers=workers, time_limit=time_limit, max_jobs=max_jobs,
+                           max_per_session=max_per_session)
+    host = "localhost" if address in ("127.0.0.1", "localhost", "::1") else address
+    origins = [f"localhost:{port}", f"127.0.0.1:{port}"] + ([f"{address}:{port}"] if host == address else [])
+    server = pn.serve({"/": lambda: page(runner)}, port=port, address=address, show=show, start=False,
+                      websocket_origin=origins, title=TITLE, threaded=False,
+                      websocket_max_message_size=200 * 2**20)
+    print(f"vedapy gui: serving on http://{host}:{port}/ (Ctrl-C stops)", flush=True)
+    try:
+        server.start()
+        server.io_loop.start()
+    except KeyboardInterrupt:
+        print("vedapy gui: stopped", file=sys.stderr)
+    finally:
+        runner.shutdown()
