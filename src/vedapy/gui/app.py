@@ -28,10 +28,15 @@ from .form import ConfigForm
 from .jobs import DONE, QueueFull, shared_runner
 from .plots import overlay_figures, plottable, result_figures
 
-__all__ = ["VedapyApp"]
+__all__ = ["VedapyApp", "example_label"]
 
 POLL_MS = 300
 MAX_UPLOAD_BYTES = 50 * 2**20
+
+
+def example_label(name: str) -> str:
+    """How the example chooser shows an example: its name and title."""
+    return f"{name}: {examples.summary(name)}"[:80]
 
 
 def _seconds(s: float) -> str:
@@ -62,7 +67,7 @@ class VedapyApp:
         self.runner = runner or shared_runner()
         self.session = uuid.uuid4().hex
         self.raw = examples.load(example)
-        self.source = example
+        self.source, self.edited = example, False
         self.runs: list[tuple] = []        # (dataset, label) of the session's finished runs
         self.job = None
         self.callback = None
@@ -72,7 +77,7 @@ class VedapyApp:
         self.tool = pn.widgets.Select(name="Tool", options=tools, value=self.raw["tool"], width=230,
                                       css_classes=["vedapy-tool"])
         self.example = pn.widgets.Select(name="Worked example (manual section III)", width=330,
-                                         options={f"{n}: {examples.summary(n)}"[:80]: n for n in examples.names()},
+                                         options={example_label(n): n for n in examples.names()},
                                          value=example, css_classes=["vedapy-example"])
         self.load_example = pn.widgets.Button(name="Load example", button_type="primary",
                                               css_classes=["vedapy-load-example"], align="end")
@@ -147,14 +152,14 @@ class VedapyApp:
     def _set_raw(self, raw: dict, source: str) -> None:
         self.raw.clear()
         self.raw.update(raw)
-        self.source = source
+        self.source, self.edited = source, False
         self.syncing = True
         try:
             self.tool.value = self.raw.get("tool", self.tool.value)
         finally:
             self.syncing = False
         self.form.build()
-        self._form_changed()
+        self._show_toml()
 
     def _tool_chosen(self, event):
         if self.syncing or event.new == self.raw.get("tool"):
@@ -226,7 +231,7 @@ class VedapyApp:
         self.toml_status.object = ""
         self.raw.clear()
         self.raw.update(raw)
-        self.source = "edited"
+        self.edited = True
         self.syncing = True
         try:
             self.tool.value = raw["tool"]
@@ -236,6 +241,10 @@ class VedapyApp:
         self._check()
 
     def _form_changed(self):
+        self.edited = True
+        self._show_toml()
+
+    def _show_toml(self):
         self.syncing = True
         try:
             self.toml.value = dumps_toml(self.raw)
@@ -274,7 +283,7 @@ class VedapyApp:
     def _simulate(self, event=None):
         if not self._check():
             return
-        label = f"{len(self.runs) + 1}: {self.source}"
+        label = f"{len(self.runs) + 1}: {self.source}" + (" (edited)" if self.edited else "")
         try:
             self.job = self.runner.submit(self.session, copy.deepcopy(self.raw), label)
         except QueueFull as exc:
@@ -323,7 +332,7 @@ class VedapyApp:
         if job.state == DONE:
             self.progress.value = 1000
             ds = job.result
-            if self.source in examples.names():
+            if self.source in examples.names() and "(edited)" not in job.label:
                 ds.attrs.setdefault("example", self.source)
             self._add_run(ds, job.label)
             self.status.object = f"Run {job.label}: done in {took:.1f} s"
