@@ -55,6 +55,7 @@ nav:
   - Home: index.md
   - Getting started: getting-started.md
   - User guide: user-guide.md
+  - GUI: gui.md
   - Tools:
       - tools/index.md
       - am-approach-basic: tools/am-approach-basic.md

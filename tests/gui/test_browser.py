@@ -46,7 +46,7 @@ def server():
     port = _free_port()
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")])}
     proc = subprocess.Popen([sys.executable, "-m", "vedapy.cli", "gui", "--port", str(port),
-                             "--workers", "2", "--time-limit", "120"],
+                             "--workers", "1", "--time-limit", "120"],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     url = f"http://localhost:{port}/"
     try:
@@ -100,13 +100,13 @@ def shot(page, name: str) -> Path:
 
 
 def load_example(page, name: str) -> None:
-    """Load an example and wait for the form rebuilt from it (a field of the old form
-    is marked stale first: typing into it before the new one arrives would be lost)."""
-    marker = ".vedapy-field-sample-model select"
-    page.locator(marker).evaluate("e => { e.dataset.stale = '1' }")
+    """Load an example and wait for the form rebuilt from it (typing into the old form
+    before the new one arrives would be lost)."""
+    build = next(c for c in page.locator(".vedapy-form").first.get_attribute("class").split()
+                 if c.startswith("vedapy-build-"))
     page.locator(".vedapy-example select").select_option(label=example_label(name))
     page.locator(".vedapy-load-example button").click()
-    page.locator(f"{marker}:not([data-stale])").wait_for(state="attached")
+    page.locator(f".vedapy-form:not(.{build})").first.wait_for(state="attached")
     page.locator(".vedapy-status").get_by_text(f"Loaded example {name}").wait_for()
 
 
@@ -153,6 +153,7 @@ def test_example_run_plot_and_netcdf_download(page, tmp_path):
 def test_bad_value_marked_at_its_field(page):
     """A negative stiffness: the field shows vedapy's message, Simulate is disabled."""
     load_example(page, "am-approach-basic/1")
+    open_tab(page, "Operating conditions and cantilever")
     set_field(page, "cantilever.k", "-40")
     error = page.locator(".vedapy-field-error").get_by_text("cantilever.k = -40 N/m is out of range")
     error.wait_for()
@@ -184,8 +185,46 @@ def test_overlay_of_two_runs(page):
     shot(page, "3-overlay")
 
 
+def test_two_sessions_do_not_share_runs(page, browser, server):
+    """A second browser session beside the first, both running at once: each sees only its
+    own runs."""
+    other = _open(browser, server)
+    try:
+        load_example(page, "force-viewer/1")
+        load_example(other, "force-viewer/2")
+        page.locator(".vedapy-simulate button").click()
+        other.locator(".vedapy-simulate button").click()
+        page.locator(".vedapy-status").get_by_text("Run 4:").filter(has_text="done in").wait_for()
+        other.locator(".vedapy-status").get_by_text("Run 1:").filter(has_text="done in").wait_for()
+        open_tab(page, "All runs", ".vedapy-results")
+        open_tab(other, "All runs", ".vedapy-results")
+        assert other.locator(".vedapy-highlight select option").all_inner_texts() == ["none", "1: force-viewer/2"]
+        mine = page.locator(".vedapy-highlight select option").all_inner_texts()
+        assert mine == ["none", "1: force-viewer/1", "2: am-approach-basic/1 (edited)",
+                        "3: am-approach-basic/1 (edited)", "4: force-viewer/1"], mine
+        shot(page, "5-session-a")
+        shot(other, "5-session-b")
+    finally:
+        other.close()
+
+
+def test_a_run_that_cannot_proceed_shows_its_message(page):
+    """A run estimated to take days: the worker refuses it with vedapy's message (why, and
+    what to change), shown on the page, not a traceback."""
+    load_example(page, "am-approach-basic/1")
+    open_tab(page, "Operating conditions and cantilever")
+    set_field(page, "approach.velocity", "0.001")
+    page.locator(".vedapy-simulate button").click()
+    page.locator(".vedapy-status").get_by_text("failed").wait_for()
+    problems = page.locator(".vedapy-problems")
+    problems.get_by_text("allow_long_run").wait_for()
+    assert "Traceback" not in problems.inner_text()
+    shot(page, "6-cannot-proceed")
+
+
 def test_cancel_a_long_run(page):
-    """am-approach-basic/1 at a tenth of its speed (about 600,000 cycles): Cancel stops it."""
+    """am-approach-basic/1 at a tenth of its speed (about 600,000 cycles): Cancel stops it.
+    (Last: a cancel ends the worker, and the next run's worker starts cold.)"""
     load_example(page, "am-approach-basic/1")
     open_tab(page, "Operating conditions and cantilever")
     set_field(page, "approach.velocity", "20")
@@ -195,23 +234,3 @@ def test_cancel_a_long_run(page):
     page.locator(".vedapy-cancel button").click()
     page.locator(".vedapy-status").get_by_text("cancelled").wait_for()
     assert page.locator(".vedapy-simulate button").is_enabled()
-
-
-def test_two_sessions_do_not_share_runs(page, browser, server):
-    """A second browser session beside the first, both running at once: each sees only its
-    own runs."""
-    other = _open(browser, server)
-    try:
-        load_example(page, "force-viewer/2")
-        load_example(other, "force-viewer/3")
-        page.locator(".vedapy-simulate button").click()
-        other.locator(".vedapy-simulate button").click()
-        page.locator(".vedapy-status").get_by_text("Run 4:").filter(has_text="done in").wait_for()
-        other.locator(".vedapy-status").get_by_text("Run 1:").filter(has_text="done in").wait_for()
-        assert other.locator(".vedapy-highlight select option").all_inner_texts() == ["none", "1: force-viewer/3"]
-        mine = page.locator(".vedapy-highlight select option").all_inner_texts()
-        assert mine[-1] == "4: force-viewer/2" and not any("force-viewer/3" in m for m in mine), mine
-        shot(page, "5-session-a")
-        shot(other, "5-session-b")
-    finally:
-        other.close()

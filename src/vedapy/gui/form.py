@@ -99,7 +99,8 @@ class ConfigForm:
     def __init__(self, raw: dict, on_change):
         self.raw, self.on_change, self.updating = raw, on_change, False
         self.fields: dict[str, _Field] = {}
-        self.tabs = pn.Tabs(dynamic=False, sizing_mode="stretch_width", css_classes=["vedapy-form"])
+        self.builds = 0
+        self.tabs = pn.Tabs(dynamic=True, sizing_mode="stretch_width", css_classes=["vedapy-form"])
         self.build()
 
     # -- building --------------------------------------------------------------------------
@@ -121,6 +122,9 @@ class ConfigForm:
             items.append((title, pn.Column(*body, sizing_mode="stretch_width")))
         self.tabs[:] = items
         self.tabs.active = min(active, len(items) - 1)
+        # which build the page shows (a class, so that a test can wait for a rebuilt form)
+        self.builds += 1
+        self.tabs.css_classes = ["vedapy-form", f"vedapy-build-{self.builds}"]
 
     def _widgets(self, specs) -> list:
         out = []
@@ -136,10 +140,18 @@ class ConfigForm:
         return out
 
     def _card(self, title, specs, doc="", collapsed=False):
-        grid = pn.FlexBox(*self._widgets(specs), sizing_mode="stretch_width")
+        """A table's card: its plain keys side by side, then its sub-tables below them."""
+        plain = [s for s in specs if s.kind not in ("table", "variant")]
+        tables = [s for s in specs if s.kind in ("table", "variant")]
         head = pn.pane.Markdown(doc, styles={"color": "#555", "font-size": "0.9em"}, margin=(0, 10)) if doc else None
-        return pn.Card(*([head] if head else []), grid, title=title, collapsed=collapsed,
+        return pn.Card(*([head] if head else []), pn.FlexBox(*self._widgets(plain), sizing_mode="stretch_width"),
+                       *self._widgets(tables), title=title, collapsed=collapsed,
                        sizing_mode="stretch_width", margin=(4, 0))
+
+    def _plain_then_tables(self, specs) -> list:
+        plain = [s for s in specs if s.kind not in ("table", "variant")]
+        tables = [s for s in specs if s.kind in ("table", "variant")]
+        return [pn.FlexBox(*self._widgets(plain), sizing_mode="stretch_width"), *self._widgets(tables)]
 
     def _variant(self, spec: FieldSpec):
         """A table that is one of several kinds (viscoelastic = { model = ... }): its kind,
@@ -158,8 +170,8 @@ class ConfigForm:
             set_path(self.raw, spec.path, None if event.new == "none" else {spec.tag_key: event.new})
             self.rebuild()
         choose.param.watch(chosen, "value")
-        body = self._widgets(spec.variants[tag]) if tag in spec.variants else []
-        return pn.Card(choose, pn.FlexBox(*body, sizing_mode="stretch_width"), title=spec.label,
+        body = self._plain_then_tables(spec.variants[tag]) if tag in spec.variants else []
+        return pn.Card(choose, *body, title=spec.label,
                        sizing_mode="stretch_width", margin=(4, 0))
 
     def _sample(self, prefix: str):
@@ -185,7 +197,7 @@ class ConfigForm:
         summary = MODELS.get(model).summary
         parts = [pn.Row(model_select, pn.pane.Markdown(f"{summary} ({MODELS.get(model).reference})",
                                                        styles={"color": "#555"}), sizing_mode="stretch_width"),
-                 pn.FlexBox(*self._widgets(model_specs(MODELS, model, (prefix,))), sizing_mode="stretch_width")]
+                 *self._plain_then_tables(model_specs(MODELS, model, (prefix,)))]
         for name in ADDITIVE_FORCES.names():
             on = isinstance(table, dict) and isinstance(table.get(name), dict)
             box = pn.widgets.Checkbox(name=f"add {name}: {ADDITIVE_FORCES.get(name).summary}", value=on,
@@ -199,8 +211,8 @@ class ConfigForm:
             box.param.watch(toggled, "value")
             parts.append(box)
             if on:
-                parts.append(pn.FlexBox(*self._widgets(model_specs(ADDITIVE_FORCES, name, (prefix, name))),
-                                        sizing_mode="stretch_width", margin=(0, 0, 0, 30)))
+                parts.append(pn.Column(*self._plain_then_tables(model_specs(ADDITIVE_FORCES, name, (prefix, name))),
+                                       sizing_mode="stretch_width", margin=(0, 0, 0, 30)))
         return pn.Card(*parts, title="sample (tip-sample interaction)", sizing_mode="stretch_width")
 
     def rebuild(self) -> None:

@@ -124,10 +124,14 @@ def image_figures(ds, channels=None) -> list:
     from bokeh.plotting import figure
     have = image_variables(ds)
     names = [c for c in (channels or image_channels(ds)) if c in have] or have[:4]
-    xs = scale_for("m", [ds["x"].values])
-    ys = scale_for("m", [ds["y"].values])
-    x0, x1 = float(ds["x"].values[0]) * xs.factor, float(ds["x"].values[-1]) * xs.factor
-    y0, y1 = float(ds["y"].values[0]) * ys.factor, float(ds["y"].values[-1]) * ys.factor
+    xs = ys = scale_for("m", [ds["x"].values, ds["y"].values])   # one length unit: square pixels
+    x, y = ds["x"].values, ds["y"].values
+    dx = float(x[1] - x[0]) if x.size > 1 else float(ds.attrs.get("size_x_m", 1e-9))
+    dy = float(y[1] - y[0]) if y.size > 1 else float(ds.attrs.get("size_y_m", 2 * y[0]))
+    # each pixel centred on its (x, y); row 0 (the first line scanned) at the top, as
+    # results.images and Gwyddion show it
+    x0, x1 = (x[0] - dx / 2) * xs.factor, (x[-1] + dx / 2) * xs.factor
+    y0, y1 = (y[0] - dy / 2) * ys.factor, (y[-1] + dy / 2) * ys.factor
     figs = []
     for name in names:
         data = np.asarray(ds[name].values, dtype=float)
@@ -141,6 +145,7 @@ def image_figures(ds, channels=None) -> list:
                      sizing_mode="stretch_width")
         fig.image(image=[shown], x=x0, y=y0, dw=max(x1 - x0, 1e-12), dh=max(y1 - y0, 1e-12),
                   color_mapper=mapper)
+        fig.y_range.flipped = True
         fig.add_layout(ColorBar(color_mapper=mapper, title=zs.unit), "right")
         figs.append(fig)
     return figs
