@@ -216,7 +216,7 @@ def test_a_run_that_cannot_proceed_shows_its_message(page):
     set_field(page, "approach.velocity", "0.001")
     page.locator(".vedapy-simulate button").click()
     page.locator(".vedapy-status").get_by_text("failed").wait_for()
-    problems = page.locator(".vedapy-problems")
+    problems = page.locator(".vedapy-run-error")
     problems.get_by_text("allow_long_run").wait_for()
     assert "Traceback" not in problems.inner_text()
     shot(page, "6-cannot-proceed")

@@ -110,6 +110,9 @@ class VedapyApp:
                                        css_classes=["vedapy-status"], sizing_mode="stretch_width")
         self.problems = pn.pane.Alert("", alert_type="danger", visible=False, css_classes=["vedapy-problems"],
                                       sizing_mode="stretch_width")
+        # the last run's failure (a message from vedapy: why, and what to change)
+        self.run_error = pn.pane.Alert("", alert_type="danger", visible=False, css_classes=["vedapy-run-error"],
+                                       sizing_mode="stretch_width")
 
         self.figures = pn.GridBox(ncols=2, sizing_mode="stretch_width", css_classes=["vedapy-figures"])
         self.variables = pn.widgets.MultiChoice(name="Variables", options=[], width=500,
@@ -145,7 +148,7 @@ class VedapyApp:
                         sizing_mode="stretch_width")
         run = pn.Row(self.simulate, self.cancel, self.progress, self.status, sizing_mode="stretch_width",
                      css_classes=["vedapy-run"])
-        return pn.Column(bar, inputs, self.problems, run, self.results, sizing_mode="stretch_width",
+        return pn.Column(bar, inputs, self.problems, run, self.run_error, self.results, sizing_mode="stretch_width",
                          css_classes=["vedapy-app"])
 
     # -- inputs ------------------------------------------------------------------------------
@@ -291,6 +294,7 @@ class VedapyApp:
             return
         self.simulate.disabled = True
         self.cancel.disabled = False
+        self.run_error.visible = False
         self.progress.value, self.progress.visible = 0, True
         self.status.object = f"Run {label}: queued"
         self.callback = pn.state.add_periodic_callback(self._poll, period=POLL_MS)
@@ -342,7 +346,8 @@ class VedapyApp:
         else:
             self.progress.visible = False
             self.status.object = f"Run {job.label}: **failed**"
-            self._problem(f"**The simulation could not proceed:** {job.error}")
+            self.run_error.object = f"**The simulation could not proceed:** {job.error}"
+            self.run_error.visible = True
         self._check()
 
     # -- results -----------------------------------------------------------------------------------
