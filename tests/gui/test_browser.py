@@ -12,7 +12,6 @@ import subprocess
 import sys
 import tempfile
 import time
-import urllib.request
 from pathlib import Path
 
 import pytest
@@ -52,8 +51,8 @@ def server():
     try:
         deadline = time.monotonic() + 60
         while True:
-            try:
-                urllib.request.urlopen(url, timeout=5).read(100)
+            try:        # (a connection, not a page: a page would build a session for nothing)
+                socket.create_connection(("127.0.0.1", port), timeout=2).close()
                 break
             except OSError:
                 if proc.poll() is not None or time.monotonic() > deadline:

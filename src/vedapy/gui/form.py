@@ -144,14 +144,14 @@ class ConfigForm:
         plain = [s for s in specs if s.kind not in ("table", "variant")]
         tables = [s for s in specs if s.kind in ("table", "variant")]
         head = pn.pane.Markdown(doc, styles={"color": "#555", "font-size": "0.9em"}, margin=(0, 10)) if doc else None
-        return pn.Card(*([head] if head else []), pn.FlexBox(*self._widgets(plain), sizing_mode="stretch_width"),
+        return pn.Card(*([head] if head else []), pn.GridBox(*self._widgets(plain), ncols=3, sizing_mode="stretch_width"),
                        *self._widgets(tables), title=title, collapsed=collapsed,
                        sizing_mode="stretch_width", margin=(4, 0))
 
     def _plain_then_tables(self, specs) -> list:
         plain = [s for s in specs if s.kind not in ("table", "variant")]
         tables = [s for s in specs if s.kind in ("table", "variant")]
-        return [pn.FlexBox(*self._widgets(plain), sizing_mode="stretch_width"), *self._widgets(tables)]
+        return [pn.GridBox(*self._widgets(plain), ncols=3, sizing_mode="stretch_width"), *self._widgets(tables)]
 
     def _variant(self, spec: FieldSpec):
         """A table that is one of several kinds (viscoelastic = { model = ... }): its kind,

@@ -16,9 +16,11 @@ def page(runner):
     pn.extension("codeeditor")
     app = VedapyApp(runner=runner)
     pn.state.on_session_destroyed(lambda context: runner.forget(app.session))
-    return pn.template.FastListTemplate(title=TITLE, main=[app.view()], accent="#1f5f8b",
-                                        header_background="#1f5f8b", main_max_width="1800px",
-                                        theme_toggle=False)
+    header = pn.pane.HTML(f"<h2 style='margin:0;color:white;font-weight:400'>{TITLE}</h2>",
+                          styles={"background": "#1f5f8b", "padding": "12px 20px"},
+                          sizing_mode="stretch_width", margin=0)
+    return pn.Column(header, app.view(), sizing_mode="stretch_width", margin=0,
+                     styles={"max-width": "1800px"})
 
 
 def serve(port: int = 5006, address: str = "127.0.0.1", *, show: bool = False, workers: int = 1,
