@@ -74,17 +74,17 @@ class VedapyApp:
         self.syncing = False
 
         tools = TOOLS.names()
-        self.tool = pn.widgets.Select(name="Tool", options=tools, value=self.raw["tool"], width=230,
+        self.tool = pn.widgets.Select(label="Tool", options=tools, value=self.raw["tool"], width=230,
                                       css_classes=["vedapy-tool"])
-        self.example = pn.widgets.Select(name="Worked example (manual section III)", width=330,
+        self.example = pn.widgets.Select(label="Worked example (manual section III)", width=330,
                                          options={example_label(n): n for n in examples.names()},
                                          value=example, css_classes=["vedapy-example"])
-        self.load_example = pn.widgets.Button(name="Load example", button_type="primary",
+        self.load_example = pn.widgets.Button(label="Load example", color="primary",
                                               css_classes=["vedapy-load-example"], align="end")
         self.upload = pn.widgets.FileInput(accept=".toml,.nc", css_classes=["vedapy-upload"], align="end",
                                            multiple=False)
         self.save = pn.widgets.FileDownload(callback=self._toml_file, filename="vedapy-config.toml",
-                                            label="Save TOML", button_type="default", align="end",
+                                            label="Save TOML", color="default", align="end",
                                             css_classes=["vedapy-save-toml"], embed=False)
         self.tool.param.watch(self._tool_chosen, "value")
         self.load_example.on_click(self._example_chosen)
@@ -98,9 +98,9 @@ class VedapyApp:
         self.toml_status = pn.pane.Markdown("", css_classes=["vedapy-toml-status"],
                                             styles={"color": "#b00020"})
 
-        self.simulate = pn.widgets.Button(name="▶ Simulate", button_type="success", width=140,
+        self.simulate = pn.widgets.Button(label="▶ Simulate", color="success", width=140,
                                           css_classes=["vedapy-simulate"])
-        self.cancel = pn.widgets.Button(name="■ Cancel", button_type="danger", width=110, disabled=True,
+        self.cancel = pn.widgets.Button(label="■ Cancel", color="danger", width=110, disabled=True,
                                         css_classes=["vedapy-cancel"])
         self.simulate.on_click(self._simulate)
         self.cancel.on_click(self._cancel)
@@ -115,18 +115,18 @@ class VedapyApp:
                                        sizing_mode="stretch_width")
 
         self.figures = pn.GridBox(ncols=2, sizing_mode="stretch_width", css_classes=["vedapy-figures"])
-        self.variables = pn.widgets.MultiChoice(name="Variables", options=[], width=500,
+        self.variables = pn.widgets.MultiChoice(label="Variables", options=[], width=500,
                                                 css_classes=["vedapy-variables"])
         self.variables.param.watch(lambda e: self._show_latest(), "value")
         self.downloads = pn.Row(
             pn.widgets.FileDownload(callback=self._netcdf_file, filename="vedapy-result.nc", label="NetCDF",
-                                    embed=False, css_classes=["vedapy-download-nc"], button_type="primary"),
+                                    embed=False, css_classes=["vedapy-download-nc"], color="primary"),
             pn.widgets.FileDownload(callback=self._csv_file, filename="vedapy-result-csv.zip", label="CSV",
                                     embed=False, css_classes=["vedapy-download-csv"]),
             pn.widgets.FileDownload(callback=self._png_file, filename="vedapy-result.png", label="PNG (manual figure)",
                                     embed=False, css_classes=["vedapy-download-png"]),
             visible=False)
-        self.highlight = pn.widgets.Select(name="Highlight run", options=["none"], width=300,
+        self.highlight = pn.widgets.Select(label="Highlight run", options=["none"], width=300,
                                            css_classes=["vedapy-highlight"])
         self.highlight.param.watch(lambda e: self._show_all(), "value")
         self.all_figures = pn.GridBox(ncols=2, sizing_mode="stretch_width", css_classes=["vedapy-all-figures"])

@@ -38,27 +38,27 @@ class _Field:
         self.unit = None
         if spec.kind == "choice":
             options = {literal_text(c): c for c in spec.choices}
-            self.input = pn.widgets.Select(name=name, options=list(options), description=_help(spec),
+            self.input = pn.widgets.Select(label=name, options=list(options), description=_help(spec),
                                            value=literal_text(value if value is not None else spec.default)
                                            if literal_text(value if value is not None else spec.default) in options
-                                           else list(options)[0], css_classes=css, width=260)
+                                           else list(options)[0], css_classes=css, width=215)
             self._options = options
         elif spec.kind == "bool":
-            self.input = pn.widgets.Checkbox(name=name, value=bool(value if value is not None else spec.default),
+            self.input = pn.widgets.Checkbox(label=name, value=bool(value if value is not None else spec.default),
                                              css_classes=css)
         elif spec.kind == "quantity":
             text, unit = ("", spec.unit) if value is None else split_quantity(value, spec.unit, spec.units)
-            self.input = pn.widgets.TextInput(name=name, value=text, placeholder=spec.default_text.strip('"'),
-                                              description=_help(spec), css_classes=css, width=260,
+            self.input = pn.widgets.TextInput(label=name, value=text, placeholder=spec.default_text.strip('"'),
+                                              description=_help(spec), css_classes=css, width=215,
                                               stylesheets=[INVALID_CSS])
             if len(spec.units) > 1:
-                self.unit = pn.widgets.Select(name="unit", options=list(spec.units),
-                                              value=unit if unit in spec.units else spec.unit, width=80,
+                self.unit = pn.widgets.Select(label="unit", options=list(spec.units),
+                                              value=unit if unit in spec.units else spec.unit, width=78,
                                               css_classes=["vedapy-unit"])
                 self.unit.param.watch(self._unit_changed, "value")
         else:
-            self.input = pn.widgets.TextInput(name=name, value=literal_text(value), description=_help(spec),
-                                              placeholder=spec.default_text.strip('"'), css_classes=css, width=260,
+            self.input = pn.widgets.TextInput(label=name, value=literal_text(value), description=_help(spec),
+                                              placeholder=spec.default_text.strip('"'), css_classes=css, width=215,
                                               stylesheets=[INVALID_CSS])
         self.input.param.watch(self._changed, "value")
         self.error = pn.pane.Markdown("", visible=False, css_classes=["vedapy-field-error"],
@@ -159,10 +159,10 @@ class ConfigForm:
         current = get_path(self.raw, spec.path)
         tag = current.get(spec.tag_key) if isinstance(current, dict) else None
         options = ["none"] + list(spec.variants)
-        choose = pn.widgets.Select(name=f"{spec.label}: {spec.tag_key}", options=options,
+        choose = pn.widgets.Select(label=f"{spec.label}: {spec.tag_key}", options=options,
                                    value=tag if tag in spec.variants else "none", description=spec.help,
                                    css_classes=["vedapy-field", "vedapy-field-" + spec.dotted.replace(".", "-")],
-                                   width=260)
+                                   width=215)
 
         def chosen(event):
             if self.updating:
@@ -179,7 +179,7 @@ class ConfigForm:
         chosen), the additive forces switched on, each with its parameters."""
         table = get_path(self.raw, (prefix,)) or {}
         model = table.get("model") if isinstance(table, dict) else None
-        model_select = pn.widgets.Select(name="model", options=MODELS.names(),
+        model_select = pn.widgets.Select(label="model", options=MODELS.names(),
                                          value=model if model in MODELS else "dmt", width=260,
                                          css_classes=["vedapy-field", "vedapy-field-sample-model"],
                                          description="tip-sample model (`vedapy models` lists them)")
@@ -200,7 +200,7 @@ class ConfigForm:
                  *self._plain_then_tables(model_specs(MODELS, model, (prefix,)))]
         for name in ADDITIVE_FORCES.names():
             on = isinstance(table, dict) and isinstance(table.get(name), dict)
-            box = pn.widgets.Checkbox(name=f"add {name}: {ADDITIVE_FORCES.get(name).summary}", value=on,
+            box = pn.widgets.Checkbox(label=f"add {name}: {ADDITIVE_FORCES.get(name).summary}", value=on,
                                       css_classes=["vedapy-additive-" + name])
 
             def toggled(event, name=name):

@@ -1,0 +1,110 @@
+"""The GUI's parts without a browser: forms from every tool's schemas, values between config
+and fields, errors placed at their keys, the job runner's bounds and time limit."""
+from __future__ import annotations
+
+import time
+
+import pytest
+
+pytest.importorskip("panel", reason="the gui extra (panel) is not installed")
+
+import vedapy  # noqa: E402
+from vedapy.gui.check import check_config, errors_by_key  # noqa: E402
+from vedapy.gui.schema import section_specs, tool_tabs, unit_choices  # noqa: E402
+from vedapy.gui.values import convert_numbers, join_quantity, parse_literal, set_path, split_quantity  # noqa: E402
+from vedapy.tools import TOOLS  # noqa: E402
+
+
+def _keys(specs):
+    for s in specs:
+        yield s.dotted
+        yield from _keys(s.children)
+        for v in s.variants.values():
+            yield from _keys(v)
+
+
+@pytest.mark.parametrize("tool", TOOLS.names())
+def test_every_key_of_every_tool_has_a_field(tool):
+    """The form of each registered tool holds every key of each of its sections, in a tab."""
+    t = TOOLS.get(tool)
+    tabbed = [s for _, sections in tool_tabs(tool) for s in sections]
+    assert sorted(tabbed) == sorted(list(t.sections) + (["sample"] if t.needs_sample else []))
+    for name, cls in t.sections.items():
+        keys = set(_keys(section_specs(cls, (name,))))
+        assert {f"{name}.{k}" for k in cls.model_fields} <= keys
+
+
+def test_the_form_of_each_tool_builds_and_shows_its_example():
+    """The first worked example of each tool opens in the form: the tool's tabs, the TOML
+    beside them is the example's config, and it is valid (Simulate enabled)."""
+    from vedapy.config.load import dumps_toml
+    from vedapy.gui.app import VedapyApp
+
+    class NoRunner:
+        pass
+    firsts = {n.split("/")[0]: n for n in reversed(vedapy.examples.names())}
+    for name in firsts.values():
+        app = VedapyApp(name, runner=NoRunner())
+        assert len(app.form.tabs) == len(tool_tabs(app.raw["tool"]))
+        assert app.toml.value == dumps_toml(vedapy.examples.load(name))
+        assert not app.simulate.disabled, (name, app.problems.object)     # a valid config
+
+
+def test_quantity_text_round_trip():
+    units = unit_choices("kHz")
+    assert units == ("Hz", "kHz", "MHz", "GHz")
+    assert split_quantity("350 kHz", "kHz", units) == ("350", "kHz")
+    assert split_quantity(["30 kHz", "2 MHz"], "kHz", units) == ("30 kHz, 2 MHz", "kHz")
+    assert split_quantity(0.3, "", ()) == ("0.3", "")
+    assert join_quantity("350", "kHz") == "350 kHz"
+    assert join_quantity("350, 2200", "kHz") == ["350 kHz", "2200 kHz"]
+    assert join_quantity("auto", "nm") == "auto"
+    assert join_quantity("  ", "nm") is None           # empty: the key is left out
+    assert convert_numbers("350, 1", "kHz", "MHz") == "0.35, 0.001"
+    assert parse_literal("[2, 7]") == [2, 7] and parse_literal("auto") == "auto"
+    raw = {"a": {"b": 1}}
+    set_path(raw, ("a", "b"), None)
+    assert raw == {}
+
+
+def test_errors_are_placed_at_their_keys():
+    raw = vedapy.examples.load("am-approach-basic/1")
+    raw["cantilever"]["k"] = "-40 N/m"
+    errors, _ = check_config(raw)
+    assert list(errors) == ["cantilever.k"]
+    assert "out of range" in errors["cantilever.k"] and "N/m" in errors["cantilever.k"]
+    assert errors_by_key("invalid configuration:\n  sample.hamaker = 0 J is out of range\n  a line") == {
+        "sample.hamaker": "sample.hamaker = 0 J is out of range", "": "a line"}
+
+
+def test_runner_bounds_sessions_and_time_limit():
+    """At most max_per_session jobs per session; a session sees only its own; a run over
+    the time limit is stopped with a message; a queued job cancels."""
+    from vedapy.gui.jobs import CANCELLED, FAILED, JobRunner, QueueFull
+    runner = JobRunner(workers=1, max_per_session=2, time_limit=1.0)
+    try:
+        long = vedapy.examples.load("am-approach-basic/1")
+        long["approach"]["velocity"] = "20 nm/s"
+        first = runner.submit("a", long, "a1")
+        queued = runner.submit("a", long, "a2")
+        with pytest.raises(QueueFull, match="at most 2"):
+            runner.submit("a", long, "a3")
+        other = runner.submit("b", vedapy.examples.load("force-viewer/1"), "b1")
+        assert runner.jobs_of("b") == [other] and other not in runner.jobs_of("a")
+        runner.cancel(queued)
+        assert queued.state == CANCELLED
+        deadline = time.monotonic() + 120
+        while not first.finished_state and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert first.state == FAILED and "time limit of 1 s" in first.error
+    finally:
+        runner.shutdown()
+
+
+def test_app_for_jupyter_is_a_panel_layout():
+    """vedapy.gui.app() is what a notebook cell displays: a Panel layout that renders."""
+    import panel as pn
+    import vedapy.gui
+    layout = vedapy.gui.app("force-viewer/1")
+    assert isinstance(layout, pn.layout.Panel)
+    assert layout.get_root() is not None
