@@ -25,7 +25,7 @@ if not CHROMIUM.exists():
     pytest.skip("chromium is not installed at /usr/bin/chromium (apt-get install chromium)",
                 allow_module_level=True)
 
-from vedapy.gui.app import example_label  # noqa: E402
+from vedapy.gui.session import example_label  # noqa: E402
 
 SHOTS = Path(os.environ.get("VEDAPY_GUI_SCREENSHOTS", Path(tempfile.gettempdir()) / "vedapy-gui-screenshots"))
 WAIT_MS = 90_000          # a run, or the first page of a cold server

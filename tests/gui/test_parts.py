@@ -38,7 +38,7 @@ def test_the_form_of_each_tool_builds_and_shows_its_example():
     """The first worked example of each tool opens in the form: the tool's tabs, the TOML
     beside them is the example's config, and it is valid (Simulate enabled)."""
     from vedapy.config.load import dumps_toml
-    from vedapy.gui.app import VedapyApp
+    from vedapy.gui.session import VedapyApp
 
     class NoRunner:
         pass

@@ -14,7 +14,7 @@ def app(example: str = "am-approach-basic/1"):
     cell), its runs in worker processes of this kernel."""
     import panel as pn
     pn.extension("codeeditor")
-    from .app import VedapyApp
+    from .session import VedapyApp
     return VedapyApp(example).view()
 
 

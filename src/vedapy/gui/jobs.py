@@ -95,10 +95,15 @@ class JobRunner:
     """
 
     def __init__(self, workers: int = 1, max_jobs: int = 8, max_per_session: int = 2,
-                 time_limit: float = 900.0):
+                 time_limit: float = 900.0, start_workers: bool = False):
         self.ctx = mp.get_context("spawn")
         self.max_jobs, self.max_per_session, self.time_limit = max_jobs, max_per_session, time_limit
-        self.workers = [_Worker(self.ctx) for _ in range(max(1, workers))]
+        self.n_workers = max(1, workers)
+        # the worker processes start with the first job (a notebook that never runs starts
+        # none), or at once (a server: the first run finds them ready)
+        self.workers: list[_Worker] = []
+        if start_workers:
+            self._start_workers()
         self.jobs: dict[str, Job] = {}
         self.queue: list[Job] = []
         self.lock = threading.Lock()
@@ -107,9 +112,14 @@ class JobRunner:
         self.thread = threading.Thread(target=self._loop, name="vedapy-gui-jobs", daemon=True)
         self.thread.start()
 
+    def _start_workers(self) -> None:
+        while len(self.workers) < self.n_workers:
+            self.workers.append(_Worker(self.ctx))
+
     # -- what sessions call --------------------------------------------------------------
     def submit(self, session: str, raw: dict, label: str) -> Job:
         with self.lock:
+            self._start_workers()
             active = [j for j in self.jobs.values() if not j.finished_state]
             if len(active) >= self.max_jobs:
                 raise QueueFull(f"the server is busy ({len(active)} runs queued or running, at most "
@@ -198,7 +208,7 @@ class JobRunner:
             with self.lock:
                 self._dispatch()
                 conns = {w.conn: w for w in self.workers}
-            ready = wait(list(conns), timeout=0.1)
+            ready = wait(list(conns), timeout=0.1) if conns else time.sleep(0.1) or []
             with self.lock:
                 for conn in ready:
                     w = conns[conn]

@@ -12,7 +12,7 @@ def page(runner):
     """The page of one browser session: the app in a template, its jobs forgotten when
     the tab closes."""
     import panel as pn
-    from .app import VedapyApp
+    from .session import VedapyApp
     pn.extension("codeeditor")
     app = VedapyApp(runner=runner)
     pn.state.on_session_destroyed(lambda context: runner.forget(app.session))
@@ -34,7 +34,7 @@ def serve(port: int = 5006, address: str = "127.0.0.1", *, show: bool = False, w
     import panel as pn
     from .jobs import shared_runner
     runner = shared_runner(workers=workers, time_limit=time_limit, max_jobs=max_jobs,
-                           max_per_session=max_per_session)
+                           max_per_session=max_per_session, start_workers=True)
     host = "localhost" if address in ("127.0.0.1", "localhost", "::1") else address
     origins = [f"localhost:{port}", f"127.0.0.1:{port}"] + ([f"{address}:{port}"] if host == address else [])
     server = pn.serve({"/": lambda: page(runner)}, port=port, address=address, show=show, start=False,
