@@ -176,8 +176,7 @@ def test_overlay_of_two_runs(page):
     open_tab(page, "All runs", ".vedapy-results")
     select = page.locator(".vedapy-highlight select")
     labels = select.locator("option").all_inner_texts()
-    assert labels == ["none", "1: force-viewer/1", "2: am-approach-basic/1 (edited)",
-                      "3: am-approach-basic/1 (edited)"]
+    assert labels == ["none", "2: am-approach-basic/1 (edited)", "3: am-approach-basic/1 (edited)"]
     select.select_option(index=len(labels) - 1)
     time.sleep(1.0)
     assert plot_count(page, ".vedapy-all-figures") >= 2     # amplitude and phase, a line per run
@@ -186,7 +185,7 @@ def test_overlay_of_two_runs(page):
 
 def test_two_sessions_do_not_share_runs(page, browser, server):
     """A second browser session beside the first, both running at once: each sees only its
-    own runs."""
+    own runs (the 'All runs' selector offers the session's runs of the latest run's tool)."""
     other = _open(browser, server)
     try:
         load_example(page, "force-viewer/1")
@@ -199,8 +198,7 @@ def test_two_sessions_do_not_share_runs(page, browser, server):
         open_tab(other, "All runs", ".vedapy-results")
         assert other.locator(".vedapy-highlight select option").all_inner_texts() == ["none", "1: force-viewer/2"]
         mine = page.locator(".vedapy-highlight select option").all_inner_texts()
-        assert mine == ["none", "1: force-viewer/1", "2: am-approach-basic/1 (edited)",
-                        "3: am-approach-basic/1 (edited)", "4: force-viewer/1"], mine
+        assert mine == ["none", "1: force-viewer/1", "4: force-viewer/1"], mine   # (its force-viewer runs)
         shot(page, "5-session-a")
         shot(other, "5-session-b")
     finally:

@@ -116,6 +116,7 @@ class VedapyApp:
 
         self.figures = pn.GridBox(ncols=2, sizing_mode="stretch_width", css_classes=["vedapy-figures"])
         self.variables = pn.widgets.MultiChoice(label="Variables", options=[], width=500,
+                                                placeholder="the tool's own; choose others to draw them",
                                                 css_classes=["vedapy-variables"])
         self.variables.param.watch(lambda e: self._show_latest(), "value")
         self.downloads = pn.Row(
@@ -128,7 +129,7 @@ class VedapyApp:
             visible=False)
         self.highlight = pn.widgets.Select(label="Highlight run", options=["none"], width=300,
                                            css_classes=["vedapy-highlight"])
-        self.highlight.param.watch(lambda e: self._show_all(), "value")
+        self.highlight.param.watch(lambda e: None if self.syncing else self._show_all(), "value")
         self.all_figures = pn.GridBox(ncols=2, sizing_mode="stretch_width", css_classes=["vedapy-all-figures"])
         self.results = pn.Tabs(
             ("This run", pn.Column(pn.Row(self.variables, self.downloads), self.figures,
@@ -360,7 +361,6 @@ class VedapyApp:
             self.variables.value = []
         finally:
             self.syncing = False
-        self.highlight.options = ["none"] + [lab for _, lab in self.runs]
         self.downloads.visible = True
         self._show_latest()
         self._show_all()
@@ -383,6 +383,13 @@ class VedapyApp:
         tool = self.runs[-1][0].attrs.get("tool")
         runs = [(ds, lab) for ds, lab in self.runs if ds.attrs.get("tool") == tool]
         labels = [lab for _, lab in runs]
+        self.syncing = True           # (the selector offers the runs drawn: those of this tool)
+        try:
+            self.highlight.options = ["none"] + labels
+            if self.highlight.value not in labels:
+                self.highlight.value = "none"
+        finally:
+            self.syncing = False
         pick = labels.index(self.highlight.value) if self.highlight.value in labels else None
         try:
             figs = overlay_figures(runs, highlight=pick)
