@@ -424,6 +424,10 @@ def _cmd_gui(args) -> int:
         import panel  # noqa: F401
     except ImportError:
         raise UsageError('gui: needs the gui extra: python -m pip install "vedapy[gui]"') from None
+    if args.workers < 1:
+        raise UsageError(f"gui: --workers {args.workers}: give 1 or more")
+    if not args.time_limit > 0:
+        raise UsageError(f"gui: --time-limit {args.time_limit:g}: give a number of seconds > 0")
     from .gui import serve
     serve(port=args.port, address=args.address, show=args.show, workers=args.workers,
           time_limit=args.time_limit)

@@ -1,6 +1,7 @@
 """``vedapy gui``: the app served on localhost, a fresh app (and its own runs) per browser tab."""
 from __future__ import annotations
 
+import errno
 import sys
 
 __all__ = ["serve", "page"]
@@ -33,13 +34,22 @@ def serve(port: int = 5006, address: str = "127.0.0.1", *, show: bool = False, w
     """
     import panel as pn
     from .jobs import shared_runner
-    runner = shared_runner(workers=workers, time_limit=time_limit, max_jobs=max_jobs,
-                           max_per_session=max_per_session, start_workers=True)
     host = "localhost" if address in ("127.0.0.1", "localhost", "::1") else address
     origins = [f"localhost:{port}", f"127.0.0.1:{port}"] + ([f"{address}:{port}"] if host == address else [])
-    server = pn.serve({"/": lambda: page(runner)}, port=port, address=address, show=show, start=False,
-                      websocket_origin=origins, title=TITLE, threaded=False,
-                      websocket_max_message_size=200 * 2**20)
+    runners = []
+    # the port is taken first (a port in use is an error before any worker starts)
+    try:
+        server = pn.serve({"/": lambda: page(runners[0])}, port=port, address=address, show=show,
+                          start=False, websocket_origin=origins, title=TITLE, threaded=False,
+                          websocket_max_message_size=200 * 2**20)
+    except OSError as exc:
+        if exc.errno == errno.EADDRINUSE:
+            raise ValueError(f"gui: port {port} is in use (another vedapy gui?); choose another "
+                             "with --port") from None
+        raise ValueError(f"gui: cannot listen on {address}:{port}: {exc.strerror or exc}") from None
+    runner = shared_runner(workers=workers, time_limit=time_limit, max_jobs=max_jobs,
+                           max_per_session=max_per_session, start_workers=True)
+    runners.append(runner)
     print(f"vedapy gui: serving on http://{host}:{port}/ (Ctrl-C stops)", flush=True)
     try:
         server.start()
