@@ -108,3 +108,18 @@ def test_app_for_jupyter_is_a_panel_layout():
     layout = vedapy.gui.app("force-viewer/1")
     assert isinstance(layout, pn.layout.Panel)
     assert layout.get_root() is not None
+
+
+def test_a_served_page_takes_no_server_paths():
+    """Keys that name files or modules (custom forces, force tables, height-map files), at
+    any depth, are refused without validating (which would read or import them)."""
+    from vedapy.gui.check import server_file_keys
+    raw = vedapy.examples.load("am-approach-basic/1")
+    raw["sample"] = {"model": "custom", "force": "/tmp/not-there.py:f"}
+    errors, _ = check_config(raw, files_allowed=False)
+    assert list(errors) == ["sample.force"] and "does not read or import" in errors["sample.force"]
+    assert server_file_keys({"tool": "am-scan-basic", "height_map": {"file": "/etc/passwd"},
+                             "feature": {"sample": {"model": "custom-table", "table": "x.csv"}}}) == [
+        "height_map.file", "feature.sample.table"]
+    errors, _ = check_config(raw, files_allowed=True)       # (a notebook: validated, and refused there)
+    assert "no file" in errors["sample.force"]

@@ -11,11 +11,12 @@ __all__ = ["app", "serve"]
 
 def app(example: str = "am-approach-basic/1"):
     """The GUI as a Panel layout: displayed inline by Jupyter (the last expression of a
-    cell), its runs in worker processes of this kernel."""
+    cell), its runs in worker processes of this kernel. Unlike the served page, a config
+    here may name files of this machine (custom forces, height-map files)."""
     import panel as pn
     pn.extension("codeeditor")
     from .session import VedapyApp
-    return VedapyApp(example).view()
+    return VedapyApp(example, files_allowed=True).view()
 
 
 def serve(*args, **kwargs):

@@ -63,8 +63,11 @@ def _result_bytes(write, suffix: str) -> bytes:
 class VedapyApp:
     """The widgets and state of one session."""
 
-    def __init__(self, example: str = "am-approach-basic/1", runner=None):
+    def __init__(self, example: str = "am-approach-basic/1", runner=None, files_allowed: bool = False):
         self.runner = runner or shared_runner()
+        # whether a config may name files or modules of this machine (custom forces, height
+        # map files): in a notebook (the user's own kernel), not in a served page
+        self.files_allowed = files_allowed
         self.session = uuid.uuid4().hex
         self.raw = examples.load(example)
         self.source, self.edited = example, False
@@ -259,7 +262,7 @@ class VedapyApp:
 
     def _check(self) -> bool:
         """Validate the config; mark each error at its field. True when it is valid."""
-        errors, notes = check_config(self.raw)
+        errors, notes = check_config(self.raw, self.files_allowed)
         self.form.mark_errors(errors)
         if errors:
             self.problems.object = "**The config is not valid:**\n\n" + "\n\n".join(
