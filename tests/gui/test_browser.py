@@ -17,7 +17,6 @@ from pathlib import Path
 import pytest
 
 CHROMIUM = Path("/usr/bin/chromium")
-SRC = Path(__file__).resolve().parents[2] / "src"
 
 pytest.importorskip("panel", reason="the gui extra (panel) is not installed")
 playwright_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
@@ -25,7 +24,10 @@ if not CHROMIUM.exists():
     pytest.skip("chromium is not installed at /usr/bin/chromium (apt-get install chromium)",
                 allow_module_level=True)
 
+import vedapy  # noqa: E402
 from vedapy.gui.session import example_label  # noqa: E402
+
+VEDAPY_ROOT = Path(vedapy.__file__).resolve().parents[1]
 
 SHOTS = Path(os.environ.get("VEDAPY_GUI_SCREENSHOTS", Path(tempfile.gettempdir()) / "vedapy-gui-screenshots"))
 WAIT_MS = 90_000          # a run, or the first page of a cold server
@@ -43,7 +45,10 @@ def _free_port() -> int:
 @pytest.fixture(scope="module")
 def server():
     port = _free_port()
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")])}
+    # the server runs the vedapy these tests import (an installed one, or a checkout's src/
+    # on PYTHONPATH): the same files, so the same numba cache
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (str(VEDAPY_ROOT), os.environ.get("PYTHONPATH"))
+                                                       if p)}
     proc = subprocess.Popen([sys.executable, "-m", "vedapy.cli", "gui", "--port", str(port),
                              "--workers", "1", "--time-limit", "120"],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
