@@ -291,6 +291,8 @@ class VedapyApp:
         if not self._check():
             return
         label = f"{len(self.runs) + 1}: {self.source}" + (" (edited)" if self.edited else "")
+        # an example run as it is: its result is labelled with the example's name
+        self.job_example = self.source if self.source in examples.names() and not self.edited else None
         try:
             self.job = self.runner.submit(self.session, copy.deepcopy(self.raw), label)
         except QueueFull as exc:
@@ -318,10 +320,9 @@ class VedapyApp:
             if job.compiling():
                 self.status.object = (f"Run {job.label}: **compiling the engine** (the first run after "
                                       "installing; about a minute, cached for later runs) ...")
-                self.progress.active = True
+                self.progress.value = -1           # (an indeterminate bar: no cycles yet)
             elif job.total > 0:
                 eta = job.eta()
-                self.progress.active = False
                 self.progress.value = int(1000 * job.fraction())
                 self.status.object = (f"Run {job.label}: {job.description} {job.done:,.0f} / {job.total:,.0f} "
                                       f"cycles ({100 * job.fraction():.0f} %)"
@@ -334,15 +335,19 @@ class VedapyApp:
             self.callback.stop()
             self.callback = None
         self.cancel.disabled = True
-        self.progress.active = False
         self.job = None
         took = (job.finished or time.monotonic()) - (job.started or job.submitted)
         if job.state == DONE:
             self.progress.value = 1000
             ds = job.result
-            if self.source in examples.names() and "(edited)" not in job.label:
-                ds.attrs.setdefault("example", self.source)
-            self._add_run(ds, job.label)
+            if self.job_example is not None:
+                ds.attrs.setdefault("example", self.job_example)
+            try:
+                self._add_run(ds, job.label)
+            except Exception as exc:  # noqa: BLE001 - a result that cannot be drawn is a message
+                self.run_error.object = (f"Run {job.label} finished, but its plots failed: "
+                                         f"{type(exc).__name__}: {exc} (the downloads still work)")
+                self.run_error.visible = True
             self.status.object = f"Run {job.label}: done in {took:.1f} s"
         elif job.state == "cancelled":
             self.progress.visible = False
