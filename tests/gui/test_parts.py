@@ -34,20 +34,23 @@ def test_every_key_of_every_tool_has_a_field(tool):
         assert {f"{name}.{k}" for k in cls.model_fields} <= keys
 
 
-def test_the_form_of_each_tool_builds_and_shows_its_example():
-    """The first worked example of each tool opens in the form: the tool's tabs, the TOML
-    beside them is the example's config, and it is valid (Simulate enabled)."""
-    from vedapy.config.load import dumps_toml
-    from vedapy.gui.session import VedapyApp
-
-    class NoRunner:
-        pass
+def test_the_form_of_each_tool_builds_from_its_example():
+    """The first worked example of each tool opens in the form (the tool's tabs, a field for
+    each of its keys that the example sets, showing its value) and is valid there."""
+    from vedapy.gui.form import ConfigForm
     firsts = {n.split("/")[0]: n for n in reversed(vedapy.examples.names())}
     for name in firsts.values():
-        app = VedapyApp(name, runner=NoRunner())
-        assert len(app.form.tabs) == len(tool_tabs(app.raw["tool"]))
-        assert app.toml.value == dumps_toml(vedapy.examples.load(name))
-        assert not app.simulate.disabled, (name, app.problems.object)     # a valid config
+        raw = vedapy.examples.load(name)
+        form = ConfigForm(raw, lambda: None)
+        assert len(form.tabs) == len(tool_tabs(raw["tool"]))
+        for section, table in raw.items():
+            if isinstance(table, dict) and section != "sample":
+                for key, value in table.items():
+                    if not isinstance(value, dict):
+                        assert f"{section}.{key}" in form.fields, (name, section, key)
+        assert raw == vedapy.examples.load(name)          # building the form changes nothing
+        errors, _ = check_config(raw)
+        assert errors == {}, (name, errors)
 
 
 def test_quantity_text_round_trip():
@@ -102,12 +105,17 @@ def test_runner_bounds_sessions_and_time_limit():
 
 
 def test_app_for_jupyter_is_a_panel_layout():
-    """vedapy.gui.app() is what a notebook cell displays: a Panel layout that renders."""
+    """vedapy.gui.app() is what a notebook cell displays: a Panel layout that renders, the
+    example's config in the TOML editor, Simulate enabled."""
     import panel as pn
     import vedapy.gui
+    from vedapy.config.load import dumps_toml
     layout = vedapy.gui.app("force-viewer/1")
     assert isinstance(layout, pn.layout.Panel)
     assert layout.get_root() is not None
+    editors = layout.select(pn.widgets.CodeEditor)
+    assert [e.value for e in editors] == [dumps_toml(vedapy.examples.load("force-viewer/1"))]
+    assert not any(b.disabled for b in layout.select(pn.widgets.Button) if "Simulate" in b.label)
 
 
 def test_a_served_page_takes_no_server_paths():
