@@ -131,3 +131,52 @@ def test_a_served_page_takes_no_server_paths():
         "height_map.file", "feature.sample.table"]
     errors, _ = check_config(raw, files_allowed=True)       # (a notebook: validated, and refused there)
     assert "no file" in errors["sample.force"]
+
+
+def test_form_and_toml_edit_each_other():
+    """A field's change rewrites the TOML beside the form; an edit of the TOML (once valid
+    TOML) rebuilds the form, its bad values marked at their fields; invalid TOML is a note."""
+    from vedapy.gui.session import VedapyApp
+
+    class NoRunner:
+        pass
+    app = VedapyApp("am-approach-basic/1", runner=NoRunner())
+    velocity = app.form.fields["approach.velocity"]
+    velocity.unit.value = "um/s"                           # the number follows the unit
+    assert velocity.input.value == "0.2"
+    velocity.input.value = "2"
+    assert 'velocity = "2 um/s"' in app.toml.value and app.edited
+    app.toml.value = app.toml.value.replace('k = "40 N/m"', 'k = "-4 N/m"')
+    assert app.raw["cantilever"]["k"] == "-4 N/m"
+    assert app.form.fields["cantilever.k"].input.value == "-4"
+    assert "out of range" in app.form.fields["cantilever.k"].error.object and app.simulate.disabled
+    app.toml.value = "tool = [unclosed"
+    assert "Not valid TOML" in app.toml_status.object and app.raw["cantilever"]["k"] == "-4 N/m"
+    app.form.fields["cantilever.k"].input.value = "40"
+    assert not app.simulate.disabled and not app.form.fields["cantilever.k"].error.visible
+
+
+def test_a_models_own_parameters_appear_when_it_is_chosen():
+    """Conditional fields: the sample tab shows the chosen model's parameters, a
+    viscoelastic kind's own fields, an additive force's fields once it is ticked."""
+    import panel as pn
+    from vedapy.gui.session import VedapyApp
+    from vedapy.interactions import MODELS
+
+    class NoRunner:
+        pass
+    app = VedapyApp("am-approach-basic/1", runner=NoRunner())
+
+    def select(label):
+        return next(w for w in app.form.tabs[1].select(pn.widgets.Widget) if w.label == label)
+    assert "sample.hamaker" in app.form.fields
+    select("model").value = "hertz"
+    assert app.raw["sample"] == {"model": "hertz"}
+    assert {k for k in app.form.fields if k.startswith("sample.")} == {
+        f"sample.{k}" for k in MODELS.get("hertz").params.model_fields if k != "viscoelastic"}
+    select("viscoelastic: model").value = "kelvin-voigt"
+    assert "sample.viscoelastic.viscosity" in app.form.fields
+    assert not any(k.startswith("sample.capillary") for k in app.form.fields)
+    select(next(w.label for w in app.form.tabs[1].select(pn.widgets.Checkbox)
+                if w.label.startswith("add capillary"))).value = True
+    assert app.raw["sample"]["capillary"] == {} and any(k.startswith("sample.capillary.") for k in app.form.fields)
