@@ -1,0 +1,182 @@
+"""The GUI's parts without a browser: forms from every tool's schemas, values between config
+and fields, errors placed at their keys, the job runner's bounds and time limit."""
+from __future__ import annotations
+
+import time
+
+import pytest
+
+pytest.importorskip("panel", reason="the gui extra (panel) is not installed")
+
+import vedapy  # noqa: E402
+from vedapy.gui.check import check_config, errors_by_key  # noqa: E402
+from vedapy.gui.schema import section_specs, tool_tabs, unit_choices  # noqa: E402
+from vedapy.gui.values import convert_numbers, join_quantity, parse_literal, set_path, split_quantity  # noqa: E402
+from vedapy.tools import TOOLS  # noqa: E402
+
+
+def _keys(specs):
+    for s in specs:
+        yield s.dotted
+        yield from _keys(s.children)
+        for v in s.variants.values():
+            yield from _keys(v)
+
+
+@pytest.mark.parametrize("tool", TOOLS.names())
+def test_every_key_of_every_tool_has_a_field(tool):
+    """The form of each registered tool holds every key of each of its sections, in a tab."""
+    t = TOOLS.get(tool)
+    tabbed = [s for _, sections in tool_tabs(tool) for s in sections]
+    assert sorted(tabbed) == sorted(list(t.sections) + (["sample"] if t.needs_sample else []))
+    for name, cls in t.sections.items():
+        keys = set(_keys(section_specs(cls, (name,))))
+        assert {f"{name}.{k}" for k in cls.model_fields} <= keys
+
+
+def test_the_form_of_each_tool_builds_from_its_example():
+    """The first worked example of each tool opens in the form (the tool's tabs, a field for
+    each of its keys that the example sets, showing its value) and is valid there."""
+    from vedapy.gui.form import ConfigForm
+    firsts = {n.split("/")[0]: n for n in reversed(vedapy.examples.names())}
+    for name in firsts.values():
+        raw = vedapy.examples.load(name)
+        form = ConfigForm(raw, lambda: None)
+        assert len(form.tabs) == len(tool_tabs(raw["tool"]))
+        for section, table in raw.items():
+            if isinstance(table, dict) and section != "sample":
+                for key, value in table.items():
+                    if not isinstance(value, dict):
+                        assert f"{section}.{key}" in form.fields, (name, section, key)
+        assert raw == vedapy.examples.load(name)          # building the form changes nothing
+        errors, _ = check_config(raw)
+        assert errors == {}, (name, errors)
+
+
+def test_quantity_text_round_trip():
+    units = unit_choices("kHz")
+    assert units == ("Hz", "kHz", "MHz", "GHz")
+    assert split_quantity("350 kHz", "kHz", units) == ("350", "kHz")
+    assert split_quantity(["30 kHz", "2 MHz"], "kHz", units) == ("30 kHz, 2 MHz", "kHz")
+    assert split_quantity(0.3, "", ()) == ("0.3", "")
+    assert join_quantity("350", "kHz") == "350 kHz"
+    assert join_quantity("350, 2200", "kHz") == ["350 kHz", "2200 kHz"]
+    assert join_quantity("auto", "nm") == "auto"
+    assert join_quantity("  ", "nm") is None           # empty: the key is left out
+    assert convert_numbers("350, 1", "kHz", "MHz") == "0.35, 0.001"
+    assert parse_literal("[2, 7]") == [2, 7] and parse_literal("auto") == "auto"
+    raw = {"a": {"b": 1}}
+    set_path(raw, ("a", "b"), None)
+    assert raw == {}
+
+
+def test_errors_are_placed_at_their_keys():
+    raw = vedapy.examples.load("am-approach-basic/1")
+    raw["cantilever"]["k"] = "-40 N/m"
+    errors, _ = check_config(raw)
+    assert list(errors) == ["cantilever.k"]
+    assert "out of range" in errors["cantilever.k"] and "N/m" in errors["cantilever.k"]
+    assert errors_by_key("invalid configuration:\n  sample.hamaker = 0 J is out of range\n  a line") == {
+        "sample.hamaker": "sample.hamaker = 0 J is out of range", "": "a line"}
+
+
+def test_runner_bounds_sessions_and_time_limit():
+    """At most max_per_session jobs per session; a session sees only its own; a run over
+    the time limit is stopped with a message; a queued job cancels."""
+    from vedapy.gui.jobs import CANCELLED, FAILED, JobRunner, QueueFull
+    runner = JobRunner(workers=1, max_per_session=2, time_limit=1.0)
+    try:
+        long = vedapy.examples.load("am-approach-basic/1")
+        long["approach"]["velocity"] = "20 nm/s"
+        first = runner.submit("a", long, "a1")
+        queued = runner.submit("a", long, "a2")
+        with pytest.raises(QueueFull, match="at most 2"):
+            runner.submit("a", long, "a3")
+        other = runner.submit("b", vedapy.examples.load("force-viewer/1"), "b1")
+        assert runner.jobs_of("b") == [other] and other not in runner.jobs_of("a")
+        runner.cancel(queued)
+        assert queued.state == CANCELLED
+        deadline = time.monotonic() + 120
+        while not first.finished_state and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert first.state == FAILED and "time limit of 1 s" in first.error
+    finally:
+        runner.shutdown()
+
+
+def test_app_for_jupyter_is_a_panel_layout():
+    """vedapy.gui.app() is what a notebook cell displays: a Panel layout that renders, the
+    example's config in the TOML editor, Simulate enabled."""
+    import panel as pn
+    import vedapy.gui
+    from vedapy.config.load import dumps_toml
+    layout = vedapy.gui.app("force-viewer/1")
+    assert isinstance(layout, pn.layout.Panel)
+    assert layout.get_root() is not None
+    editors = layout.select(pn.widgets.CodeEditor)
+    assert [e.value for e in editors] == [dumps_toml(vedapy.examples.load("force-viewer/1"))]
+    assert not any(b.disabled for b in layout.select(pn.widgets.Button) if "Simulate" in b.label)
+
+
+def test_a_served_page_takes_no_server_paths():
+    """Keys that name files or modules (custom forces, force tables, height-map files), at
+    any depth, are refused without validating (which would read or import them)."""
+    from vedapy.gui.check import server_file_keys
+    raw = vedapy.examples.load("am-approach-basic/1")
+    raw["sample"] = {"model": "custom", "force": "/tmp/not-there.py:f"}
+    errors, _ = check_config(raw, files_allowed=False)
+    assert list(errors) == ["sample.force"] and "does not read or import" in errors["sample.force"]
+    assert server_file_keys({"tool": "am-scan-basic", "height_map": {"file": "/etc/passwd"},
+                             "feature": {"sample": {"model": "custom-table", "table": "x.csv"}}}) == [
+        "height_map.file", "feature.sample.table"]
+    errors, _ = check_config(raw, files_allowed=True)       # (a notebook: validated, and refused there)
+    assert "no file" in errors["sample.force"]
+
+
+def test_form_and_toml_edit_each_other():
+    """A field's change rewrites the TOML beside the form; an edit of the TOML (once valid
+    TOML) rebuilds the form, its bad values marked at their fields; invalid TOML is a note."""
+    from vedapy.gui.session import VedapyApp
+
+    class NoRunner:
+        pass
+    app = VedapyApp("am-approach-basic/1", runner=NoRunner())
+    velocity = app.form.fields["approach.velocity"]
+    velocity.unit.value = "um/s"                           # the number follows the unit
+    assert velocity.input.value == "0.2"
+    velocity.input.value = "2"
+    assert 'velocity = "2 um/s"' in app.toml.value and app.edited
+    app.toml.value = app.toml.value.replace('k = "40 N/m"', 'k = "-4 N/m"')
+    assert app.raw["cantilever"]["k"] == "-4 N/m"
+    assert app.form.fields["cantilever.k"].input.value == "-4"
+    assert "out of range" in app.form.fields["cantilever.k"].error.object and app.simulate.disabled
+    app.toml.value = "tool = [unclosed"
+    assert "Not valid TOML" in app.toml_status.object and app.raw["cantilever"]["k"] == "-4 N/m"
+    app.form.fields["cantilever.k"].input.value = "40"
+    assert not app.simulate.disabled and not app.form.fields["cantilever.k"].error.visible
+
+
+def test_a_models_own_parameters_appear_when_it_is_chosen():
+    """Conditional fields: the sample tab shows the chosen model's parameters, a
+    viscoelastic kind's own fields, an additive force's fields once it is ticked."""
+    import panel as pn
+    from vedapy.gui.session import VedapyApp
+    from vedapy.interactions import MODELS
+
+    class NoRunner:
+        pass
+    app = VedapyApp("am-approach-basic/1", runner=NoRunner())
+
+    def select(label):
+        return next(w for w in app.form.tabs[1].select(pn.widgets.Widget) if w.label == label)
+    assert "sample.hamaker" in app.form.fields
+    select("model").value = "hertz"
+    assert app.raw["sample"] == {"model": "hertz"}
+    assert {k for k in app.form.fields if k.startswith("sample.")} == {
+        f"sample.{k}" for k in MODELS.get("hertz").params.model_fields if k != "viscoelastic"}
+    select("viscoelastic: model").value = "kelvin-voigt"
+    assert "sample.viscoelastic.viscosity" in app.form.fields
+    assert not any(k.startswith("sample.capillary") for k in app.form.fields)
+    select(next(w.label for w in app.form.tabs[1].select(pn.widgets.Checkbox)
+                if w.label.startswith("add capillary"))).value = True
+    assert app.raw["sample"]["capillary"] == {} and any(k.startswith("sample.capillary.") for k in app.form.fields)
