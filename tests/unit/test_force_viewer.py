@@ -154,8 +154,8 @@ def test_kelvin_voigt_sine_tap_dissipates_and_vanishes_with_viscosity():
 def test_kelvin_voigt_approach_and_retract_differ():
     sample = dict(HERTZ, viscoelastic={"model": "kelvin-voigt", "viscosity": 50})
     ds = run(sample, program="triangle", gap_start="0.5 nm", gap_end="-2 nm", duration="1 us")
-    # loading (1), unloading (2), detached below the surface (-1), free (0)
-    np.testing.assert_array_equal(ds.event_branch_after.values, [1, 2, -1, 0])
+    # loading (1), unloading (2), detached below the surface (3), free (0)
+    np.testing.assert_array_equal(ds.event_branch_after.values, [1, 2, 3, 0])
     assert ds.event_time.values[1] == pytest.approx(0.5e-6, rel=1e-12)   # the triangle's apex
     g, f, direction = ds.gap.values, ds.force.values, ds.direction.values
     mid = (g < -0.5 * NM) & (g > -1.5 * NM)

@@ -110,8 +110,11 @@ def _spec(name: str, f, row: dict, path: tuple) -> FieldSpec:
     if models:       # a discriminated union of tables (viscoelastic = { model = ... })
         variants, tag_key = {}, "model"
         for m in models:
+            # the tag: the field whose Literal has one value (model = "maxwell"); other
+            # Literal fields are ordinary choices (history = "per-contact" | "continuous")
             tag_field = next((k for k, v in m.model_fields.items()
-                              if typing.get_origin(v.annotation) is typing.Literal), None)
+                              if typing.get_origin(v.annotation) is typing.Literal
+                              and len(typing.get_args(v.annotation)) == 1), None)
             if tag_field is None:
                 continue
             tag_key = tag_field
