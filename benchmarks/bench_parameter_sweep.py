@@ -7,9 +7,14 @@ compiled kernels, so both time the same steady state. Prints runs per second of 
 their ratio (the issue's target on a 2-core machine: >= 1.8). The two Datasets must be
 equal bit for bit (checked).
 
-    python benchmarks/bench_parameter_sweep.py [--runs 24] [--workers N] [--json out.json]
+It also prints the sweep machinery's own cost, measured serially (less sensitive to a
+loaded machine than the ratio): a sweep's wall time less the sum of its runs' wall times,
+for a sweep of 2 runs and one of `--runs`, split into a fixed cost per sweep (planning,
+making the store, loading the results) and a cost per run (its config, its store writes).
 
-Timings need an otherwise idle machine: check the load average printed first.
+    python benchmarks/bench_parameter_sweep.py [--runs 24] [--workers N] [--repeat 1] [--json out.json]
+
+Timings need an otherwise idle machine: check the load averages printed (before and after).
 """
 from __future__ import annotations
 
@@ -32,33 +37,59 @@ def config() -> dict:
     return cfg
 
 
-def main() -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--runs", type=int, default=24)
-    p.add_argument("--workers", type=int, default=None)
-    p.add_argument("--json", help="write the numbers here")
-    a = p.parse_args()
-    from vedapy.sweep.execute import default_workers
-    workers = a.workers or default_workers()
-    print(f"load average {os.getloadavg()}, {workers} workers, {a.runs} runs")
-    vary = {"sample.youngs_modulus": f"1:10:{a.runs} GPa"}
-    vedapy.run(config())                                    # warm: kernels loaded in this process
+def timed_sweep(runs: int, workers: int):
+    vary = {"sample.youngs_modulus": f"1:10:{runs} GPa"}
     t = time.perf_counter()
-    serial = vedapy.sweep(config(), vary, workers=1)
-    t_serial = time.perf_counter() - t
-    t = time.perf_counter()
-    pooled = vedapy.sweep(config(), vary, workers=workers)
-    t_pool = time.perf_counter() - t
+    ds = vedapy.sweep(config(), vary, workers=workers)
+    return time.perf_counter() - t, ds
+
+
+def overhead(seconds: float, ds) -> float:
+    """The sweep's wall time not spent in its runs."""
+    return seconds - float(ds.run_seconds.sum())
+
+
+def assert_same(serial, pooled) -> None:
     for name in serial.data_vars:
         if name != "run_seconds":
             assert np.array_equal(serial[name].values, pooled[name].values) if serial[name].dtype.kind not in "fc" \
                 else serial[name].values.tobytes() == pooled[name].values.tobytes(), name
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--runs", type=int, default=24)
+    p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--repeat", type=int, default=1, help="time each sweep this many times (the best counts)")
+    p.add_argument("--json", help="write the numbers here")
+    a = p.parse_args()
+    from vedapy.sweep.execute import default_workers
+    workers = a.workers or default_workers()
+    load_before = os.getloadavg()
+    print(f"load average {load_before}, {workers} workers, {a.runs} runs")
+    vedapy.run(config())                                    # warm: kernels loaded in this process
+    small = min(timed_sweep(2, 1) for _ in range(a.repeat))
+    t_serial, t_pool = float("inf"), float("inf")
+    for _ in range(a.repeat):                               # interleaved: the same load for both
+        t, serial = timed_sweep(a.runs, 1)
+        t_serial = min(t_serial, t)
+        t, pooled = timed_sweep(a.runs, workers)
+        t_pool = min(t_pool, t)
+        assert_same(serial, pooled)
     per_run = float(serial.run_seconds.mean())
+    o_small, o_big = overhead(small[0], small[1]), overhead(t_serial, serial)
+    o_run = (o_big - o_small) / (a.runs - 2)
+    o_fixed = o_small - 2 * o_run
+    load_after = os.getloadavg()
     out = {"runs": a.runs, "workers": workers, "seconds_per_run": per_run, "serial_s": t_serial,
            "pool_s": t_pool, "serial_runs_per_s": a.runs / t_serial, "pool_runs_per_s": a.runs / t_pool,
-           "ratio": t_serial / t_pool, "load_average": os.getloadavg()}
+           "ratio": t_serial / t_pool, "overhead_serial_s": o_big, "overhead_per_sweep_s": o_fixed,
+           "overhead_per_run_s": o_run, "load_average_before": load_before, "load_average_after": load_after}
     print(f"a run: {per_run:.2f} s; serial {t_serial:.1f} s ({a.runs / t_serial:.2f} runs/s), pool "
           f"{t_pool:.1f} s ({a.runs / t_pool:.2f} runs/s): ratio {t_serial / t_pool:.2f}")
+    print(f"sweep overhead (serial, outside the runs): {o_big:.2f} s for {a.runs} runs = "
+          f"{o_fixed:.2f} s per sweep + {1e3 * o_run:.0f} ms per run")
+    print(f"load average after: {load_after}")
     if a.json:
         with open(a.json, "w") as f:
             json.dump(out, f, indent=1)

@@ -149,8 +149,9 @@ def sweep_into(plan, path, *, workers=None, scheduler=None, batch=None, retry_fa
     failed = 0 if retry_failed else int((status == STATUS_FAILED).sum())
     bar = _Bar(progress, len(plan.runs), done, failed, **(bar_options or {}))
 
-    def record(outcome):
-        bar.update(st.write(outcome))
+    def record(outcomes):
+        for word in st.write_many(outcomes):
+            bar.update(word)
     try:
         execute(plan, pending, record, workers=workers, scheduler=scheduler, batch=batch)
     finally:

@@ -212,6 +212,34 @@ def _dim_names(keys: list) -> dict:
     return out
 
 
+class _RememberedParses:
+    """A tool whose ``parse`` remembers each config it parsed (by its TOML text), with the
+    warnings it gave: planning parses the same config several times (a value alone, the
+    run, its coordinate) and a parse costs tens of milliseconds (units through pint)."""
+
+    def __init__(self, tool):
+        self._tool, self._parsed = tool, {}
+
+    def __getattr__(self, name):
+        return getattr(self._tool, name)
+
+    def parse(self, raw: dict):
+        text = dumps_toml(raw)
+        if text not in self._parsed:
+            with warnings.catch_warnings(record=True) as seen:
+                warnings.simplefilter("always")
+                try:
+                    self._parsed[text] = (self._tool.parse(raw), None, list(seen))
+                except ConfigError as exc:
+                    self._parsed[text] = (None, exc, list(seen))
+        parsed, error, seen = self._parsed[text]
+        for w in seen:                 # (as the parse gave them: the caller filters them)
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+        if error is not None:
+            raise error
+        return parsed
+
+
 def _parse_run(tool, raw: dict, what: str):
     try:
         return tool.parse(raw)
@@ -277,7 +305,7 @@ def plan_sweep(config, vary: dict, *, zip=(), design: str = "grid", samples: int
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         parsed_base = parse(base)
-    tool = TOOLS.get(parsed_base.tool)
+    tool = _RememberedParses(TOOLS.get(parsed_base.tool))
     base = dict(parsed_base.raw)
     keys = list(vary)
     for k in keys:

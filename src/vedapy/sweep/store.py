@@ -31,6 +31,7 @@ import xarray as xr
 from .. import __version__
 from ..config.errors import ConfigError
 from ..config.load import dumps_toml
+from .zarr_io import ArraySpec, create_arrays, write_chunks
 
 __all__ = ["SweepStore", "STATUS_MISSING", "STATUS_DONE", "STATUS_FAILED", "is_sweep_store"]
 
@@ -102,43 +103,47 @@ class SweepStore:
 
     @staticmethod
     def _create(path: Path, plan) -> None:
+        import zarr
         shape, dims = plan.shape, plan.dims
-        coords = {}
+        specs = []
         for a in plan.axes:
+            names = set()
             for k in a.keys:
                 attrs = {"key": k, "long_name": f"swept {k}"}
                 if plan.units.get(k):
                     attrs["units"] = plan.units[k]
-                coords[a.names[k]] = xr.Variable((a.dim,), plan.coords[k], attrs)
-            if a.dim not in coords:        # a drawn design: points numbered
-                coords[a.dim] = xr.Variable((a.dim,), np.arange(a.size), {"units": "1",
-                                            "long_name": "design point"})
+                values = np.asarray(plan.coords[k])
+                specs.append(ArraySpec(a.names[k], (a.dim,), (a.size,), (a.size,), values.dtype, attrs, values))
+                names.add(a.names[k])
+            if a.dim not in names:         # a drawn design: points numbered
+                specs.append(ArraySpec(a.dim, (a.dim,), (a.size,), (a.size,), np.int64,
+                                       {"units": "1", "long_name": "design point"}, np.arange(a.size)))
         keys = np.empty(shape, dtype=object)
         seeds = np.full(shape, -1, dtype=np.int64)
         for run in plan.runs:
             keys[run.position] = run.key
             if run.noise_seed is not None:
                 seeds[run.position] = run.noise_seed
-        data = {
-            "run_key": xr.Variable(dims, keys, {"long_name": "hash of the run's resolved config and "
-                                                "the vedapy version"}),
-            "run_status": xr.Variable(dims, np.zeros(shape, np.int8), {
+        one = (1,) * len(dims)             # one chunk per run
+        specs += [
+            ArraySpec("run_key", dims, shape, one, object, {"long_name": "hash of the run's resolved "
+                                                            "config and the vedapy version"}, keys),
+            ArraySpec("run_status", dims, shape, one, np.int8, {
                 "long_name": "run status", "units": "1", "flag_values": [0, 1, 2],
-                "flag_meanings": "not_run done failed"}),
-            "run_message": xr.Variable(dims, np.full(shape, "", dtype=object),
-                                       {"long_name": "why the run failed"}),
-            "run_seconds": xr.Variable(dims, np.full(shape, np.nan), {"units": "s",
-                                       "long_name": "wall time of the run"}),
-        }
+                "flag_meanings": "not_run done failed"}),                 # (0: the fill)
+            ArraySpec("run_message", dims, shape, one, object, {"long_name": "why the run failed"}),
+            ArraySpec("run_seconds", dims, shape, one, np.float64, {"units": "s",
+                                                                   "long_name": "wall time of the run"}),
+        ]
         if plan.has_noise:
-            data["noise_seed"] = xr.Variable(dims, seeds, {"units": "1", "long_name":
-                                             "noise.seed of the run (-1: noise off)"})
-        ds = xr.Dataset(data, coords=coords, attrs={**_sweep_attrs(plan), "has_template": False})
-        encoding = {n: {"chunks": (1,) * len(dims)} for n in data}
+            specs.append(ArraySpec("noise_seed", dims, shape, one, np.int64, {
+                "units": "1", "long_name": "noise.seed of the run (-1: noise off)"}, seeds))
         tmp = path.with_name(f".{path.name}.creating")
         if tmp.exists():
             shutil.rmtree(tmp)
-        ds.to_zarr(str(tmp), mode="w", encoding=encoding, consolidated=False)
+        group = zarr.open_group(str(tmp), mode="w", zarr_format=3,
+                                attributes={**_sweep_attrs(plan), "has_template": False})
+        create_arrays(group, specs)
         tmp.rename(path)           # (a store either exists whole or not at all)
 
     def _check(self, plan) -> None:
@@ -181,31 +186,39 @@ class SweepStore:
         if clash:
             raise ConfigError(f"sweep dimension {clash[0]!r} has the name of one of the run's own "
                               f"dimensions or variables; vary it under another key")
-        out, encoding, template = {}, {}, {}
+        out, template, index = {}, {}, set()
         for name, var in ds.variables.items():
             if name in ds.indexes and var.ndim == 1 and name == var.dims[0]:
                 out[name] = var.copy()       # the run's own index coordinate (first run's)
+                index.add(name)
                 template[name] = {"dims": list(var.dims), "shape": list(var.shape), "index": True}
                 if var.dtype.kind == "f":
                     rn = f"run_{name}"
                     out[rn] = self._empty(rn, (name,), var, sweep_dims, plan.shape)
-                    encoding[rn] = {"chunks": (1,) * len(sweep_dims) + var.shape}
                     template[rn] = {"dims": list(var.dims), "shape": list(var.shape), "of": name}
                 continue
             if name in taken:
                 continue
             out[name] = self._empty(name, var.dims, var, sweep_dims, plan.shape)
-            encoding[name] = {"chunks": (1,) * len(sweep_dims) + var.shape}
             template[name] = {"dims": list(var.dims), "shape": list(var.shape),
                               "coord": name in ds.coords}
         coords = [n for n, t in template.items() if t.get("coord")]
         new = xr.Dataset({n: v for n, v in out.items()})
         new = new.set_coords([n for n in coords if n in new.data_vars])
+        # the attribute "coordinates" where xarray writes it (CF)
+        variables, global_attrs = xr.conventions.encode_dataset_coordinates(new)
+        run_chunk = (1,) * len(sweep_dims)
+        specs = []
+        for name, var in variables.items():
+            own = var.shape if name in index else var.shape[len(sweep_dims):]
+            chunks = (() if name in index else run_chunk) + tuple(max(1, n) for n in own)
+            specs.append(ArraySpec(name, var.dims, var.shape, chunks, var.dtype, var.attrs,
+                                   np.asarray(var.values) if name in index else None))
+        create_arrays(self.group, specs)
+        attrs = {"has_template": True, "template": json.dumps(template), **global_attrs}
         x_axis = ds.attrs.get("x_axis")
-        attrs = {"has_template": True, "template": json.dumps(template)}
         if x_axis:
             attrs["x_axis"] = x_axis
-        new.to_zarr(str(self.path), mode="a", encoding=encoding, consolidated=False)
         self.group.attrs.update(attrs)
         self.has_template, self._template = True, None
 
@@ -221,53 +234,48 @@ class SweepStore:
 
     def write(self, outcome) -> str:
         """Store one run's outcome; returns its final status word ('done' or 'failed')."""
-        run = self.plan.runs[outcome.index]
-        pos = run.position
-        status, message = outcome.status, outcome.message
-        writes = []
-        if status == "done":
-            ds = outcome.dataset
-            if not self.has_template:
-                self._add_template(ds)
-            problem = self._check_shapes(ds)
-            if problem:
-                status, message = "failed", problem
-            else:
-                template = self.template_dims()
-                for name, t in template.items():
-                    source = t.get("of", name)
-                    if not t.get("index") and source in ds.variables:
-                        writes.append((name, np.asarray(ds[source].values)))
-                extra = [n for n in ds.variables if n not in template]
-                if extra:
-                    message = f"not stored (not in the first run): {', '.join(sorted(extra))}"
-        writes += [("run_seconds", np.float64(outcome.seconds)), ("run_message", message or "")]
-        self._write_all(pos, writes)
-        self._array("run_status")[pos] = STATUS_DONE if status == "done" else STATUS_FAILED
-        return status
+        return self.write_many([outcome])[0]
 
-    def _write_all(self, pos, writes) -> None:
-        """Write the chunks of one run at once (concurrently: one round trip to Zarr's
-        event loop instead of one per variable)."""
-        try:
-            import asyncio
-            from zarr.core.sync import sync
-
-            targets = [(self._array(n)._async_array, v) for n, v in writes]
-
-            async def put_all():
-                await asyncio.gather(*(a.setitem(pos, v) for a, v in targets))
-            sync(put_all())
-        except (ImportError, AttributeError):      # (another zarr: one at a time)
-            for n, v in writes:
-                self._array(n)[pos] = v
+    def write_many(self, outcomes: list) -> list:
+        """Store the outcomes of some runs (a batch), all their data chunks in one go and
+        then their statuses (a run counts as done only once its data are on disk); returns
+        each run's final status word ('done' or 'failed')."""
+        writes, statuses, words = [], [], []
+        for outcome in outcomes:
+            pos = self.plan.runs[outcome.index].position
+            status, message = outcome.status, outcome.message
+            if status == "done":
+                ds = outcome.dataset
+                if not self.has_template:
+                    self._add_template(ds)
+                problem = self._check_shapes(ds)
+                if problem:
+                    status, message = "failed", problem
+                else:
+                    variables = ds.variables
+                    template = self.template_dims()
+                    for name, t in template.items():
+                        source = t.get("of", name)
+                        if not t.get("index") and source in variables:
+                            writes.append((self._array(name), pos, np.asarray(variables[source].values)))
+                    extra = [n for n in variables if n not in template]
+                    if extra:
+                        message = f"not stored (not in the first run): {', '.join(sorted(extra))}"
+            writes += [(self._array("run_seconds"), pos, np.float64(outcome.seconds)),
+                       (self._array("run_message"), pos, message or "")]
+            statuses.append((self._array("run_status"), pos,
+                             np.int8(STATUS_DONE if status == "done" else STATUS_FAILED)))
+            words.append(status)
+        write_chunks(writes)
+        write_chunks(statuses)
+        return words
 
     def _check_shapes(self, ds) -> str:
         for name, t in self.template_dims().items():
             source = t.get("of", name)
-            if source in ds.variables and (list(ds[source].dims) != t["dims"]
-                                           or list(ds[source].shape) != t["shape"]):
-                return (f"this run's {source} has shape {dict(ds[source].sizes)}, the first run's "
+            var = ds.variables.get(source)
+            if var is not None and (list(var.dims) != t["dims"] or list(var.shape) != t["shape"]):
+                return (f"this run's {source} has shape {dict(var.sizes)}, the first run's "
                         f"{dict(zip(t['dims'], t['shape']))}: a sweep stores runs of one shape "
                         "(keys that change it, e.g. simulation.points or cantilever.modes, need a "
                         "sweep each)")
