@@ -166,6 +166,62 @@ def test_crossed_sweep_equals_the_individual_runs(pooled):
     assert again.amplitude.values.tobytes() == ds.amplitude.sel(youngs_modulus=5e9, Q=200.0).values.tobytes()
 
 
+def test_the_store_opens_with_xarray_as_the_returned_dataset(pooled):
+    import xarray as xr
+    ds, store = pooled
+    with xr.open_zarr(store, consolidated=False) as opened:
+        assert set(ds.coords) <= set(opened.coords) and set(ds.data_vars) <= set(opened.data_vars)
+        for name in ds.variables:
+            x, y = ds[name], opened[name].load()
+            assert x.dims == y.dims and x.attrs == y.attrs, name
+            if x.dtype.kind in "fc":
+                assert x.values.tobytes() == y.values.tobytes(), name
+            else:
+                assert [str(v) for v in x.values.ravel()] == [str(v) for v in y.values.ravel()], name
+            if name not in ds.indexes:       # one chunk per run: the sweep dims in ones
+                sweep_dims = [d for d in x.dims if d in ("youngs_modulus", "Q")]
+                assert opened[name].encoding["chunks"][:len(sweep_dims)] == (1,) * len(sweep_dims), name
+        assert {k: v for k, v in opened.attrs.items() if k not in ("template", "has_template")} == ds.attrs
+
+
+def test_a_new_store_holds_the_plan_before_any_run(tmp_path):
+    import xarray as xr
+    from vedapy.sweep.store import SweepStore
+    plan = plan_sweep(vedapy.examples.load("am-scan-basic/1"), {"sample.youngs_modulus": "1:10 GPa"},
+                      design="lhs", samples=3, seed=5)
+    SweepStore.open(tmp_path / "s.zarr", plan)
+    with xr.open_zarr(tmp_path / "s.zarr", consolidated=False) as st:
+        assert st.run_status.dims == ("design_point",) and (st.run_status == 0).all()
+        assert st.design_point.dtype == np.int64 and list(st.design_point.values) == [0, 1, 2]
+        assert list(st.noise_seed.values) == [r.noise_seed for r in plan.runs]
+        assert [str(k) for k in st.run_key.values] == [r.key for r in plan.runs]
+        np.testing.assert_array_equal(st.youngs_modulus.values, plan.coords["sample.youngs_modulus"])
+        assert st.youngs_modulus.attrs["units"] == "Pa" and np.isnan(st.run_seconds.values).all()
+        assert st.attrs["status"] == "incomplete"
+
+
+def test_warm_up_sets_up_a_run_without_running_it_and_batches_shrink(monkeypatch):
+    from vedapy.engine.loop import afm_integrate_explicit
+    from vedapy.sweep import execute
+    from vedapy.sweep.execute import batch_sizes, warm_up
+    cfg = short_config()
+    plan = plan_sweep(cfg, {"cantilever.Q": "100:300:3"})
+    raw = plan.runs[0].raw
+    cannot_run = {**raw, "simulation": {**raw["simulation"], "max_steps": 1}}
+    assert execute.run_one(0, cannot_run).status == "failed"      # a step budget of 1 stops it
+    calls = []
+    real = execute.run_one
+    monkeypatch.setattr(execute, "run_one", lambda i, raw: calls.append(i) or real(i, raw))
+    assert warm_up(0, raw) is None and warm_up(0, cannot_run) is None and calls == []   # nothing integrated
+    assert afm_integrate_explicit.signatures
+    sizes = batch_sizes(plan, list(range(3)), 2, None)
+    assert sum(sizes) == 3
+    many = plan_sweep(cfg, {"cantilever.Q": "100:300:40"})
+    sizes = batch_sizes(many, list(range(40)), 2, None)
+    assert sum(sizes) == 40 and sizes == sorted(sizes, reverse=True) and sizes[-1] == 1 and sizes[0] > 1
+    assert batch_sizes(many, list(range(40)), 2, 7) == [7] * 5 + [5]
+
+
 def test_dask_local_cluster_equals_the_pool(pooled, tmp_path):
     distributed = pytest.importorskip("distributed")
     ds, _ = pooled

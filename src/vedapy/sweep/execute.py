@@ -101,10 +101,20 @@ def warm_up(index: int, raw: dict) -> Outcome | None:
             warnings.simplefilter("ignore")
             ds = run(raw, progress=_StopAtStart(), allow_long_run=True)
     except _Warmed:
+        _warm_results()
         return None
     except Exception:  # noqa: BLE001 - run_one records the failure with its message
         return run_one(index, raw)
     return Outcome(index, "done", "", time.perf_counter() - t0, ds)
+
+
+def _warm_results() -> None:
+    """What building a result does once per process: xarray looks up its duck-array
+    modules (importing dask.array where dask is installed: ~0.7 s) the first time it wraps
+    an array; done here, before the fork, and not in each worker."""
+    import numpy as np
+    import xarray as xr
+    xr.Variable(("x",), np.zeros(1))
 
 
 def _warm_worker(raw: dict) -> None:
