@@ -138,24 +138,37 @@ def sweep(config, vary: dict, *, zip=(), design: str = "grid", samples: int | No
 
 def sweep_into(plan, path, *, workers=None, scheduler=None, batch=None, retry_failed=False,
                overwrite=False, progress=None, bar_options=None):
-    """Run a validated plan (plan_sweep) into the store at `path`; the loaded results."""
+    """Run a validated plan (plan_sweep) into the store at `path`; the loaded results.
+
+    A new store is made while the first batches run (execute's `started`), not before."""
     from .execute import execute
     path = Path(path)
-    st = SweepStore.open(path, plan, overwrite=overwrite)
-    status = st.status()
-    pending = [r.index for r in plan.runs if status[r.position] == STATUS_MISSING
-               or (retry_failed and status[r.position] == STATUS_FAILED)]
-    done = int((status == 1).sum())
-    failed = 0 if retry_failed else int((status == STATUS_FAILED).sum())
+    st = SweepStore.existing(path, plan, overwrite=overwrite)
+    if st is None:
+        pending, done, failed = [r.index for r in plan.runs], 0, 0
+    else:
+        status = st.status()
+        pending = [r.index for r in plan.runs if status[r.position] == STATUS_MISSING
+                   or (retry_failed and status[r.position] == STATUS_FAILED)]
+        done = int((status == 1).sum())
+        failed = 0 if retry_failed else int((status == STATUS_FAILED).sum())
     bar = _Bar(progress, len(plan.runs), done, failed, **(bar_options or {}))
 
+    def started():
+        nonlocal st
+        if st is None:
+            st = SweepStore.create(path, plan)
+
     def record(outcomes):
+        started()
         for word in st.write_many(outcomes):
             bar.update(word)
     try:
-        execute(plan, pending, record, workers=workers, scheduler=scheduler, batch=batch)
+        execute(plan, pending, record, workers=workers, scheduler=scheduler, batch=batch,
+                started=started)
     finally:
         bar.close()
+    started()
     st.finish()
     return st.load()
 

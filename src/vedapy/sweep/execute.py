@@ -159,13 +159,19 @@ def default_workers() -> int:
 
 
 def execute(plan, pending: list, record, *, workers: int | None = None, scheduler=None,
-            batch: int | None = None) -> None:
+            batch: int | None = None, started=None) -> None:
     """Run the `pending` runs (indices into plan.runs), calling ``record(outcomes)`` in the
-    driver with the outcomes of each batch as it comes back."""
+    driver with the outcomes of each batch as it comes back, and ``started()`` before any
+    outcome: serially before the first run, on a pool or cluster once the runs are out, so
+    that the driver makes the store while the first batches run (called again where a pool
+    is made anew: it must do its work once)."""
+    started = started or (lambda: None)
     if not pending:
+        started()
         return
     workers = default_workers() if workers is None else int(workers)
     if scheduler is None and workers <= 1:
+        started()
         for i in pending:
             record([run_one(i, plan.runs[i].raw)])
         return
@@ -173,14 +179,16 @@ def execute(plan, pending: list, record, *, workers: int | None = None, schedule
     first = warm_up(pending[0], plan.runs[pending[0]].raw)
     rest = pending
     if first is not None:
+        started()
         record([first])
         rest = pending[1:]
     if not rest:
+        started()
         return
     if scheduler is not None:
-        _on_dask(plan, rest, record, scheduler, batch)
+        _on_dask(plan, rest, record, scheduler, batch, started)
     else:
-        _on_pool(plan, rest, record, workers, batch)
+        _on_pool(plan, rest, record, workers, batch, started)
 
 
 def _context():
@@ -190,7 +198,7 @@ def _context():
     return multiprocessing.get_context("fork" if "fork" in methods and sys.platform == "linux" else "spawn")
 
 
-def _on_pool(plan, pending: list, record, workers: int, batch: int | None) -> None:
+def _on_pool(plan, pending: list, record, workers: int, batch: int | None, started) -> None:
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
     todo = _batches(plan, pending, batch_sizes(plan, pending, workers, batch))
@@ -202,6 +210,7 @@ def _on_pool(plan, pending: list, record, workers: int, batch: int | None) -> No
         with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=context, **init) as pool:
             futures = {pool.submit(run_batch, b): b for b in todo}
             todo = []
+            started()
             for f in as_completed(futures):
                 try:
                     outcomes = f.result()
@@ -224,7 +233,7 @@ def _lost(b: list, losses: dict, record) -> list:
     return again
 
 
-def _on_dask(plan, pending: list, record, scheduler, batch: int | None) -> None:
+def _on_dask(plan, pending: list, record, scheduler, batch: int | None, started) -> None:
     from distributed import Client, as_completed
     own = not isinstance(scheduler, Client)
     client = Client(scheduler) if own else scheduler
@@ -232,6 +241,7 @@ def _on_dask(plan, pending: list, record, scheduler, batch: int | None) -> None:
         workers = max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values()))
         batches = _batches(plan, pending, batch_sizes(plan, pending, workers, batch))
         futures = {client.submit(run_batch, b, pure=False): b for b in batches}
+        started()
         for f in as_completed(list(futures)):
             b = futures[f]
             try:

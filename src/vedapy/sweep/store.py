@@ -85,6 +85,19 @@ class SweepStore:
     def open(cls, path, plan, *, overwrite: bool = False) -> "SweepStore":
         """The store at `path` for `plan`: made anew if missing (or `overwrite`); an
         existing one must have been written by the same sweep (same runs, same keys)."""
+        return cls.existing(path, plan, overwrite=overwrite) or cls.create(path, plan)
+
+    @classmethod
+    def create(cls, path, plan) -> "SweepStore":
+        """A new store for `plan` at `path` (which must not exist)."""
+        cls._create(Path(path), plan)
+        return cls(path, plan)
+
+    @classmethod
+    def existing(cls, path, plan, *, overwrite: bool = False) -> "SweepStore | None":
+        """The store at `path`, checked to be `plan`'s; None where there is none (or
+        `overwrite` removed it). Raises ConfigError for a folder that is not a sweep store
+        or one written by another sweep."""
         path = Path(path)
         if path.exists() and overwrite:
             if not is_sweep_store(path) and not (path.is_dir() and not any(path.iterdir())):
@@ -98,8 +111,7 @@ class SweepStore:
             store = cls(path, plan)
             store._check(plan)
             return store
-        cls._create(path, plan)
-        return cls(path, plan)
+        return None
 
     @staticmethod
     def _create(path: Path, plan) -> None:
