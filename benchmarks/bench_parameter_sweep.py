@@ -10,7 +10,9 @@ equal bit for bit (checked).
 It also prints the sweep machinery's own cost, measured serially (less sensitive to a
 loaded machine than the ratio): a sweep's wall time less the sum of its runs' wall times,
 for a sweep of 2 runs and one of `--runs`, split into a fixed cost per sweep (planning,
-making the store, loading the results) and a cost per run (its config, its store writes).
+making the store, loading the results) and a cost per run (its config, its store writes);
+and the pool's: its wall time less its runs' wall times over the workers (what the
+machinery, the fork and an uneven end cost; a loaded machine slows the runs, not this).
 
     python benchmarks/bench_parameter_sweep.py [--runs 24] [--workers N] [--repeat 1] [--json out.json]
 
@@ -69,12 +71,13 @@ def main() -> int:
     print(f"load average {load_before}, {workers} workers, {a.runs} runs")
     vedapy.run(config())                                    # warm: kernels loaded in this process
     small = min(timed_sweep(2, 1) for _ in range(a.repeat))
-    t_serial, t_pool = float("inf"), float("inf")
+    t_serial, t_pool, o_pool = float("inf"), float("inf"), float("inf")
     for _ in range(a.repeat):                               # interleaved: the same load for both
         t, serial = timed_sweep(a.runs, 1)
         t_serial = min(t_serial, t)
         t, pooled = timed_sweep(a.runs, workers)
         t_pool = min(t_pool, t)
+        o_pool = min(o_pool, t - float(pooled.run_seconds.sum()) / workers)
         assert_same(serial, pooled)
     per_run = float(serial.run_seconds.mean())
     o_small, o_big = overhead(small[0], small[1]), overhead(t_serial, serial)
@@ -84,11 +87,13 @@ def main() -> int:
     out = {"runs": a.runs, "workers": workers, "seconds_per_run": per_run, "serial_s": t_serial,
            "pool_s": t_pool, "serial_runs_per_s": a.runs / t_serial, "pool_runs_per_s": a.runs / t_pool,
            "ratio": t_serial / t_pool, "overhead_serial_s": o_big, "overhead_per_sweep_s": o_fixed,
-           "overhead_per_run_s": o_run, "load_average_before": load_before, "load_average_after": load_after}
+           "overhead_per_run_s": o_run, "overhead_pool_s": o_pool, "load_average_before": load_before, "load_average_after": load_after}
     print(f"a run: {per_run:.2f} s; serial {t_serial:.1f} s ({a.runs / t_serial:.2f} runs/s), pool "
           f"{t_pool:.1f} s ({a.runs / t_pool:.2f} runs/s): ratio {t_serial / t_pool:.2f}")
     print(f"sweep overhead (serial, outside the runs): {o_big:.2f} s for {a.runs} runs = "
           f"{o_fixed:.2f} s per sweep + {1e3 * o_run:.0f} ms per run")
+    print(f"pool overhead (wall time less the runs' over {workers} workers): {o_pool:.2f} s; a pool run: "
+          f"{float(pooled.run_seconds.mean()):.2f} s")
     print(f"load average after: {load_after}")
     if a.json:
         with open(a.json, "w") as f:
