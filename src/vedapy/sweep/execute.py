@@ -70,8 +70,9 @@ def run_batch(batch: list) -> list:
     return [run_one(i, raw) for i, raw in batch]
 
 
-class _Warmed(Exception):
-    """Raised where a run's engine is built and its integration would start."""
+class _Warmed(BaseException):
+    """Raised where a run's engine is built and its integration would start (a
+    BaseException, as KeyboardInterrupt: no tool's ``except Exception`` may catch it)."""
 
 
 class _StopAtStart:

@@ -15,6 +15,9 @@ Layout (xarray's Zarr conventions; ``xarray.open_zarr`` reads it):
 * attributes: ``tool``, ``config`` (the base config, TOML), ``sweep`` (the design, JSON),
   ``vedapy_version``, ``status``.
 
+The arrays are made and written with plain zarr (zarr_io: xarray's conventions, without
+xarray's cost), uncompressed, one chunk per run and variable.
+
 Only the driver writes. Zarr writes each chunk atomically (a temporary file and a
 rename); a run's data chunks are written before its ``run_status``, so a run counts as
 done only when all of it is on disk, whatever moment a kill comes at.

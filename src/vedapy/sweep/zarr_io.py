@@ -16,8 +16,8 @@ Chunks are stored uncompressed: a sweep chunk is one run's values (a few hundred
 a few hundred kB of floats), which compression shrinks little and slows down several times.
 Their keys are flat (``c.3.0``, Zarr's default encoding with the separator "."), so that
 each run adds files to its arrays' folders, not a folder per array: folders cost several
-times what files do to make and to delete (4 ms each to delete on some disks). Writes and
-reads of many chunks go out together (asyncio.gather in Zarr's loop).
+times what files do to make and to delete (4 ms each to delete on some disks). Writes of many
+chunks go out together (asyncio.gather in Zarr's loop: one round trip).
 """
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ArraySpec", "attr_value", "create_arrays", "write_chunks", "read_arrays"]
+__all__ = ["ArraySpec", "attr_value", "create_arrays", "write_chunks"]
 
 NAN_FILL = base64.standard_b64encode(np.float64(np.nan).tobytes()).decode()
 
@@ -100,9 +100,3 @@ def write_chunks(writes: list) -> None:
         await asyncio.gather(*(a._async_array.setitem(sel, v) for a, sel, v in writes))
     _sync(put_all())
 
-
-def read_arrays(arrays: list) -> list:
-    """The whole values of zarr Arrays `arrays`, read together."""
-    async def get_all():
-        return await asyncio.gather(*(a._async_array.getitem(Ellipsis) for a in arrays))
-    return list(_sync(get_all()))
