@@ -200,6 +200,29 @@ def test_a_new_store_holds_the_plan_before_any_run(tmp_path):
         assert st.attrs["status"] == "incomplete"
 
 
+def test_the_first_run_in_plan_order_makes_the_run_variables_whatever_order_runs_finish(tmp_path):
+    import xarray as xr
+    from vedapy.sweep.execute import Outcome
+    from vedapy.sweep.store import SweepStore
+    plan = plan_sweep(short_config(), {"cantilever.Q": "100:400:4"})
+
+    def result(i):            # each run's own z differs (in the last bits, in real runs)
+        return xr.Dataset({"a": ("z", np.arange(3.0) + i, {"units": "m"}),
+                           "label": ("z", np.array(["p", "q", "r"], dtype=object))},
+                          coords={"z": ("z", np.array([1.0, 2.0, 3.0]) + i / 10, {"units": "m"})})
+    st = SweepStore.open(tmp_path / "s.zarr", plan)
+    st.expect([0, 1, 2, 3])
+    assert st.write_many([Outcome(2, "done", "", 1.0, result(2))]) == []            # held back
+    assert st.write_many([Outcome(0, "failed", "no")]) == ["failed"]
+    assert st.write_many([Outcome(3, "done", "", 1.0, result(3))]) == []
+    assert sorted(st.write_many([Outcome(1, "done", "", 1.0, result(1))])) == ["done"] * 3
+    ds = st.load()
+    assert list(ds.run_status.values) == [2, 1, 1, 1]
+    np.testing.assert_array_equal(ds.z.values, result(1).z.values)       # run 1's: the first done
+    np.testing.assert_array_equal(ds.run_z.values[3], result(3).z.values)
+    assert ds.label.values[2].tolist() == ["p", "q", "r"] and np.isnan(ds.a.values[0]).all()
+
+
 def test_warm_up_sets_up_a_run_without_running_it_and_batches_shrink(monkeypatch):
     from vedapy.engine.loop import afm_integrate_explicit
     from vedapy.sweep import execute
@@ -270,9 +293,12 @@ def _children(pid: int) -> list:
         return []
 
 
-def test_sigkill_of_a_worker_and_of_the_driver_then_resume_equals_an_uninterrupted_sweep(pooled, tmp_path):
+def test_sigkill_of_a_worker_and_of_the_driver_then_resume_equals_an_uninterrupted_sweep(tmp_path):
+    # runs long enough (0.1 to 0.3 s each) that the kills land while runs are missing
+    slow = short_config()
+    slow["approach"]["velocity"] = "100 nm/s"
     cfg = tmp_path / "short.toml"
-    cfg.write_text(tomli_w.dumps(short_config()))
+    cfg.write_text(tomli_w.dumps(slow))
     vary = VARY
     args = [str(cfg)] + [a for k, v in vary.items() for a in ("--vary", f"{k}={v}")] + [
         "-o", str(tmp_path / "k.zarr"), "--workers", "2", "--batch", "1", "-q"]
@@ -307,7 +333,7 @@ def test_sigkill_of_a_worker_and_of_the_driver_then_resume_equals_an_uninterrupt
     from vedapy.cli import main
     assert main(["sweep", *args]) == 0                   # the same command finishes it
     resumed = vedapy.sweep.load_store(store)
-    assert_same(resumed, pooled[0])
+    assert_same(resumed, vedapy.sweep(slow, vary, workers=1))
     assert (resumed.run_status == 1).all()
 
 

@@ -154,10 +154,15 @@ def sweep_into(plan, path, *, workers=None, scheduler=None, batch=None, retry_fa
         failed = 0 if retry_failed else int((status == STATUS_FAILED).sum())
     bar = _Bar(progress, len(plan.runs), done, failed, **(bar_options or {}))
 
+    expecting = False
+
     def started():
-        nonlocal st
+        nonlocal st, expecting
         if st is None:
             st = SweepStore.create(path, plan)
+        if not expecting:
+            st.expect(pending)
+            expecting = True
 
     def record(outcomes):
         started()

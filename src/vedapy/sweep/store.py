@@ -75,6 +75,7 @@ class SweepStore:
         self.has_template = bool(self.group.attrs.get("has_template", False))
         self._arrays: dict = {}
         self._template = None
+        self._order, self._next, self._held = None, 0, {}
 
     def _array(self, name):
         """The Zarr array `name`, opened once (each opening reads its metadata)."""
@@ -249,12 +250,36 @@ class SweepStore:
 
     def write(self, outcome) -> str:
         """Store one run's outcome; returns its final status word ('done' or 'failed')."""
-        return self.write_many([outcome])[0]
+        return self._write([outcome])[0]
+
+    def expect(self, pending: list) -> None:
+        """The runs (indices, in plan order) this call will write with write_many: until
+        the run variables exist, their outcomes are written in this order, later ones held
+        back, so that the variables' shapes and the runs' own coordinates (``z``...) come
+        from the first of them that is done however the workers' batches finish, as in a
+        serial sweep (at most the first batch's time; an interrupted sweep reruns what was
+        held)."""
+        self._order, self._next, self._held = list(pending), 0, {}
 
     def write_many(self, outcomes: list) -> list:
-        """Store the outcomes of some runs (a batch), all their data chunks in one go and
-        then their statuses (a run counts as done only once its data are on disk); returns
-        each run's final status word ('done' or 'failed')."""
+        """Store the outcomes of some runs (a batch, see expect); the final status words
+        ('done' or 'failed') of the runs written now."""
+        if self.has_template or self._order is None:
+            return self._write(outcomes)
+        self._held.update((o.index, o) for o in outcomes)
+        ready = []
+        while self._next < len(self._order) and self._order[self._next] in self._held:
+            ready.append(self._held.pop(self._order[self._next]))
+            self._next += 1
+            if ready[-1].status == "done":         # it makes the run variables
+                ready += list(self._held.values())
+                self._held.clear()
+                break
+        return self._write(ready) if ready else []
+
+    def _write(self, outcomes: list) -> list:
+        """Write outcomes: all their data chunks in one go, then their statuses (a run
+        counts as done only once its data are on disk); their final status words."""
         writes, statuses, words = [], [], []
         for outcome in outcomes:
             pos = self.plan.runs[outcome.index].position
