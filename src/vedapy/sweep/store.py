@@ -6,9 +6,9 @@ Layout (xarray's Zarr conventions; ``xarray.open_zarr`` reads it):
   coordinate on its axis (parsed values, SI, ``units``; attribute ``key`` = the dotted key);
 * every variable of a run gets the sweep dimensions in front of its own (``amplitude``
   on (youngs_modulus, Q, z)), its units and long name kept, one Zarr chunk per run;
-* the run's own coordinates are the first finished run's; ``run_<dim>`` holds every run's
-  own values of a float coordinate (they differ where the varied key moves it: an
-  ``approach.z_start = "auto"`` with ``free_amplitude`` swept);
+* the run's own coordinates are the first done run's (in plan order: SweepStore.expect);
+  ``run_<dim>`` holds every run's own values of a float coordinate (they differ where the
+  varied key moves it: an ``approach.z_start = "auto"`` with ``free_amplitude`` swept);
 * per run: ``run_key`` (planned when the store is made), ``run_status`` (0 not run,
   1 done, 2 failed), ``run_message`` (why a run failed), ``run_seconds`` (wall time),
   ``noise_seed`` (tools with noise);
@@ -195,7 +195,7 @@ class SweepStore:
         return self._template
 
     def _add_template(self, ds: xr.Dataset) -> None:
-        """Make the run variables from the first finished run (all NaN until written)."""
+        """Make the run variables from the first done run (all NaN until written)."""
         plan, sweep_dims = self.plan, self.plan.dims
         taken = set(self.group.array_keys())
         clash = [d for d in sweep_dims if d in ds.dims or d in ds.variables]
