@@ -87,7 +87,8 @@ def main() -> int:
     out = {"runs": a.runs, "workers": workers, "seconds_per_run": per_run, "serial_s": t_serial,
            "pool_s": t_pool, "serial_runs_per_s": a.runs / t_serial, "pool_runs_per_s": a.runs / t_pool,
            "ratio": t_serial / t_pool, "overhead_serial_s": o_big, "overhead_per_sweep_s": o_fixed,
-           "overhead_per_run_s": o_run, "overhead_pool_s": o_pool, "load_average_before": load_before, "load_average_after": load_after}
+           "overhead_per_run_s": o_run, "overhead_pool_s": o_pool, "load_average_before": load_before,
+           "load_average_after": load_after}
     print(f"a run: {per_run:.2f} s; serial {t_serial:.1f} s ({a.runs / t_serial:.2f} runs/s), pool "
           f"{t_pool:.1f} s ({a.runs / t_pool:.2f} runs/s): ratio {t_serial / t_pool:.2f}")
     print(f"sweep overhead (serial, outside the runs): {o_big:.2f} s for {a.runs} runs = "

@@ -129,7 +129,8 @@ class SweepStore:
                 if plan.units.get(k):
                     attrs["units"] = plan.units[k]
                 values = np.asarray(plan.coords[k])
-                specs.append(ArraySpec(a.names[k], (a.dim,), (a.size,), (a.size,), values.dtype, attrs, values))
+                specs.append(ArraySpec(a.names[k], (a.dim,), (a.size,), (a.size,), values.dtype, attrs,
+                                       values))
                 names.add(a.names[k])
             if a.dim not in names:         # a drawn design: points numbered
                 specs.append(ArraySpec(a.dim, (a.dim,), (a.size,), (a.size,), np.int64,
