@@ -31,3 +31,18 @@ def interp_on(x_new, x, y):
     """Linear interpolation that accepts decreasing x."""
     order = np.argsort(x)
     return np.interp(x_new, np.asarray(x)[order], np.asarray(y)[order])
+
+
+def example_config(name: str, **sections) -> dict:
+    """A worked example's config with some sections' keys changed (``approach={...}``)."""
+    import vedapy
+    cfg = vedapy.examples.load(name)
+    for sec, values in sections.items():
+        cfg.setdefault(sec, {}).update(values)
+    return cfg
+
+
+def run_example(name: str, **sections):
+    """Run a worked example with some sections' keys changed (see example_config)."""
+    import vedapy
+    return vedapy.run(example_config(name, **sections))

@@ -2,15 +2,8 @@
 import numpy as np
 import pytest
 
-import vedapy
-from tests.conftest import interp_on, veda_curve
+from tests.conftest import interp_on, veda_curve, run_example as run
 
-
-def run(name, **sections):
-    cfg = vedapy.examples.load(name)
-    for sec, values in sections.items():
-        cfg.setdefault(sec, {}).update(values)
-    return vedapy.run(cfg)
 
 
 def at_ratio(ds, var, ratio):

@@ -4,16 +4,10 @@ import numpy as np
 import pytest
 
 import vedapy
-from tests.conftest import interp_on, veda_curve
+from tests.conftest import interp_on, veda_curve, run_example as approach
 
 HALF_WINDOW_NM = 123 * 200.0 / 350e3 / 2   # VEDA reports Z at the end of a 123-cycle window
 
-
-def approach(name, **sections):
-    cfg = vedapy.examples.load(name)
-    for sec, values in sections.items():
-        cfg.setdefault(sec, {}).update(values)
-    return vedapy.run(cfg)
 
 
 @pytest.fixture(scope="module")

@@ -7,18 +7,12 @@ import numpy as np
 import pytest
 
 import vedapy
-from tests.conftest import interp_on, veda_curve
+from tests.conftest import interp_on, veda_curve, run_example as run
 from vedapy.config.errors import ConfigError
 from vedapy.tools.steady_state.winding import rounded_ratio
 
 EV = 1.602176634e-19
 
-
-def run(name, **sections):
-    cfg = vedapy.examples.load(name)
-    for sec, values in sections.items():
-        cfg.setdefault(sec, {}).update(values)
-    return vedapy.run(cfg)
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import vedapy
-from tests.conftest import interp_on, veda_curve
+from tests.conftest import interp_on, veda_curve, example_config
 from vedapy.config.errors import ConfigError
 
 # VEDA's "Misc internal values" of FMAC_Ex1 (output_string_Misc.txt)
@@ -17,10 +17,7 @@ VEDA_GAINS = {"pll_proportional_gain": 0.34633e-1, "pll_integral_gain": 0.50125e
 
 
 def config(**sections):
-    cfg = vedapy.examples.load("fm-approach/1")
-    for sec, values in sections.items():
-        cfg.setdefault(sec, {}).update(values)
-    return cfg
+    return example_config("fm-approach/1", **sections)
 
 
 @pytest.fixture(scope="module")

@@ -11,20 +11,13 @@ a window (14 cycles, 3.18 Hz on these 10 kHz/s sweeps) lower.
 import numpy as np
 import pytest
 
-import vedapy
-from tests.conftest import interp_on, veda_curve, veda_json
+from tests.conftest import interp_on, veda_curve, veda_json, run_example as sweep
 
 SWEEP_RATE = 1e3 / 0.1                       # Hz/s, examples 1-3
 HALF_WINDOW_HZ = 14 / 44e3 * SWEEP_RATE      # VEDA's label: the end of its 28-cycle window
 VEDA_POINTS = {"simulation": {"points": 158}}
 EV = 1.0 / 1.602176634e-19
 
-
-def sweep(name, **sections):
-    cfg = vedapy.examples.load(name)
-    for sec, values in sections.items():
-        cfg.setdefault(sec, {}).update(values)
-    return vedapy.run(cfg)
 
 
 def against_veda(ds, folder, curve, var, scale, skip_hz=0.0):

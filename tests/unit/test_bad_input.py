@@ -2,14 +2,12 @@
 import pytest
 
 import vedapy
+from tests.conftest import example_config
 from vedapy import ConfigError, SimulationError
 
 
 def ex1(**sections):
-    cfg = vedapy.examples.load("am-approach-basic/1")
-    for sec, values in sections.items():
-        cfg.setdefault(sec, {}).update(values)
-    return cfg
+    return example_config("am-approach-basic/1", **sections)
 
 
 @pytest.mark.parametrize("section,key,value,needle", [
@@ -316,10 +314,7 @@ def test_any_wrong_value_of_any_key_is_a_config_error_in_the_configs_terms(examp
 # --- frequency sweeps --------------------------------------------------------------------
 
 def sweep_cfg(**sections):
-    cfg = vedapy.examples.load("frequency-sweep/1")
-    for sec, values in sections.items():
-        cfg.setdefault(sec, {}).update(values)
-    return cfg
+    return example_config("frequency-sweep/1", **sections)
 
 
 @pytest.mark.parametrize("sweep, needles", [
