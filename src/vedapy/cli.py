@@ -175,12 +175,14 @@ def _check_movie(path, tool, parsed) -> None:
     """--movie: the tool records the sample surface and the model resolves it; an .mp4
     needs ffmpeg."""
     from .results.targets import OutputPathError
+    from .tools import TOOLS
     params = getattr(parsed.sample, "params", None)
     if not (tool.movie and hasattr(params, "surface_profile")):
         raise OutputPathError(
             f"--movie {path}: this run has no sample surface to animate (tool {parsed.tool!r}, model "
             f"{getattr(parsed.sample, 'model', None)!r}); movies need a model that resolves the surface "
-            "(sample.model = 'attard') in the force-viewer or force-distance tool")
+            f"(sample.model = 'attard') in one of the tools that record it: "
+            f"{', '.join(n for n in TOOLS.names() if TOOLS.get(n).movie)}")
     if Path(path).suffix.lower() == ".mp4":
         from matplotlib import animation
         if not animation.writers.is_available("ffmpeg"):
