@@ -230,7 +230,7 @@ HOSTILE = [   # (dotted key, value, what the message must say besides the key)
     ("simulation.method", "rk4", ["'dop853' or 'radau'"]),
     ("simulation.transient_cycles", 2.5, ["whole number", "'auto'"]),
     ("simulation.transient_cycles", "aut", ["whole number", "'auto'"]),
-    ("output.x_axis", "zz", ["'z', 'amplitude_ratio' or 'min_gap'"]),
+    ("output.x_axis", "zz", ["'z', 'amplitude_ratio', 'min_gap' or 'amplitude_ratio_2'"]),
     ("output.harmonics", "2", ["a list"]),
     ("output.harmonics", [2.5], ["output.harmonics[0] = 2.5", "whole number"]),
     ("output.harmonics", [2, True], ["not true/false"]),

@@ -246,6 +246,24 @@ def test_an_approach_drawn_against_its_smallest_gap():
     np.testing.assert_allclose(ax.lines[0].get_xdata(), ds.min_gap.values * 1e9, rtol=1e-12)
 
 
+
+def test_a_bimodal_approach_drawn_against_its_second_amplitude_ratio():
+    """output.x_axis = "amplitude_ratio_2" (VEDA's A2/A0,2 x axis): amplitude_ratio_2 is
+    amplitude_2 over the second free amplitude, every panel drawn against it; a single
+    drive has no A2/A0,2: an error naming the key."""
+    import vedapy
+    from vedapy.config.errors import ConfigError
+    from vedapy.results.figures import approach_figure
+    ds = vedapy.run(vedapy.examples.load("am-approach-advanced/5"),
+                    overrides=['approach.z_start="15 nm"', 'approach.z_end="14.5 nm"', "simulation.points=3",
+                               "output.time_histories.amplitude_ratios=[]", 'output.x_axis="amplitude_ratio_2"'])
+    np.testing.assert_allclose(ds.amplitude_ratio_2.values, ds.amplitude_2.values / 0.56e-9, rtol=1e-12)
+    fig = approach_figure(ds, ds.attrs["x_axis"])
+    ax = panel(fig, "amplitude")
+    np.testing.assert_allclose(ax.lines[0].get_xdata(), ds.amplitude_ratio_2.values, rtol=1e-12)
+    with pytest.raises(ConfigError, match="output.x_axis = 'amplitude_ratio_2'.*second drive"):
+        vedapy.run(vedapy.examples.load("am-approach-basic/1"), overrides=['output.x_axis="amplitude_ratio_2"'])
+
 def test_missing_or_empty_is_an_error():
     ds = approach_ds()
     with pytest.raises(ValueError, match="no result has a variable 'amplitud'"):

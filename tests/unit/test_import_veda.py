@@ -32,10 +32,7 @@ RUNS = ["AMAC_EX1", "AMAC_EX2", "AMAC_adv_Ex1", "AMAC_adv_Ex2", "FZ_Ex1", "Force
 
 # VEDA inputs that vedapy cannot express yet, per folder (a regression shows as a change here)
 UNSUPPORTED = {"fmac", "peakforcebasic"}
-EXPECTED_UNMAPPED = {
-    "AMAC_adv_Ex5_x2": {"sim.xchoice"},            # x axis A_2/A_0,2
-    "AMAC_adv_Ex5_H9e-20_x2": {"sim.xchoice"},
-}
+EXPECTED_UNMAPPED: dict = {}     # folder -> the inputs it has that vedapy cannot express
 
 # the examples that reproduce a VEDA folder (their Provenance comments)
 PAIRS = {**{f"am-approach-basic/{i}": f"AMAC_EX{i}" for i in (1, 2, 3)},
@@ -315,10 +312,14 @@ def _cli(*args, cwd):
 def test_cli_import_and_plot(tmp_path):
     """The command line: a TOML that validates, unmapped inputs printed and kept as
     comments, outputs checked before anything is read, errors as one line."""
-    driver = _driver("AMAC_adv_Ex5_x2")
+    # VEDA's "approach to a setpoint" Z range (not in vedapy yet), written into a real file
+    (tmp_path / "veda").mkdir()
+    driver = tmp_path / "veda" / "driver.xml"
+    driver.write_text(_driver("AMAC_adv_Ex5_x2").read_text().replace(
+        '<choice id="Zrange"><current>2</current>', '<choice id="Zrange"><current>3</current>'))
     r = _cli("import-veda", driver, "-o", "mine.toml", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    assert "sim.xchoice: VEDA's x-axis choice 4" in r.stdout and "wrote mine.toml" in r.stdout
+    assert "op.Zrange: VEDA's Z range option 3" in r.stdout and "wrote mine.toml" in r.stdout
     text = (tmp_path / "mine.toml").read_text()
     assert "# Not mapped (1)" in text
     assert _quiet_parse(tmp_path / "mine.toml").tool == "am-approach-advanced"

@@ -168,9 +168,9 @@ class ScanOutputConfig(Strict):
 class OutputConfig(Strict):
     """What to plot and record."""
 
-    x_axis: Literal["z", "amplitude_ratio", "min_gap"] = Field(
-        "z", description="x axis of the default figure: Z, A/A0 or the smallest gap of each point "
-        "(VEDA's 'Choose X-axis variable')")
+    x_axis: Literal["z", "amplitude_ratio", "min_gap", "amplitude_ratio_2"] = Field(
+        "z", description="x axis of the default figure: Z, A/A0, the smallest gap of each point or "
+        "the second drive's A2/A0,2 (bimodal) (VEDA's 'Choose X-axis variable')")
     time_histories: TimeHistoryConfig = Field(default_factory=TimeHistoryConfig)
     harmonics: tuple[int, ...] = Field((), description="higher harmonics to report (e.g. [2, 7])")
     lockin_time_constant: Optional[Quantity("us", gt=0)] = quantity(

@@ -16,6 +16,7 @@ VARIABLES = {
     "amplitude": ("m", "first harmonic amplitude (Fourier integral)"),
     "phase": ("deg", "first harmonic phase (Fourier integral)"),
     "amplitude_ratio": ("1", "amplitude / free amplitude A/A0"),
+    "amplitude_ratio_2": ("1", "second drive's amplitude / its free amplitude A2/A0,2"),
     "amplitude_2": ("m", "amplitude at the second drive frequency"),
     "phase_2": ("deg", "phase at the second drive frequency"),
     "harmonic_amplitude": ("m", "higher harmonic amplitude"),
@@ -122,6 +123,8 @@ def point_variables(rows: list, setup, *, fourier, n_drives, free_amplitudes, dr
     if n_drives > 1:
         data["amplitude_2"] = variable("amplitude_2", dim, [r["harmonics"][1][0] for r in rows])
         data["phase_2"] = variable("phase_2", dim, [r["harmonics"][1][1] for r in rows])
+        data["amplitude_ratio_2"] = variable("amplitude_ratio_2", dim,
+                                             data["amplitude_2"].values / free_amplitudes[1])
     if harmonics:
         idx = [n_drives + i for i in range(len(harmonics))]
         data["harmonic_amplitude"] = variable("harmonic_amplitude", (dim, "harmonic"),

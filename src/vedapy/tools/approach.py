@@ -57,6 +57,9 @@ def z_range(cfg: ParsedConfig) -> tuple[float, float]:
 def _check_outputs(cfg: ParsedConfig) -> None:
     """Output keys that have no effect with the other settings are warned about."""
     out = cfg.output
+    if out.x_axis == "amplitude_ratio_2" and len(cfg.excitation.frequency) < 2:
+        raise ConfigError("output.x_axis = 'amplitude_ratio_2' (A2/A0,2) needs a second drive "
+                          "frequency: excitation.frequency has one")
     if not out.time_histories.amplitude_ratios:
         none = "output.time_histories.amplitude_ratios is empty"
         unused_setting(cfg, "output.time_histories.cycles", f"no time history is requested ({none})")

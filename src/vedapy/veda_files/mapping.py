@@ -384,12 +384,13 @@ def _map_approach(src: Source, config: dict, advanced: bool) -> None:
     _points(src, sim)
     out = {}
     x = src.choice("sim.xchoice")
-    if x in ("1", "2"):
-        out["x_axis"] = "amplitude_ratio" if x == "1" else "z"
+    axes = {"1": "amplitude_ratio", "2": "z", "3": "min_gap", "4": "amplitude_ratio_2"}
+    if x in axes:
+        out["x_axis"] = axes[x]
         src.maps("sim.xchoice", "output.x_axis")
     else:
-        src.cannot("sim.xchoice", f"VEDA's x-axis choice {x} ({'minimum gap' if x == '3' else 'A_2/A_0,2'}): "
-                   "vedapy's figures take z or amplitude_ratio (vedapy plot --x chooses any variable)")
+        src.cannot("sim.xchoice", f"VEDA's x-axis choice {x} is not one of 1-4 (A/A0, Z, minimum gap, "
+                   "A_2/A_0,2)")
     th = _time_histories(src, "ratio")
     if th is not None:
         out["time_histories"] = th
