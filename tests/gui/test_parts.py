@@ -180,3 +180,89 @@ def test_a_models_own_parameters_appear_when_it_is_chosen():
     select(next(w.label for w in app.form.tabs[1].select(pn.widgets.Checkbox)
                 if w.label.startswith("add capillary"))).value = True
     assert app.raw["sample"]["capillary"] == {} and any(k.startswith("sample.capillary.") for k in app.form.fields)
+
+
+@pytest.fixture(scope="module")
+def sweep_nc(tmp_path_factory):
+    """A sweep's NetCDF export (as `vedapy sweep -o s.nc`): am-approach-basic/1 cut to 5
+    points, youngs_modulus x Q (2 x 2), the run at (5 GPa, 300) failed."""
+    from vedapy.results.io import write_netcdf
+    from vedapy.sweep import execute
+    cfg = vedapy.examples.load("am-approach-basic/1")
+    cfg["approach"].update(z_start="30 nm", z_end="29 nm", velocity="2000 nm/s")
+    cfg["simulation"]["points"] = 5
+    cfg["simulation"].pop("points_per_cycle")
+    cfg.pop("output", None)
+    real = execute.run_one
+
+    def flaky(index, raw):
+        if raw["cantilever"]["Q"] == 300.0 and raw["sample"]["youngs_modulus"].startswith("5"):
+            return execute.Outcome(index, "failed", "simulated failure")
+        return real(index, raw)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(execute, "run_one", flaky)
+        ds = vedapy.sweep(cfg, {"sample.youngs_modulus": "1,5 GPa", "cantilever.Q": "100,300"}, workers=1)
+    path = tmp_path_factory.mktemp("sweep") / "study.nc"
+    write_netcdf(ds, path, ds.attrs["config"], status=ds.attrs["status"])
+    return path, cfg, ds
+
+
+def test_an_uploaded_sweep_loads_its_base_config_and_picks_each_run(sweep_nc):
+    """A sweep's NetCDF: its base config in the form; a selector per sweep axis; each done
+    run drawn (its own values, its own config in the NetCDF download), the failed one shown
+    with its message and not drawn; "All runs" a line per done run, labelled by its values."""
+    import io
+
+    import numpy as np
+    import panel as pn
+    import xarray as xr
+    from vedapy.gui.session import VedapyApp
+
+    class NoRunner:
+        pass
+    path, base, swept = sweep_nc
+    app = VedapyApp("force-viewer/1", runner=NoRunner())
+    raw, ds = app._parse_upload(path.read_bytes())
+    assert raw == tomllib_loads(swept.attrs["config"]) and ds.amplitude.dims == ("youngs_modulus", "Q", "z")
+    app.upload.filename, app.upload.value = "study.nc", path.read_bytes()
+    assert not app.problems.visible and app.raw["tool"] == "am-approach-basic" == app.tool.value
+    assert app.form.fields["sample.youngs_modulus"].input.value == "1.2"        # the base config's
+    assert app.form.fields["approach.z_end"].input.value == "29"
+    assert "4 runs" in app.sweep.summary and "3 done, 1 failed" in app.sweep.summary
+    axes = app.sweep.selectors
+    assert [a.label for a in axes] == ["sample.youngs_modulus", "cantilever.Q"]
+    assert list(axes[0].options) == ["youngs_modulus = 1 GPa", "youngs_modulus = 5 GPa"]
+    assert app.sweep_panel.visible and "simulated failure" in app.sweep_panel[2].object
+    labels = ["study.nc: youngs_modulus = 1 GPa, Q = 100", "study.nc: youngs_modulus = 1 GPa, Q = 300",
+              "study.nc: youngs_modulus = 5 GPa, Q = 100"]
+    assert [lab for _, lab in app.runs] == labels and app.highlight.options == ["none"] + labels
+    amplitude = next(f.object for f in app.all_figures if _is_amplitude(f.object))
+    assert [i.label.value for i in amplitude.legend[0].items] == labels          # a line per done run
+    for e, q in ((0, 0), (0, 1), (1, 0)):
+        axes[0].value, axes[1].value = e, q
+        figs = [f.object for f in app.figures]
+        assert figs and all(isinstance(f, pn.pane.Bokeh) for f in app.figures) and app.downloads.visible
+        drawn = next(f for f in figs if _is_amplitude(f))
+        y = np.concatenate([r.data_source.data["y"] for r in drawn.renderers])
+        want = swept.amplitude.isel(youngs_modulus=e, Q=q).values * 1e9      # (shown in nm)
+        assert np.allclose(np.sort(y), np.sort(want)), (e, q)
+        assert app.highlight.value == labels[[(0, 0), (0, 1), (1, 0)].index((e, q))]
+        one = xr.open_dataset(io.BytesIO(app._netcdf_file().getvalue()), engine="h5netcdf")
+        own = tomllib_loads(one.attrs["config"])
+        assert own["cantilever"]["Q"] == swept.Q.values[q] and "sweep" not in one.attrs
+        assert own["sample"]["youngs_modulus"] == f"{float(swept.youngs_modulus.values[e])!r} Pa"
+        assert one.amplitude.dims == ("z",)
+    axes[1].value = 1                                  # (5 GPa, 300): failed
+    assert [type(f) for f in app.figures] == [pn.pane.Alert]
+    assert "failed: simulated failure" in app.figures[0].object and not app.downloads.visible
+    app._add_run(app.runs[0][0], "5: a run")           # a new run: "This run" is it again
+    assert not app.sweep_panel.visible and app.sweep is None and app.downloads.visible
+
+
+def _is_amplitude(fig) -> bool:
+    return fig.yaxis[0].axis_label.startswith("amplitude ")
+
+
+def tomllib_loads(text):
+    import tomllib
+    return tomllib.loads(text)

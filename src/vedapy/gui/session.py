@@ -27,6 +27,7 @@ from .check import check_config
 from .form import ConfigForm
 from .jobs import DONE, QueueFull, shared_runner
 from .plots import overlay_figures, plottable, result_figures
+from .sweep import SweepRuns, is_sweep
 
 __all__ = ["VedapyApp", "example_label"]
 
@@ -72,6 +73,7 @@ class VedapyApp:
         self.raw = examples.load(example)
         self.source, self.edited = example, False
         self.runs: list[tuple] = []        # (dataset, label) of the session's finished runs
+        self.sweep: SweepRuns | None = None   # an uploaded sweep, while "This run" shows its runs
         self.job = None
         self.callback = None
         self.syncing = False
@@ -133,6 +135,8 @@ class VedapyApp:
         self.highlight = pn.widgets.Select(label="Highlight run", options=["none"], width=300,
                                            css_classes=["vedapy-highlight"])
         self.highlight.param.watch(lambda e: None if self.syncing else self._show_all(), "value")
+        # an uploaded sweep: its summary, a selector per sweep axis, its failed runs
+        self.sweep_panel = pn.Column(visible=False, sizing_mode="stretch_width", css_classes=["vedapy-sweep"])
         self.all_figures = pn.GridBox(ncols=2, sizing_mode="stretch_width", css_classes=["vedapy-all-figures"])
         self.results = pn.Tabs(
             ("This run", pn.Column(pn.Row(self.variables, self.downloads), self.figures,
@@ -144,7 +148,7 @@ class VedapyApp:
     # -- the layout ----------------------------------------------------------------------------
     def view(self):
         bar = pn.Row(self.tool, self.example, self.load_example, pn.Spacer(width=20),
-                     pn.Column(pn.pane.Markdown("Load a TOML or a result (.nc)", margin=(0, 5)), self.upload),
+                     pn.Column(pn.pane.Markdown("Load a TOML, a result or a sweep (.nc)", margin=(0, 5)), self.upload),
                      self.save, sizing_mode="stretch_width", css_classes=["vedapy-bar"])
         inputs = pn.Row(pn.Column(self.form.tabs, sizing_mode="stretch_width", min_width=560),
                         pn.Column(pn.pane.Markdown("**Config (TOML)**: edit here or in the tabs", margin=(0, 5)),
@@ -152,7 +156,8 @@ class VedapyApp:
                         sizing_mode="stretch_width")
         run = pn.Row(self.simulate, self.cancel, self.progress, self.status, sizing_mode="stretch_width",
                      css_classes=["vedapy-run"])
-        return pn.Column(bar, inputs, self.problems, run, self.run_error, self.results, sizing_mode="stretch_width",
+        return pn.Column(bar, inputs, self.problems, run, self.run_error, self.sweep_panel, self.results,
+                         sizing_mode="stretch_width",
                          css_classes=["vedapy-app"])
 
     # -- inputs ------------------------------------------------------------------------------
@@ -196,6 +201,10 @@ class VedapyApp:
             self._problem(f"{name}: {exc}")
             return
         self._set_raw(raw, Path(name).name)
+        if ds is not None and is_sweep(ds):
+            self._show_sweep(ds, Path(name).name)
+            self.status.object = f"Loaded the sweep **{Path(name).name}** (its base config is in the form)"
+            return
         if ds is not None:
             self._add_run(ds, f"{len(self.runs) + 1}: {Path(name).name} (loaded)")
         self.status.object = f"Loaded **{Path(name).name}**"
@@ -361,22 +370,60 @@ class VedapyApp:
 
     # -- results -----------------------------------------------------------------------------------
     def _add_run(self, ds, label: str) -> None:
+        self.sweep = None                 # "This run" shows the new run
+        self.sweep_panel.visible = False
         self.runs.append((ds, label))
-        names = plottable(ds)
+        self._show_current(keep_variables=False)
+
+    def _show_sweep(self, ds, name: str) -> None:
+        """An uploaded sweep: its finished runs join the session's (a line each in "All
+        runs"); "This run" shows the run its selectors pick."""
+        self.sweep = SweepRuns(ds, name, self._sweep_picked)
+        self.runs += list(zip(self.sweep.runs, self.sweep.labels))
+        failed = pn.pane.Alert("**Failed runs (not drawn):**\n\n" + "\n".join(
+            f"- {label}: {message}" for label, message in self.sweep.failed), alert_type="warning",
+            visible=bool(self.sweep.failed), sizing_mode="stretch_width", css_classes=["vedapy-sweep-failed"])
+        note = pn.pane.Alert(self.sweep.note, alert_type="warning", visible=bool(self.sweep.note),
+                             sizing_mode="stretch_width")
+        self.sweep_panel[:] = [pn.pane.Markdown(self.sweep.summary, css_classes=["vedapy-sweep-summary"]),
+                               pn.Row(*self.sweep.selectors), failed, note]
+        self.sweep_panel.visible = True
+        self._show_current(keep_variables=False, highlight=True)
+
+    def _sweep_picked(self):
+        self._show_current(keep_variables=True, highlight=True)
+
+    def _current(self):
+        """What "This run" shows: (result, label) of the sweep's run picked or of the latest
+        run; (None, why) for a sweep's run without a result; None before any run."""
+        if self.sweep is not None:
+            return self.sweep.picked()
+        return self.runs[-1] if self.runs else None
+
+    def _show_current(self, keep_variables: bool, highlight: bool = False) -> None:
+        """Draw "This run" and "All runs" anew; `highlight`: the run shown bold in "All runs"."""
+        current = self._current()
+        ds = current[0] if current else None
+        names = plottable(ds) if ds is not None else []
         self.syncing = True
         try:
+            kept = [v for v in self.variables.value if v in names] if keep_variables else []
             self.variables.options = names
-            self.variables.value = []
+            self.variables.value = kept
         finally:
             self.syncing = False
-        self.downloads.visible = True
+        self.downloads.visible = ds is not None
         self._show_latest()
-        self._show_all()
+        self._show_all(current[1] if highlight and ds is not None else None)
 
     def _show_latest(self):
-        if not self.runs or self.syncing:
+        current = self._current()
+        if current is None or self.syncing:
             return
-        ds, label = self.runs[-1]
+        ds, label = current
+        if ds is None:                # a sweep's failed (or not run) run: its message, no plots
+            self.figures[:] = [pn.pane.Alert(label, alert_type="danger", css_classes=["vedapy-sweep-run-failed"])]
+            return
         try:
             figs = result_figures(ds, self.variables.value or None)
         except ValueError as exc:
@@ -385,15 +432,20 @@ class VedapyApp:
         self.figures[:] = [pn.pane.Bokeh(f, sizing_mode="stretch_width", min_width=380,
                                          css_classes=["vedapy-plot"]) for f in figs]
 
-    def _show_all(self):
+    def _show_all(self, highlight: str | None = None):
         if not self.runs:
+            self.all_figures[:] = []
             return
-        tool = self.runs[-1][0].attrs.get("tool")
+        current = self._current()
+        tool = (current[0].attrs.get("tool") if current and current[0] is not None
+                else self.sweep.tool if self.sweep is not None else self.runs[-1][0].attrs.get("tool"))
         runs = [(ds, lab) for ds, lab in self.runs if ds.attrs.get("tool") == tool]
         labels = [lab for _, lab in runs]
         self.syncing = True           # (the selector offers the runs drawn: those of this tool)
         try:
             self.highlight.options = ["none"] + labels
+            if highlight in labels:
+                self.highlight.value = highlight
             if self.highlight.value not in labels:
                 self.highlight.value = "none"
         finally:
@@ -408,7 +460,9 @@ class VedapyApp:
                                              css_classes=["vedapy-all-plot"]) for f in figs]
 
     def _latest(self):
-        return self.runs[-1][0] if self.runs else None
+        """The result the downloads write: the one "This run" shows."""
+        current = self._current()
+        return current[0] if current else None
 
     def _netcdf_file(self):
         from ..results.io import write_netcdf

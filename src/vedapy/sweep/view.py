@@ -8,7 +8,7 @@ import numpy as np
 
 from .store import PER_RUN, STATUS_DONE
 
-__all__ = ["is_sweep", "split_runs", "MAX_RUNS_DRAWN"]
+__all__ = ["is_sweep", "split_runs", "run_label", "MAX_RUNS_DRAWN"]
 
 MAX_RUNS_DRAWN = 24
 
@@ -23,6 +23,15 @@ def _shown(value, units: str) -> str:
         unit, factor = display_unit(units or "1", abs(float(value)))
         return f"{float(value) * factor:.4g}" + (f" {unit}" if unit else "")
     return str(value)
+
+
+def run_label(ds, position, names=None) -> str:
+    """The swept values of the run at `position` (indices along the sweep dimensions),
+    in display units: ``youngs_modulus = 5 GPa, Q = 300`` (only `names`, if given)."""
+    one = ds.isel(dict(zip(ds["run_status"].dims, position)))
+    return ", ".join(f"{n} = {_shown(one[n].values.item(), ds[n].attrs.get('units', ''))}"
+                     for n in json.loads(ds.attrs["sweep"])["keys"].values()
+                     if n in one.coords and (names is None or n in names))
 
 
 def split_runs(ds, label: str = "") -> tuple[list, list]:
@@ -40,8 +49,7 @@ def split_runs(ds, label: str = "") -> tuple[list, list]:
     drop = [n for n in PER_RUN if n in ds] + [n for n in names if n in ds.coords and n not in dims]
     for p in positions:
         one = ds.isel(dict(zip(status.dims, p)))
-        text = ", ".join(f"{n} = {_shown(one[n].values.item(), ds[n].attrs.get('units', ''))}"
-                         for n in names if n in one.coords)
+        text = run_label(ds, p)
         for n in [v for v in one.data_vars if v.startswith("run_") and v[4:] in one.dims]:
             d = n[4:]
             one = one.assign_coords({d: (d, one[n].values, one[d].attrs)}).drop_vars(n)
