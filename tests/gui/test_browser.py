@@ -224,6 +224,34 @@ def test_a_run_that_cannot_proceed_shows_its_message(page):
     shot(page, "6-cannot-proceed")
 
 
+def test_an_uploaded_sweep_picks_its_runs(page, sweep_nc):
+    """A sweep's NetCDF (youngs_modulus x Q, one run failed): its base config in the form, a
+    selector per axis; a done run drawn, the failed one shown by its message."""
+    path, _, _ = sweep_nc
+    page.locator(".vedapy-upload input[type=file]").set_input_files(str(path))
+    page.locator(".vedapy-status").get_by_text("Loaded the sweep study.nc").wait_for()
+    page.locator(".vedapy-sweep-summary").get_by_text("3 done, 1 failed").wait_for()
+    page.locator(".vedapy-sweep-failed").get_by_text("simulated failure").wait_for()
+    axes = page.locator(".vedapy-sweep-axis select")
+    assert axes.count() == 2
+    axes.nth(0).select_option(label="youngs_modulus = 5 GPa")
+    axes.nth(1).select_option(label="Q = 300")
+    page.locator(".vedapy-sweep-run-failed").get_by_text("failed: simulated failure").wait_for()
+    assert plot_count(page) == 0
+    axes.nth(1).select_option(label="Q = 100")
+    page.locator(".vedapy-sweep-run-failed").wait_for(state="detached")
+    deadline = time.monotonic() + 30
+    while plot_count(page) < 2 and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert plot_count(page) >= 2           # amplitude and phase of (5 GPa, Q = 100)
+    shot(page, "7-sweep")
+    open_tab(page, "All runs", ".vedapy-results")
+    assert page.locator(".vedapy-highlight select").input_value() == "study.nc: youngs_modulus = 5 GPa, Q = 100"
+    assert plot_count(page, ".vedapy-all-figures") >= 2    # a line per done run, the one picked bold
+    shot(page, "8-sweep-all-runs")
+    open_tab(page, "This run", ".vedapy-results")
+
+
 def test_cancel_a_long_run(page):
     """am-approach-basic/1 at a tenth of its speed (about 600,000 cycles): Cancel stops it.
     (Last: a cancel ends the worker, and the next run's worker starts cold.)"""

@@ -203,7 +203,7 @@ class VedapyApp:
         self._set_raw(raw, Path(name).name)
         if ds is not None and is_sweep(ds):
             self._show_sweep(ds, Path(name).name)
-            self.status.object = f"Loaded the sweep **{Path(name).name}** (its base config is in the form)"
+            self.status.object = f"Loaded the sweep `{Path(name).name}` (its base config is in the form)"
             return
         if ds is not None:
             self._add_run(ds, f"{len(self.runs) + 1}: {Path(name).name} (loaded)")

@@ -47,7 +47,7 @@ class SweepRuns:
         counts = {w: int((status == s).sum()) for w, s in (("done", STATUS_DONE), ("failed", STATUS_FAILED))}
         missing = status.size - counts["done"] - counts["failed"]
         shape = " x ".join(f"{d} ({ds.sizes[d]})" for d in self.dims)
-        self.summary = (f"**Sweep {name}** ({ds.attrs.get('tool', '')}, {info.get('design', 'grid')}): "
+        self.summary = (f"**Sweep** `{name}` ({ds.attrs.get('tool', '')}, {info.get('design', 'grid')}): "
                         f"{status.size} runs over {shape}: {counts['done']} done, {counts['failed']} failed"
                         + (f", {missing} not run" if missing else "")
                         + ". The form holds its base config; pick a run with the selectors.")
