@@ -241,3 +241,33 @@ def _is_amplitude(fig) -> bool:
 def tomllib_loads(text):
     import tomllib
     return tomllib.loads(text)
+
+
+def test_a_drawn_designs_axis_is_labelled_by_its_keys():
+    """A random/LHS design (one axis design_point, each key a variable on it, as the NetCDF
+    export stores them): the selector and the runs are labelled by the keys' values; a run
+    not yet run says so."""
+    import json
+
+    import numpy as np
+    import xarray as xr
+    from vedapy.gui.sweep import SweepRuns
+    ds = xr.Dataset(
+        {"amplitude": (("design_point", "z"), np.ones((3, 2)), {"units": "m"}),
+         "youngs_modulus": ("design_point", [1e9, 2.5e9, 4e9], {"units": "Pa"}),
+         "Q": ("design_point", [100.0, 200.0, 300.0], {"units": "1"}),
+         "run_status": ("design_point", np.array([1, 1, 0], dtype="int8")),
+         "run_message": ("design_point", ["", "", ""])},
+        coords={"z": ("z", [2e-8, 1e-8], {"units": "m"})},
+        attrs={"tool": "am-approach-basic", "config": 'tool = "am-approach-basic"',
+               "sweep": json.dumps({"design": "lhs", "dims": ["design_point"],
+                                    "keys": {"sample.youngs_modulus": "youngs_modulus", "cantilever.Q": "Q"}})})
+    sweep = SweepRuns(ds, "lhs.nc", lambda: None)
+    (axis,) = sweep.selectors
+    assert axis.label == "sample.youngs_modulus, cantilever.Q"
+    assert list(axis.options) == ["youngs_modulus = 1 GPa, Q = 100", "youngs_modulus = 2.5 GPa, Q = 200",
+                                  "youngs_modulus = 4 GPa, Q = 300"]
+    assert sweep.labels == ["lhs.nc: youngs_modulus = 1 GPa, Q = 100", "lhs.nc: youngs_modulus = 2.5 GPa, Q = 200"]
+    assert "2 done, 0 failed, 1 not run" in sweep.summary
+    axis.value = 2
+    assert sweep.picked()[0] is None and "was not run" in sweep.picked()[1]

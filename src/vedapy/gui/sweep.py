@@ -34,7 +34,7 @@ class SweepRuns:
         status = ds["run_status"].values
         self.selectors = []
         for d in self.dims:
-            on_axis = [n for n in keys if n in ds.coords and ds[n].dims == (d,)]
+            on_axis = [n for n in keys if n in ds.variables and ds[n].dims == (d,)]
             options = {}
             for i in range(ds.sizes[d]):
                 position = tuple(i if dd == d else 0 for dd in self.dims)

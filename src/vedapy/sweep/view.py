@@ -27,11 +27,13 @@ def _shown(value, units: str) -> str:
 
 def run_label(ds, position, names=None) -> str:
     """The swept values of the run at `position` (indices along the sweep dimensions),
-    in display units: ``youngs_modulus = 5 GPa, Q = 300`` (only `names`, if given)."""
+    in display units: ``youngs_modulus = 5 GPa, Q = 300`` (only `names`, if given). A key
+    that is not a dimension's own coordinate (a zipped key, a drawn design's keys) may be
+    stored as a variable on its axis: it is read there too."""
     one = ds.isel(dict(zip(ds["run_status"].dims, position)))
     return ", ".join(f"{n} = {_shown(one[n].values.item(), ds[n].attrs.get('units', ''))}"
                      for n in json.loads(ds.attrs["sweep"])["keys"].values()
-                     if n in one.coords and (names is None or n in names))
+                     if n in one.variables and (names is None or n in names))
 
 
 def split_runs(ds, label: str = "") -> tuple[list, list]:
@@ -46,7 +48,7 @@ def split_runs(ds, label: str = "") -> tuple[list, list]:
                          f"line each (at most {MAX_RUNS_DRAWN}); draw a slice in Python, e.g. "
                          f"ds.sel({dims[0]}=...), or plot fewer runs")
     runs, labels = [], []
-    drop = [n for n in PER_RUN if n in ds] + [n for n in names if n in ds.coords and n not in dims]
+    drop = [n for n in PER_RUN if n in ds] + [n for n in names if n in ds.variables and n not in dims]
     for p in positions:
         one = ds.isel(dict(zip(status.dims, p)))
         text = run_label(ds, p)
