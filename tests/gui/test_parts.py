@@ -230,6 +230,13 @@ def test_an_uploaded_sweep_loads_its_base_config_and_picks_each_run(sweep_nc):
     axes[1].value = 1                                  # (5 GPa, 300): failed
     assert [type(f) for f in app.figures] == [pn.pane.Alert]
     assert "failed: simulated failure" in app.figures[0].object and not app.downloads.visible
+    app.upload.value = b""                             # the same file again: its runs labelled apart
+    app.upload.value = path.read_bytes()
+    assert [lab for _, lab in app.runs][3:] == [lab.replace("study.nc", "study.nc (2)") for lab in labels]
+    damaged = xr.open_dataset(path, engine="h5netcdf").load()
+    damaged.attrs["sweep"] = "{not json"
+    app.upload.value = bytes(damaged.to_netcdf(engine="h5netcdf"))
+    assert app.problems.visible and "its runs cannot be shown" in app.problems.object
     app._add_run(app.runs[0][0], "5: a run")           # a new run: "This run" is it again
     assert not app.sweep_panel.visible and app.sweep is None and app.downloads.visible
 

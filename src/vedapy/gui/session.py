@@ -202,7 +202,12 @@ class VedapyApp:
             return
         self._set_raw(raw, Path(name).name)
         if ds is not None and is_sweep(ds):
-            self._show_sweep(ds, Path(name).name)
+            try:
+                self._show_sweep(ds, Path(name).name)
+            except Exception as exc:  # noqa: BLE001 - a damaged sweep file is a message
+                self._problem(f"{name}: its base config is loaded, but its runs cannot be shown "
+                              f"(a damaged sweep file? {type(exc).__name__}: {exc})")
+                return
             self.status.object = f"Loaded the sweep `{Path(name).name}` (its base config is in the form)"
             return
         if ds is not None:
@@ -378,7 +383,12 @@ class VedapyApp:
     def _show_sweep(self, ds, name: str) -> None:
         """An uploaded sweep: its finished runs join the session's (a line each in "All
         runs"); "This run" shows the run its selectors pick."""
-        self.sweep = SweepRuns(ds, name, self._sweep_picked)
+        taken = {lab for _, lab in self.runs}
+        shown, k = name, 1
+        while any(lab.startswith(f"{shown}: ") for lab in taken):    # (the same file again)
+            k += 1
+            shown = f"{name} ({k})"
+        self.sweep = SweepRuns(ds, shown, self._sweep_picked)
         self.runs += list(zip(self.sweep.runs, self.sweep.labels))
         failed = pn.pane.Alert("**Failed runs (not drawn):**\n\n" + "\n".join(
             f"- {label}: {message}" for label, message in self.sweep.failed), alert_type="warning",
