@@ -1,5 +1,6 @@
 """The GUI's parts without a browser: forms from every tool's schemas, values between config
-and fields, errors placed at their keys, the job runner's bounds and time limit."""
+and fields, errors placed at their keys, the job runner's bounds and time limit, an
+uploaded sweep's runs."""
 from __future__ import annotations
 
 import time
@@ -278,3 +279,37 @@ def test_a_drawn_designs_axis_is_labelled_by_its_keys():
     assert "2 done, 0 failed, 1 not run" in sweep.summary
     axis.value = 2
     assert sweep.picked()[0] is None and "was not run" in sweep.picked()[1]
+    alike = ds.assign(youngs_modulus=("design_point", [1e9, 1.00001e9, 4e9], {"units": "Pa"}))
+    assert list(SweepRuns(alike, "x", lambda: None).selectors[0].options)[:2] == [
+        "youngs_modulus = 1 GPa, Q = 100", "youngs_modulus = 1 GPa, Q = 200"]
+    same = alike.assign(Q=("design_point", [100.0, 100.0, 300.0], {"units": "1"}))
+    assert list(SweepRuns(same, "x", lambda: None).selectors[0].options)[:2] == [
+        "youngs_modulus = 1 GPa, Q = 100", "youngs_modulus = 1 GPa, Q = 100 [1]"]   # (shown alike, kept apart)
+
+
+def test_many_failed_runs_are_listed_in_part():
+    """A sweep whose 20 runs all failed: the first ones listed with their messages, the
+    rest counted; no plots, no downloads; the run picked says why it has no result."""
+    import json
+
+    import numpy as np
+    import xarray as xr
+    from vedapy.gui.session import MAX_FAILED_LISTED, VedapyApp
+
+    class NoRunner:
+        pass
+    n = 20
+    ds = xr.Dataset(
+        {"amplitude": (("Q", "z"), np.full((n, 2), np.nan), {"units": "m"}),
+         "run_status": ("Q", np.full(n, 2, dtype="int8")),
+         "run_message": ("Q", [f"reason {i}" for i in range(n)])},
+        coords={"Q": ("Q", np.arange(1.0, n + 1), {"units": "1"}), "z": ("z", [2e-8, 1e-8], {"units": "m"})},
+        attrs={"tool": "am-approach-basic", "config": 'tool = "am-approach-basic"',
+               "sweep": json.dumps({"design": "grid", "dims": ["Q"], "keys": {"cantilever.Q": "Q"}})})
+    app = VedapyApp("am-approach-basic/1", runner=NoRunner())
+    app._show_sweep(ds, "bad.nc")
+    listed = app.sweep_panel[2].object
+    assert "Q = 1: reason 0" in listed and f"reason {MAX_FAILED_LISTED - 1}" in listed
+    assert f"reason {MAX_FAILED_LISTED}" not in listed and f"and {n - MAX_FAILED_LISTED} more" in listed
+    assert app.runs == [] and not app.downloads.visible and len(app.all_figures) == 0
+    assert "failed: reason 0" in app.figures[0].object

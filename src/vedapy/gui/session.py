@@ -33,6 +33,7 @@ __all__ = ["VedapyApp", "example_label"]
 
 POLL_MS = 300
 MAX_UPLOAD_BYTES = 50 * 2**20
+MAX_FAILED_LISTED = 12         # failed runs of an uploaded sweep listed with their messages
 
 
 def example_label(name: str) -> str:
@@ -148,7 +149,8 @@ class VedapyApp:
     # -- the layout ----------------------------------------------------------------------------
     def view(self):
         bar = pn.Row(self.tool, self.example, self.load_example, pn.Spacer(width=20),
-                     pn.Column(pn.pane.Markdown("Load a TOML, a result or a sweep (.nc)", margin=(0, 5)), self.upload),
+                     pn.Column(pn.pane.Markdown("Load a TOML, a result or a sweep (.nc)", margin=(0, 5)),
+                               self.upload),
                      self.save, sizing_mode="stretch_width", css_classes=["vedapy-bar"])
         inputs = pn.Row(pn.Column(self.form.tabs, sizing_mode="stretch_width", min_width=560),
                         pn.Column(pn.pane.Markdown("**Config (TOML)**: edit here or in the tabs", margin=(0, 5)),
@@ -390,8 +392,12 @@ class VedapyApp:
             shown = f"{name} ({k})"
         self.sweep = SweepRuns(ds, shown, self._sweep_picked)
         self.runs += list(zip(self.sweep.runs, self.sweep.labels))
+        listed = self.sweep.failed[:MAX_FAILED_LISTED]
+        more = len(self.sweep.failed) - len(listed)
         failed = pn.pane.Alert("**Failed runs (not drawn):**\n\n" + "\n".join(
-            f"- {label}: {message}" for label, message in self.sweep.failed), alert_type="warning",
+            f"- {label}: {message}" for label, message in listed) + (
+            f"\n- ... and {more} more (each failed run's message is in the variable run_message)" if more else ""),
+            alert_type="warning",
             visible=bool(self.sweep.failed), sizing_mode="stretch_width", css_classes=["vedapy-sweep-failed"])
         note = pn.pane.Alert(self.sweep.note, alert_type="warning", visible=bool(self.sweep.note),
                              sizing_mode="stretch_width")

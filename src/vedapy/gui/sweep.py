@@ -39,7 +39,8 @@ class SweepRuns:
             for i in range(ds.sizes[d]):
                 position = tuple(i if dd == d else 0 for dd in self.dims)
                 # the axis's own values (a zipped axis: each of its keys)
-                options[run_label(ds, position, on_axis) or str(i)] = i
+                text = run_label(ds, position, on_axis) or str(i)
+                options[text if text not in options else f"{text} [{i}]"] = i   # (values alike when shown)
             sel = pn.widgets.Select(label=", ".join(keys[n] for n in on_axis) or d, options=options,
                                     value=0, width=260, css_classes=["vedapy-sweep-axis"])
             sel.param.watch(lambda e: on_pick(), "value")
