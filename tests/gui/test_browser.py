@@ -228,10 +228,12 @@ def test_an_uploaded_sweep_picks_its_runs(page, sweep_nc):
     """A sweep's NetCDF (youngs_modulus x Q, one run failed): its base config in the form, a
     selector per axis; a done run drawn, the failed one shown by its message."""
     path, _, _ = sweep_nc
+    open_tab(page, "This run", ".vedapy-results")
     page.locator(".vedapy-upload input[type=file]").set_input_files(str(path))
     page.locator(".vedapy-status").get_by_text("Loaded the sweep study.nc").wait_for()
     page.locator(".vedapy-sweep-summary").get_by_text("3 done, 1 failed").wait_for()
     page.locator(".vedapy-sweep-failed").get_by_text("simulated failure").wait_for()
+    assert not page.locator(".vedapy-run-error").is_visible()     # (the last run's failure: gone)
     axes = page.locator(".vedapy-sweep-axis select")
     assert axes.count() == 2
     axes.nth(0).select_option(label="youngs_modulus = 5 GPa")

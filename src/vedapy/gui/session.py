@@ -203,6 +203,7 @@ class VedapyApp:
             self._problem(f"{name}: {exc}")
             return
         self._set_raw(raw, Path(name).name)
+        self.run_error.visible = False             # (the last run's failure is not this file's)
         if ds is not None and is_sweep(ds):
             try:
                 self._show_sweep(ds, Path(name).name)
