@@ -1,5 +1,6 @@
 """The GUI's parts without a browser: forms from every tool's schemas, values between config
-and fields, errors placed at their keys, the job runner's bounds and time limit."""
+and fields, errors placed at their keys, the job runner's bounds and time limit, an
+uploaded sweep's runs."""
 from __future__ import annotations
 
 import time
@@ -180,3 +181,135 @@ def test_a_models_own_parameters_appear_when_it_is_chosen():
     select(next(w.label for w in app.form.tabs[1].select(pn.widgets.Checkbox)
                 if w.label.startswith("add capillary"))).value = True
     assert app.raw["sample"]["capillary"] == {} and any(k.startswith("sample.capillary.") for k in app.form.fields)
+
+
+def test_an_uploaded_sweep_loads_its_base_config_and_picks_each_run(sweep_nc):
+    """A sweep's NetCDF: its base config in the form; a selector per sweep axis; each done
+    run drawn (its own values, its own config in the NetCDF download), the failed one shown
+    with its message and not drawn; "All runs" a line per done run, labelled by its values."""
+    import io
+
+    import numpy as np
+    import panel as pn
+    import xarray as xr
+    from vedapy.gui.session import VedapyApp
+
+    class NoRunner:
+        pass
+    path, base, swept = sweep_nc
+    app = VedapyApp("force-viewer/1", runner=NoRunner())
+    raw, ds = app._parse_upload(path.read_bytes())
+    assert raw == tomllib_loads(swept.attrs["config"]) and ds.amplitude.dims == ("youngs_modulus", "Q", "z")
+    app.upload.filename, app.upload.value = "study.nc", path.read_bytes()
+    assert not app.problems.visible and app.raw["tool"] == "am-approach-basic" == app.tool.value
+    assert app.form.fields["sample.youngs_modulus"].input.value == "1.2"        # the base config's
+    assert app.form.fields["approach.z_end"].input.value == "29"
+    assert "4 runs" in app.sweep.summary and "3 done, 1 failed" in app.sweep.summary
+    axes = app.sweep.selectors
+    assert [a.label for a in axes] == ["sample.youngs_modulus", "cantilever.Q"]
+    assert list(axes[0].options) == ["youngs_modulus = 1 GPa", "youngs_modulus = 5 GPa"]
+    assert app.sweep_panel.visible and "simulated failure" in app.sweep_panel[2].object
+    labels = ["study.nc: youngs_modulus = 1 GPa, Q = 100", "study.nc: youngs_modulus = 1 GPa, Q = 300",
+              "study.nc: youngs_modulus = 5 GPa, Q = 100"]
+    assert [lab for _, lab in app.runs] == labels and app.highlight.options == ["none"] + labels
+    amplitude = next(f.object for f in app.all_figures if _is_amplitude(f.object))
+    assert [i.label.value for i in amplitude.legend[0].items] == labels          # a line per done run
+    for e, q in ((0, 0), (0, 1), (1, 0)):
+        axes[0].value, axes[1].value = e, q
+        figs = [f.object for f in app.figures]
+        assert figs and all(isinstance(f, pn.pane.Bokeh) for f in app.figures) and app.downloads.visible
+        drawn = next(f for f in figs if _is_amplitude(f))
+        y = np.concatenate([r.data_source.data["y"] for r in drawn.renderers])
+        want = swept.amplitude.isel(youngs_modulus=e, Q=q).values * 1e9      # (shown in nm)
+        assert np.allclose(np.sort(y), np.sort(want)), (e, q)
+        assert app.highlight.value == labels[[(0, 0), (0, 1), (1, 0)].index((e, q))]
+        one = xr.open_dataset(io.BytesIO(app._netcdf_file().getvalue()), engine="h5netcdf")
+        own = tomllib_loads(one.attrs["config"])
+        assert own["cantilever"]["Q"] == swept.Q.values[q] and "sweep" not in one.attrs
+        assert own["sample"]["youngs_modulus"] == f"{float(swept.youngs_modulus.values[e])!r} Pa"
+        assert one.amplitude.dims == ("z",)
+    axes[1].value = 1                                  # (5 GPa, 300): failed
+    assert [type(f) for f in app.figures] == [pn.pane.Alert]
+    assert "failed: simulated failure" in app.figures[0].object and not app.downloads.visible
+    app.upload.value = b""                             # the same file again: its runs labelled apart
+    app.upload.value = path.read_bytes()
+    assert [lab for _, lab in app.runs][3:] == [lab.replace("study.nc", "study.nc (2)") for lab in labels]
+    damaged = xr.open_dataset(path, engine="h5netcdf").load()
+    damaged.attrs["sweep"] = "{not json"
+    app.upload.value = bytes(damaged.to_netcdf(engine="h5netcdf"))
+    assert app.problems.visible and "its runs cannot be shown" in app.problems.object
+    app._add_run(app.runs[0][0], "5: a run")           # a new run: "This run" is it again
+    assert not app.sweep_panel.visible and app.sweep is None and app.downloads.visible
+
+
+def _is_amplitude(fig) -> bool:
+    return fig.yaxis[0].axis_label.startswith("amplitude ")
+
+
+def tomllib_loads(text):
+    import tomllib
+    return tomllib.loads(text)
+
+
+def test_a_drawn_designs_axis_is_labelled_by_its_keys():
+    """A random/LHS design (one axis design_point, each key a variable on it, as the NetCDF
+    export stores them): the selector and the runs are labelled by the keys' values; a run
+    not yet run says so."""
+    import json
+
+    import numpy as np
+    import xarray as xr
+    from vedapy.gui.sweep import SweepRuns
+    ds = xr.Dataset(
+        {"amplitude": (("design_point", "z"), np.ones((3, 2)), {"units": "m"}),
+         "youngs_modulus": ("design_point", [1e9, 2.5e9, 4e9], {"units": "Pa"}),
+         "Q": ("design_point", [100.0, 200.0, 300.0], {"units": "1"}),
+         "run_status": ("design_point", np.array([1, 1, 0], dtype="int8")),
+         "run_message": ("design_point", ["", "", ""])},
+        coords={"z": ("z", [2e-8, 1e-8], {"units": "m"})},
+        attrs={"tool": "am-approach-basic", "config": 'tool = "am-approach-basic"',
+               "sweep": json.dumps({"design": "lhs", "dims": ["design_point"],
+                                    "keys": {"sample.youngs_modulus": "youngs_modulus", "cantilever.Q": "Q"}})})
+    sweep = SweepRuns(ds, "lhs.nc", lambda: None)
+    (axis,) = sweep.selectors
+    assert axis.label == "sample.youngs_modulus, cantilever.Q"
+    assert list(axis.options) == ["youngs_modulus = 1 GPa, Q = 100", "youngs_modulus = 2.5 GPa, Q = 200",
+                                  "youngs_modulus = 4 GPa, Q = 300"]
+    assert sweep.labels == ["lhs.nc: youngs_modulus = 1 GPa, Q = 100", "lhs.nc: youngs_modulus = 2.5 GPa, Q = 200"]
+    assert "2 done, 0 failed, 1 not run" in sweep.summary
+    axis.value = 2
+    assert sweep.picked()[0] is None and "was not run" in sweep.picked()[1]
+    alike = ds.assign(youngs_modulus=("design_point", [1e9, 1.00001e9, 4e9], {"units": "Pa"}))
+    assert list(SweepRuns(alike, "x", lambda: None).selectors[0].options)[:2] == [
+        "youngs_modulus = 1 GPa, Q = 100", "youngs_modulus = 1 GPa, Q = 200"]
+    same = alike.assign(Q=("design_point", [100.0, 100.0, 300.0], {"units": "1"}))
+    assert list(SweepRuns(same, "x", lambda: None).selectors[0].options)[:2] == [
+        "youngs_modulus = 1 GPa, Q = 100", "youngs_modulus = 1 GPa, Q = 100 [1]"]   # (shown alike, kept apart)
+
+
+def test_many_failed_runs_are_listed_in_part():
+    """A sweep whose 20 runs all failed: the first ones listed with their messages, the
+    rest counted; no plots, no downloads; the run picked says why it has no result."""
+    import json
+
+    import numpy as np
+    import xarray as xr
+    from vedapy.gui.session import MAX_FAILED_LISTED, VedapyApp
+
+    class NoRunner:
+        pass
+    n = 20
+    ds = xr.Dataset(
+        {"amplitude": (("Q", "z"), np.full((n, 2), np.nan), {"units": "m"}),
+         "run_status": ("Q", np.full(n, 2, dtype="int8")),
+         "run_message": ("Q", [f"reason {i}" for i in range(n)])},
+        coords={"Q": ("Q", np.arange(1.0, n + 1), {"units": "1"}), "z": ("z", [2e-8, 1e-8], {"units": "m"})},
+        attrs={"tool": "am-approach-basic", "config": 'tool = "am-approach-basic"',
+               "sweep": json.dumps({"design": "grid", "dims": ["Q"], "keys": {"cantilever.Q": "Q"}})})
+    app = VedapyApp("am-approach-basic/1", runner=NoRunner())
+    app._show_sweep(ds, "bad.nc")
+    listed = app.sweep_panel[2].object
+    assert "Q = 1: reason 0" in listed and f"reason {MAX_FAILED_LISTED - 1}" in listed
+    assert f"reason {MAX_FAILED_LISTED}" not in listed and f"and {n - MAX_FAILED_LISTED} more" in listed
+    assert app.runs == [] and not app.downloads.visible and len(app.all_figures) == 0
+    assert "failed: reason 0" in app.figures[0].object
