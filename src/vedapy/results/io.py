@@ -54,15 +54,14 @@ def read_result(path) -> xr.Dataset:
 
 
 def _read_zarr(path: Path) -> xr.Dataset:
-    """A vedapy result kept as a Zarr store (loaded; strings as Python str)."""
+    """A vedapy sweep's Zarr store, loaded as the sweep itself returns it (sweep.load_store:
+    strings as Python str, the store's bookkeeping attributes dropped, so the Dataset can be
+    written as NetCDF)."""
+    from ..sweep.store import load_store
     try:
-        with xr.open_zarr(str(path), consolidated=False, chunks=None) as ds:
-            ds = ds.load()
+        ds = load_store(path)
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"{path}: not a readable Zarr store ({type(exc).__name__}: {exc})") from None
-    for name in list(ds.variables):
-        if ds[name].dtype.kind == "T":            # numpy StringDType
-            ds[name] = ds[name].astype(object)
     if "tool" not in ds.attrs:
         raise ValueError(f"{path}: a Zarr store but not a vedapy result (no 'tool' attribute)")
     return ds
