@@ -14,6 +14,7 @@ from scipy.optimize import brentq
 import vedapy
 from vedapy.config.errors import ConfigError
 from vedapy.config.sample import build_sample
+from vedapy.notices import ResultWarning
 from vedapy.interactions.prescribed import integrate_prescribed
 from vedapy.numerics.status import SimulationError
 from tests.physics.paths import half_sine
@@ -458,3 +459,34 @@ def test_screened_switch_is_a_lower_bound_exact_near_crossings(window):
         assert bound_events <= 0.05 * events
     else:                       # the bounds were used, and are lower bounds
         assert bounded > 100
+
+
+def test_maxwell_fluid_continuous_history_taps_without_chattering():
+    """Regression: am-approach-basic/3 on a Maxwell fluid with the continuous history
+    stopped after 2599 periods (Z = 58.07 nm) with 'more than 50 consecutive zero-length
+    events'. The fluid relaxes every element in contact to almost no force, so at each
+    lower turning point all of them let go together; those within the flip tolerance
+    were freed (and emerged at the tip's speed), one left in contact a rounding error
+    beyond the tolerance reached zero force within 1e-20 s of that emergence, and no
+    instant was inside (mdr_next_branch now applies its early rule to the elements it
+    has just changed over too). The same approach, up to just past that Z, completes; the
+    fluid keeps every dent, so the deepest indentation follows the tip's lowest reach
+    below the undeformed surface (A - Z at the end of each point, to 1e-3 once dug in),
+    while VEDA's per-contact history recovers between taps and is indented less than
+    half as deep; the force is never attractive beyond 1e-6 of the peak."""
+    def approach(history):
+        cfg = vedapy.examples.load("am-approach-basic/3")
+        cfg["sample"]["viscoelastic"] = {"model": "maxwell", "viscosity": "500 Pa s",
+                                         "history": history}
+        cfg["approach"]["z_end"] = "57.46 nm"      # (the example's spacing of Z: 0.13 nm)
+        cfg["simulation"]["points"] = 58
+        with pytest.warns(ResultWarning, match="A/A0 = 0.55"):   # (never reached)
+            return vedapy.run(cfg)
+    ds = approach("continuous")
+    assert ds.attrs["status"] == "complete"
+    z = ds.z.values
+    reach = ds.amplitude.values - (z - 0.5 * (z[0] - z[1])) - ds.mean_force.values / 3.0
+    assert np.allclose(ds.indentation.values[-10:], reach[-10:], rtol=1e-3)
+    assert float(ds.peak_force_attractive.min()) >= -1e-6 * float(ds.peak_force_repulsive.max())
+    vedas = approach("per-contact")
+    assert float(vedas.indentation[-1]) < 0.5 * float(ds.indentation[-1])

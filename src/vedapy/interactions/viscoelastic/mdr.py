@@ -504,6 +504,26 @@ def _detach(i, aux, p):
 
 
 @kernel(inline=True)
+def _emergence(n_scan, delta, ddelta, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go, fo, do):
+    """The time [s] by which every element on the wrong side of its boundary and moving
+    back (a touch at a turning point, or one just changed over) is on its side (at t_e)."""
+    t_emerge = 0.0
+    for i in range(n_scan):
+        dist = _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do)
+        speed = _distance_rate(i, delta, ddelta, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go, fo, do)
+        if dist < 0.0 and speed > 0.0:
+            t_emerge = max(t_emerge, -dist / speed)
+    return t_emerge
+
+
+@kernel(inline=True)
+def _early(dist, speed, t_emerge, tol, scale):
+    """An element approaching its boundary that reaches it (to within tol) before the
+    others emerge, and is within EARLY_REL of it: it changes side now."""
+    return speed < 0.0 and dist <= EARLY_REL * scale and dist + speed * t_emerge <= tol
+
+
+@kernel(inline=True)
 def mdr_next_branch(branch, gap, rate, aux, p):
     # the event point lies just past the nearest boundary. Every element on the wrong
     # side of its boundary (or within the tolerance of it: see FLIP_REL) that is moving
@@ -532,14 +552,16 @@ def mdr_next_branch(branch, gap, rate, aux, p):
     tol = FLIP_REL * scale
     n_scan = min(nt + 1, m)
     # elements only touching their boundary (outside, moving back) emerge by t_emerge;
-    # one that crosses before that would leave the engine no point to restart inside,
-    # so it changes side now too (if within EARLY_REL of its boundary)
-    t_emerge = 0.0
-    for i in range(n_scan):
-        dist = _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do)
-        speed = _distance_rate(i, delta, -rate, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go, fo, do)
-        if dist < 0.0 and speed > 0.0:
-            t_emerge = max(t_emerge, -dist / speed)
+    # one that crosses before that (to within tol) would leave the engine no point to
+    # restart inside, so it changes side now too (if within EARLY_REL of its boundary).
+    # The elements changed over emerge in turn (an element's distance only changes sign
+    # across its boundary: q / E*_0 in contact is minus the free surface's height above
+    # the tip), so the rule is applied until no further element changes side: on a
+    # Maxwell fluid (no E*_inf) a retracting tip lets go of every element at one instant,
+    # those just freed emerging exactly as fast as the others reach zero force, and an
+    # element left in contact a rounding error beyond tol crossed within 1e-20 s of the
+    # emergence: no instant was inside and the run chattered
+    t_emerge = _emergence(n_scan, delta, -rate, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go, fo, do)
     flipped = 0
     soonest = -1
     t_soonest = 1e300
@@ -550,10 +572,29 @@ def mdr_next_branch(branch, gap, rate, aux, p):
             t_soonest = max(dist, 0.0) / -speed
             soonest = i
         crossing = dist <= tol and speed <= 0.0
-        early = speed < 0.0 and dist <= EARLY_REL * scale and dist <= -speed * t_emerge
-        if crossing or early:
+        if crossing or _early(dist, speed, t_emerge, tol, scale):
             _flip(i, aux, p, fo)
             flipped += 1
+    if flipped > 0:
+        for _ in range(m):
+            nt = int(p[H_NT])        # (an element attached first makes the next one the edge)
+            n_scan = min(nt + 1, m)
+            t_next = _emergence(n_scan, delta, -rate, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go, fo, do)
+            if not t_next > t_emerge:
+                break
+            t_emerge = t_next
+            more = 0
+            for i in range(n_scan):
+                dist = _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do)
+                if dist <= tol:       # (on its side by more than tol: any just changed over is not)
+                    continue
+                speed = _distance_rate(i, delta, -rate, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go, fo, do)
+                if _early(dist, speed, t_emerge, tol, scale):
+                    _flip(i, aux, p, fo)
+                    more += 1
+            flipped += more
+            if more == 0:
+                break
     # nothing crossing here (the engine found no way to restart inside: a touch next to
     # a crossing within rounding): the element near its boundary about to cross first
     # changes side
