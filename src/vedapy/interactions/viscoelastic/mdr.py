@@ -505,8 +505,9 @@ def _detach(i, aux, p):
 
 @kernel(inline=True)
 def _emergence(n_scan, delta, ddelta, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go, fo, do):
-    """The time [s] by which every element on the wrong side of its boundary and moving
-    back (a touch at a turning point, or one just changed over) is on its side (at t_e)."""
+    """The time after t_e (the clock's unit) by which every element on the wrong side of
+    its boundary and moving back (a touch at a turning point, or one just changed over)
+    is on its side."""
     t_emerge = 0.0
     for i in range(n_scan):
         dist = _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do)
@@ -586,8 +587,8 @@ def mdr_next_branch(branch, gap, rate, aux, p):
             more = 0
             for i in range(n_scan):
                 dist = _distance(i, delta, aux, p, k, nt, ek, uo, ee, ez, go, fo, do)
-                if dist <= tol:       # (on its side by more than tol: any just changed over is not)
-                    continue
+                if dist <= tol:
+                    continue        # (one just changed over is within tol or beyond: not again)
                 speed = _distance_rate(i, delta, -rate, aux, p, k, nt, ek, tau, lam, uo, ee, ez, go, fo, do)
                 if _early(dist, speed, t_emerge, tol, scale):
                     _flip(i, aux, p, fo)
