@@ -120,8 +120,9 @@ def test_app_for_jupyter_is_a_panel_layout():
 
 
 def test_a_served_page_takes_no_server_paths():
-    """Keys that name files or modules (custom forces, force tables, height-map files), at
-    any depth, are refused without validating (which would read or import them)."""
+    """Keys that name files or modules (custom forces, force tables, height-map files,
+    Attard's pressure law), at any depth, are refused without validating (which would read
+    or import them)."""
     from vedapy.gui.check import server_file_keys
     raw = vedapy.examples.load("am-approach-basic/1")
     raw["sample"] = {"model": "custom", "force": "/tmp/not-there.py:f"}
@@ -130,6 +131,8 @@ def test_a_served_page_takes_no_server_paths():
     assert server_file_keys({"tool": "am-scan-basic", "height_map": {"file": "/etc/passwd"},
                              "feature": {"sample": {"model": "custom-table", "table": "x.csv"}}}) == [
         "height_map.file", "feature.sample.table"]
+    assert server_file_keys({"sample": {"model": "attard", "pressure": "antigravity:fly"}}) == [
+        "sample.pressure"]
     errors, _ = check_config(raw, files_allowed=True)       # (a notebook: validated, and refused there)
     assert "no file" in errors["sample.force"]
 

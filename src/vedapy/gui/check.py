@@ -27,11 +27,12 @@ def errors_by_key(message: str) -> dict[str, str]:
 
 
 # Keys whose value names a file (or a Python module) on the machine that runs the config:
-# read, or imported and called, while the config is validated. A GUI served to a browser
+# read, or imported and called, while the config is validated (Attard's pressure law too:
+# "file.py:function" or "module:function"). A GUI served to a browser
 # takes none of them: nothing a user types becomes a path on the server, and no code is
 # imported for it. (table kind -> keys; "height_map" is the section, the others a model.)
 SERVER_FILE_KEYS = {"height_map": ("file", "material_file"), "custom": ("force",),
-                    "custom-table": ("table",)}
+                    "custom-table": ("table",), "attard": ("pressure",)}
 
 
 def server_file_keys(raw, path: tuple = ()) -> list[str]:
