@@ -78,6 +78,12 @@ def test_ranges_and_zip_resolve_to_si_coordinates():
     np.testing.assert_allclose(plan.coords["sample.youngs_modulus"], [1e9, 1e10, 1e11], rtol=1e-14)
     assert plan.units == {"cantilever.Q": "1", "sample.youngs_modulus": "Pa", "sample.poisson": "1"}
     assert len(plan.runs) == 15 and len({r.key for r in plan.runs}) == 15
+    # the same group as the command line gives it (--zip KEY1,KEY2), and as its bare keys
+    for zip in (["sample.youngs_modulus,sample.poisson"], ("sample.youngs_modulus", "sample.poisson"),
+                "sample.youngs_modulus, sample.poisson"):
+        again = plan_sweep(short_config(), {"cantilever.Q": "100:500:5", "sample.youngs_modulus":
+                                            "1:100:3:log GPa", "sample.poisson": "0.2,0.3,0.4"}, zip=zip)
+        assert again.dims == plan.dims and [r.key for r in again.runs] == [r.key for r in plan.runs]
 
 
 def test_latin_hypercube_is_seeded_and_stratified():

@@ -372,8 +372,11 @@ def plan_sweep(config, vary: dict, *, zip=(), design: str = "grid", samples: int
 
 def _zip_groups(zip, keys: list) -> list:
     """The axes' key groups, in the order of the keys (a zipped group where its first key is)."""
-    if isinstance(zip, str) or (zip and all(isinstance(k, str) for k in zip)):
+    if isinstance(zip, str):
         zip = [zip]
+    elif zip and all(isinstance(k, str) for k in zip) and not any("," in k for k in zip):
+        zip = [tuple(zip)]      # one group given as its keys, ("a.b", "c.d")
+    # (otherwise groups: "a.b,c.d" strings, as --zip gives them, or sequences of keys)
     groups, seen = [], set()
     for g in zip or ():
         g = tuple(g.split(",") if isinstance(g, str) else g)
