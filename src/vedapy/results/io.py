@@ -18,6 +18,8 @@ def write_netcdf(ds: xr.Dataset, path, config_toml: str, status: str = "complete
     path = Path(path)
     ds = ds.copy()
     ds.attrs.update({"config": config_toml, "vedapy_version": __version__, "status": status})
+    # NetCDF has no boolean attributes (a sweep store's bookkeeping has one): 0 / 1
+    ds.attrs = {k: int(v) if isinstance(v, bool) else v for k, v in ds.attrs.items()}
     with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=False)
     return path
@@ -54,14 +56,15 @@ def read_result(path) -> xr.Dataset:
 
 
 def _read_zarr(path: Path) -> xr.Dataset:
-    """A vedapy sweep's Zarr store, loaded as the sweep itself returns it (sweep.load_store:
-    strings as Python str, the store's bookkeeping attributes dropped, so the Dataset can be
-    written as NetCDF)."""
-    from ..sweep.store import load_store
+    """A vedapy result kept as a Zarr store (loaded; strings as Python str)."""
     try:
-        ds = load_store(path)
+        with xr.open_zarr(str(path), consolidated=False, chunks=None) as ds:
+            ds = ds.load()
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"{path}: not a readable Zarr store ({type(exc).__name__}: {exc})") from None
+    for name in list(ds.variables):
+        if ds[name].dtype.kind == "T":            # numpy StringDType
+            ds[name] = ds[name].astype(object)
     if "tool" not in ds.attrs:
         raise ValueError(f"{path}: a Zarr store but not a vedapy result (no 'tool' attribute)")
     return ds
