@@ -61,6 +61,23 @@ _SIMULATION = {
     'sim.xchoice': '2',
 }
 
+# the scanning tools' shared defaults: the feature's own material's options (VEDA's
+# feature.fp inputs) and the Z feedback
+_SCAN = {
+    'feature.fp.nc.N_attard_fourier': '10', 'feature.fp.nc.N_attard_spatial': '200',
+    'feature.fp.nc.SurfHystGamma': '20e-3', 'feature.fp.nc.VEAttard.VEChoiceAttard': '7',
+    'feature.fp.nc.VEAttard.etasampleHertz': '1', 'feature.fp.nc.VEAttard.modulus_type': '2',
+    'feature.fp.nc.VEAttard.threeelm_e0': '1', 'feature.fp.nc.VEAttard.threeelm_e1': '1',
+    'feature.fp.nc.VEAttard.threeelm_e2': '1', 'feature.fp.nc.VEAttard.threeelm_einf': '0.7',
+    'feature.fp.nc.VEAttard.threeelm_tau_stress': '1e-6', 'feature.fp.nc.WantSurfHyst': 'no',
+    'feature.fp.nc.attard_radial_extent': '2', 'feature.fp.nc.attard_start': '4',
+    'feature.fp.nc.attard_stop': '4', 'feature.fp.solvation.App_decay': '0.25',
+    'feature.fp.solvation.Ret_decay': '0.125',
+    'feature.fp.solvation.Want_hysteretic_hydration': 'no',
+    'feature.fp.solvation.app_scaling': '5', 'feature.fp.solvation.cutoff_dist': '1.5',
+    'feature.fp.solvation.nside': '50', 'op.WantSampleExc': 'no', 'op.Z_feedback_choice': '1',
+}
+
 DEFAULTS = {
     'dac': {
         **_TIP_SAMPLE,
@@ -90,34 +107,12 @@ DEFAULTS = {
     'scanbasic': {
         **_TIP_SAMPLE,
         **_SIMULATION,
-        'feature.fp.nc.N_attard_fourier': '10', 'feature.fp.nc.N_attard_spatial': '200',
-        'feature.fp.nc.SurfHystGamma': '20e-3', 'feature.fp.nc.VEAttard.VEChoiceAttard': '7',
-        'feature.fp.nc.VEAttard.etasampleHertz': '1', 'feature.fp.nc.VEAttard.modulus_type': '2',
-        'feature.fp.nc.VEAttard.threeelm_e0': '1', 'feature.fp.nc.VEAttard.threeelm_e1': '1',
-        'feature.fp.nc.VEAttard.threeelm_e2': '1', 'feature.fp.nc.VEAttard.threeelm_einf': '0.7',
-        'feature.fp.nc.VEAttard.threeelm_tau_stress': '1e-6', 'feature.fp.nc.WantSurfHyst': 'no',
-        'feature.fp.nc.attard_radial_extent': '2', 'feature.fp.nc.attard_start': '4',
-        'feature.fp.nc.attard_stop': '4', 'feature.fp.solvation.App_decay': '0.25',
-        'feature.fp.solvation.Ret_decay': '0.125',
-        'feature.fp.solvation.Want_hysteretic_hydration': 'no',
-        'feature.fp.solvation.app_scaling': '5', 'feature.fp.solvation.cutoff_dist': '1.5',
-        'feature.fp.solvation.nside': '50', 'op.WantSampleExc': 'no', 'op.Z_feedback_choice': '1',
+        **_SCAN,
     },
     'scanning': {
         **_TIP_SAMPLE,
         **_SIMULATION,
-        'feature.fp.nc.N_attard_fourier': '10', 'feature.fp.nc.N_attard_spatial': '200',
-        'feature.fp.nc.SurfHystGamma': '20e-3', 'feature.fp.nc.VEAttard.VEChoiceAttard': '7',
-        'feature.fp.nc.VEAttard.etasampleHertz': '1', 'feature.fp.nc.VEAttard.modulus_type': '2',
-        'feature.fp.nc.VEAttard.threeelm_e0': '1', 'feature.fp.nc.VEAttard.threeelm_e1': '1',
-        'feature.fp.nc.VEAttard.threeelm_e2': '1', 'feature.fp.nc.VEAttard.threeelm_einf': '0.7',
-        'feature.fp.nc.VEAttard.threeelm_tau_stress': '1e-6', 'feature.fp.nc.WantSurfHyst': 'no',
-        'feature.fp.nc.attard_radial_extent': '2', 'feature.fp.nc.attard_start': '4',
-        'feature.fp.nc.attard_stop': '4', 'feature.fp.solvation.App_decay': '0.25',
-        'feature.fp.solvation.Ret_decay': '0.125',
-        'feature.fp.solvation.Want_hysteretic_hydration': 'no',
-        'feature.fp.solvation.app_scaling': '5', 'feature.fp.solvation.cutoff_dist': '1.5',
-        'feature.fp.solvation.nside': '50', 'op.WantSampleExc': 'no', 'op.Z_feedback_choice': '1',
+        **_SCAN,
     },
     'amp_red_avg': {
         **_TIP_SAMPLE,
