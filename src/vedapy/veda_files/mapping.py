@@ -358,6 +358,13 @@ def _time_histories(src: Source, by: str):
     return {"x": [f"{fmt(v)} nm" for v in values], "cycles": cycles}
 
 
+def _tip_sample(src: Source, config: dict) -> None:
+    """The [sample] table from VEDA's tip-sample tab (ts.), where it maps to one."""
+    sample = map_sample(src, "ts.", "sample")
+    if sample is not None:
+        config["sample"] = sample
+
+
 def _points(src: Source, s: dict) -> None:
     s["points"] = src.integer("sim.plotpnts")
     src.maps("sim.plotpnts", "simulation.points")
@@ -377,9 +384,7 @@ def _map_approach(src: Source, config: dict, advanced: bool) -> None:
     modes = _cantilever(src, config)
     drives = _excitation(src, config, bimodal_allowed=advanced)
     _approach(src, config)
-    sample = map_sample(src, "ts.", "sample")
-    if sample is not None:
-        config["sample"] = sample
+    _tip_sample(src, config)
     sim = {}
     _points(src, sim)
     out = {}
@@ -483,9 +488,7 @@ def _scan_common(src: Source, config: dict, *, contact: bool) -> None:
         src.cannot("op.ConstZ", "constant-Z mode (the controller off): vedapy's scans are closed-loop")
     config["controller"] = ctl
     _feature(src, config)
-    sample = map_sample(src, "ts.", "sample")
-    if sample is not None:
-        config["sample"] = sample
+    _tip_sample(src, config)
     sim = {}
     _points(src, sim)
     th = _time_histories(src, "x")
@@ -602,9 +605,7 @@ def _map_force_distance(src: Source, config: dict) -> None:
     else:
         src.inactive("op.fzshape", "op.PiezoReverseTime_pct")
     config["curve"] = curve
-    sample = map_sample(src, "ts.", "sample")
-    if sample is not None:
-        config["sample"] = sample
+    _tip_sample(src, config)
     sim = {}
     _points(src, sim)
     config["simulation"] = sim
@@ -644,9 +645,7 @@ def _map_force_viewer(src: Source, config: dict) -> None:
     m["points"] = src.integer("op.plotpnts")
     src.maps("op.plotpnts", "motion.points")
     config["motion"] = m
-    sample = map_sample(src, "ts.", "sample")
-    if sample is not None:
-        config["sample"] = sample
+    _tip_sample(src, config)
 
 
 def _map_frequency_sweep(src: Source, config: dict) -> None:
@@ -677,9 +676,7 @@ def _map_frequency_sweep(src: Source, config: dict) -> None:
     if lock is not None:
         order, tc = lock
         config["lockin"] = {"order": order, "time_constant": tc if tc == "auto" else f"{fmt(tc)} us"}
-    sample = map_sample(src, "ts.", "sample")
-    if sample is not None:
-        config["sample"] = sample
+    _tip_sample(src, config)
     sim = {}
     _points(src, sim)
     config["simulation"] = sim

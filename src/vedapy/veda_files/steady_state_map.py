@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 
-from .sample_map import map_sample
 from .source import Source, fmt
 
 __all__ = ["map_steady_state"]
@@ -21,7 +20,7 @@ _DECIMALS = {10: 1, 100: 2, 1000: 3}
 
 
 def map_steady_state(src: Source, config: dict) -> None:
-    from .mapping import _cantilever, _display_only, _numincycle, _time_histories
+    from .mapping import _cantilever, _display_only, _numincycle, _time_histories, _tip_sample
     bimodal = src.choice("op.freqchoice") == "2"
     src.maps("op.freqchoice", "excitation.free_amplitude (two values: bimodal)")
     drives = 2 if bimodal else 1
@@ -61,9 +60,7 @@ def map_steady_state(src: Source, config: dict) -> None:
     config["approach"] = {"setpoints": {"start": start, "end": end if n > 1 else start, "points": n}}
     for name in ("op.Asp_i", "op.Asp_f", "op.Asp_n"):
         src.maps(name, "approach.setpoints")
-    sample = map_sample(src, "ts.", "sample")
-    if sample is not None:
-        config["sample"] = sample
+    _tip_sample(src, config)
     sim = {"points_per_cycle": _numincycle(src), "setpoint_tolerance": src.num("sim.AmpRedIterTol")}
     src.maps("sim.numincycle", "simulation.points_per_cycle")
     src.maps("sim.AmpRedIterTol", "simulation.setpoint_tolerance")
